@@ -1,0 +1,66 @@
+cmake_minimum_required(VERSION 3.22)
+project(hulk_robust VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+# CTest must come before CGAL: CGAL's CMake otherwise turns BUILD_TESTING off.
+include(CTest)
+find_package(CGAL 5.5 REQUIRED)
+find_package(Boost REQUIRED)
+find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(TBB QUIET)
+
+# The library: everything but the command-line front ends.
+file(GLOB HULK_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp ${CMAKE_SOURCE_DIR}/src/io/*.cpp)
+# Development aid for parallel work: -DHULK_DEV_FILTER=regex keeps only matching sources,
+# commands, tests and benchmarks, so a half-written module elsewhere does not block a build.
+set(HULK_DEV_FILTER "" CACHE STRING "regex of source names to build (development only)")
+macro(hulk_filter var)
+  if(HULK_DEV_FILTER)
+    list(FILTER ${var} INCLUDE REGEX "${HULK_DEV_FILTER}")
+  endif()
+endmacro()
+hulk_filter(HULK_SOURCES)
+add_library(hulk STATIC ${HULK_SOURCES})
+target_include_directories(hulk PUBLIC ${CMAKE_SOURCE_DIR}/include)
+target_link_libraries(hulk PUBLIC CGAL::CGAL Threads::Threads ZLIB::ZLIB nlohmann_json::nlohmann_json)
+target_compile_options(hulk PRIVATE -Wall -Wextra)
+target_compile_definitions(hulk PUBLIC HULK_VERSION="${PROJECT_VERSION}")
+
+# The CLI: each tools/cmd_*.cpp registers one subcommand.
+file(GLOB HULK_CMD_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/cmd_*.cpp)
+hulk_filter(HULK_CMD_SOURCES)
+add_executable(hulk-robust tools/hulk-robust.cpp ${HULK_CMD_SOURCES})
+target_link_libraries(hulk-robust PRIVATE hulk CLI11::CLI11)
+
+if(EXISTS ${CMAKE_SOURCE_DIR}/tools/hulk-gen.cpp)
+  add_executable(hulk-gen tools/hulk-gen.cpp)
+  target_link_libraries(hulk-gen PRIVATE hulk CLI11::CLI11)
+endif()
+
+# Benchmarks: built, never run by ctest.
+file(GLOB HULK_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
+hulk_filter(HULK_BENCH_SOURCES)
+foreach(src ${HULK_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE hulk CLI11::CLI11)
+endforeach()
+
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

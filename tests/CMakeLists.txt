@@ -1,0 +1,31 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+# One executable per test_*.cpp so a slow CGAL-heavy test file does not rebuild the rest.
+file(GLOB HULK_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+hulk_filter(HULK_TEST_SOURCES)
+foreach(src ${HULK_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE hulk Catch2::Catch2WithMain)
+  target_compile_definitions(${name} PRIVATE
+    HULK_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    HULK_BINARY_DIR="${CMAKE_BINARY_DIR}"
+    HULK_CLI="$<TARGET_FILE:hulk-robust>")
+  add_dependencies(${name} hulk-robust)
+  if(TARGET hulk-gen)
+    add_dependencies(${name} hulk-gen)
+    target_compile_definitions(${name} PRIVATE HULK_GEN="$<TARGET_FILE:hulk-gen>")
+  endif()
+  catch_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} PROPERTIES TIMEOUT 300)
+endforeach()
+
+# End-to-end checks with an independent reader (python3-meshio etc.), run by /usr/bin/python3.
+file(GLOB HULK_PY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e_*.py)
+hulk_filter(HULK_PY_TESTS)
+foreach(py ${HULK_PY_TESTS})
+  get_filename_component(name ${py} NAME_WE)
+  add_test(NAME ${name} COMMAND /usr/bin/python3 ${py}
+           --cli $<TARGET_FILE:hulk-robust> --source ${CMAKE_SOURCE_DIR} --work ${CMAKE_BINARY_DIR}/e2e/${name})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 300)
+endforeach()

@@ -1,0 +1,47 @@
+// hulk-robust: thin front end. Parses arguments, runs one subcommand, maps errors to exit codes.
+#include <algorithm>
+#include <iostream>
+
+#include "commands.hpp"
+#include "hulk/error.hpp"
+
+namespace hulk::cli {
+std::vector<Command>& registry() {
+  static std::vector<Command> commands;
+  return commands;
+}
+}  // namespace hulk::cli
+
+int main(int argc, char** argv) {
+  using namespace hulk::cli;
+  CLI::App app{"hulk-robust: exact adaptive hexahedral meshing of geological STL models"};
+  app.set_version_flag("--version", std::string("hulk-robust ") + HULK_VERSION);
+  app.require_subcommand(1);
+  auto& commands = registry();
+  std::sort(commands.begin(), commands.end(),
+            [](const Command& a, const Command& b) { return a.order < b.order; });
+  std::vector<std::pair<CLI::App*, std::function<int()>>> runners;
+  for (auto& c : commands) {
+    CLI::App* sub = app.add_subcommand(c.name);
+    runners.emplace_back(sub, c.setup(*sub));
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    for (auto& [sub, run] : runners)
+      if (sub->parsed()) return run();
+  } catch (const hulk::InputError& e) {
+    std::cerr << "hulk-robust: error: " << e.what() << "\n";
+    return 2;
+  } catch (const hulk::ModelError& e) {
+    std::cerr << "hulk-robust: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "hulk-robust: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 2;
+}
