@@ -11,81 +11,133 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <sstream>
+#include <string_view>
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "hulk/error.hpp"
 
 namespace hulk {
 namespace {
 
-std::string read_whole_file(const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) throw InputError(path + ": cannot open file: " + std::strerror(errno));
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> guard(f, &std::fclose);
-  if (std::fseek(f, 0, SEEK_END) != 0) throw InputError(path + ": cannot seek (not a regular file?)");
-  long size = std::ftell(f);
-  if (size < 0) throw InputError(path + ": cannot determine file size");
-  std::fseek(f, 0, SEEK_SET);
-  std::string data(static_cast<std::size_t>(size), '\0');
-  if (size > 0 && std::fread(data.data(), 1, data.size(), f) != data.size())
-    throw InputError(path + ": read error");
-  return data;
-}
+// The whole file, memory-mapped (no copy) when it is a regular file.
+class FileBytes {
+ public:
+  explicit FileBytes(const std::string& path) {
+    int fd = ::open(path.c_str(), O_RDONLY);
+    if (fd < 0) throw InputError(path + ": cannot open file: " + std::strerror(errno));
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+      ::close(fd);
+      throw InputError(path + ": not a regular file");
+    }
+    size_ = static_cast<std::size_t>(st.st_size);
+    if (size_ > 0) {
+      void* m = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      if (m == MAP_FAILED) {
+        ::close(fd);
+        throw InputError(path + ": cannot map file: " + std::strerror(errno));
+      }
+      map_ = static_cast<const char*>(m);
+    }
+    ::close(fd);
+  }
+  ~FileBytes() {
+    if (map_) ::munmap(const_cast<char*>(map_), size_);
+  }
+  FileBytes(const FileBytes&) = delete;
+  FileBytes& operator=(const FileBytes&) = delete;
+  std::string_view view() const { return {map_ ? map_ : "", size_}; }
+
+ private:
+  const char* map_ = nullptr;
+  std::size_t size_ = 0;
+};
 
 // Open-addressing hash on the exact bit patterns of the coordinates (-0.0 folded into +0.0).
+// A slot holds the point index and 32 bits of its hash, so most probes never touch the points.
 class Welder {
  public:
-  explicit Welder(std::vector<Vec3>& points) : points_(points) {
-    reserve(points.size() * 2 + 1024);
-    for (std::uint32_t i = 0; i < points_.size(); ++i) insert_existing(i);
-  }
+  explicit Welder(std::vector<Vec3>& points) : points_(points) { reserve(points.size() + 1024); }
   void reserve(std::size_t n) {
     std::size_t cap = 1;
     while (cap < n * 2) cap <<= 1;
     if (cap <= slots_.size()) return;
     slots_.assign(cap, kEmpty);
     mask_ = cap - 1;
-    for (std::uint32_t i = 0; i < points_.size(); ++i) insert_existing(i);
-  }
-  std::uint32_t index_of(Vec3 p) {
-    p = canonical(p);
-    if ((points_.size() + 1) * 2 > slots_.size()) reserve(points_.size() * 2 + 1024);
-    std::size_t h = hash(p) & mask_;
-    while (true) {
-      std::uint32_t s = slots_[h];
-      if (s == kEmpty) {
-        auto id = static_cast<std::uint32_t>(points_.size());
-        points_.push_back(p);
-        slots_[h] = id;
-        return id;
-      }
-      if (points_[s] == p) return s;
-      h = (h + 1) & mask_;
+    for (std::uint32_t i = 0; i < points_.size(); ++i) {
+      std::uint64_t h = hash(points_[i]);
+      std::size_t at = h & mask_;
+      while (slots_[at] != kEmpty) at = (at + 1) & mask_;
+      slots_[at] = slot(i, h);
     }
   }
-
- private:
-  static constexpr std::uint32_t kEmpty = 0xffffffffu;
   static Vec3 canonical(Vec3 p) {
     for (int i = 0; i < 3; ++i)
       if (p[i] == 0.0) p[i] = 0.0;
     return p;
   }
-  static std::size_t hash(Vec3 p) {
-    std::uint64_t h = 0x9e3779b97f4a7c15ull;
-    for (int i = 0; i < 3; ++i) {
-      h ^= std::bit_cast<std::uint64_t>(p[i]) + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
-      h *= 0xff51afd7ed558ccdull;
+  // Hashes a canonical point and prefetches its home slot.
+  std::uint64_t prefetch(Vec3 p) const {
+    std::uint64_t h = hash(p);
+    __builtin_prefetch(slots_.data() + (h & mask_));
+    return h;
+  }
+  std::uint32_t index_of(Vec3 p) {
+    p = canonical(p);
+    return index_of(p, hash(p));
+  }
+  // p canonical, h = hash(p).
+  std::uint32_t index_of(Vec3 p, std::uint64_t h) {
+    if ((points_.size() + 1) * 2 > slots_.size()) {
+      reserve(points_.size() * 2 + 1024);
     }
-    return static_cast<std::size_t>(h ^ (h >> 33));
+    // Neighbouring triangles share corners: a small cache of recent points avoids most misses
+    // in the big table.
+    Recent& r = recent_[(h >> 20) & (kRecent - 1)];
+    if (r.hash == h && points_[r.id] == p) return r.id;
+    auto tag = static_cast<std::uint32_t>(h >> 32);
+    std::size_t at = h & mask_;
+    while (true) {
+      std::uint64_t s = slots_[at];
+      if (s == kEmpty) {
+        auto id = static_cast<std::uint32_t>(points_.size());
+        points_.push_back(p);
+        slots_[at] = slot(id, h);
+        r = {h, id};
+        return id;
+      }
+      auto id = static_cast<std::uint32_t>(s);
+      if (static_cast<std::uint32_t>(s >> 32) == tag && points_[id] == p) {
+        r = {h, id};
+        return id;
+      }
+      at = (at + 1) & mask_;
+    }
   }
-  void insert_existing(std::uint32_t i) {
-    std::size_t h = hash(points_[i]) & mask_;
-    while (slots_[h] != kEmpty) h = (h + 1) & mask_;
-    slots_[h] = i;
+
+ private:
+  static constexpr std::uint64_t kEmpty = ~0ull;
+  static std::uint64_t slot(std::uint32_t id, std::uint64_t h) { return (h & 0xffffffff00000000ull) | id; }
+  static std::uint64_t hash(Vec3 p) {
+    std::uint64_t h = std::bit_cast<std::uint64_t>(p.x) * 0x9e3779b97f4a7c15ull;
+    h ^= std::bit_cast<std::uint64_t>(p.y) * 0xc2b2ae3d27d4eb4full + (h >> 29);
+    h ^= std::bit_cast<std::uint64_t>(p.z) * 0x165667b19e3779f9ull + (h >> 31);
+    h ^= h >> 32;
+    h *= 0xd6e8feb86659fd93ull;
+    return h ^ (h >> 29);
   }
+  struct Recent {
+    std::uint64_t hash = 0;
+    std::uint32_t id = 0;
+  };
+  static constexpr std::size_t kRecent = 4096;
   std::vector<Vec3>& points_;
-  std::vector<std::uint32_t> slots_;
+  std::vector<Recent> recent_ = std::vector<Recent>(kRecent, Recent{~0ull, 0});
+  std::vector<std::uint64_t> slots_;
   std::size_t mask_ = 0;
 };
 
@@ -94,7 +146,7 @@ bool finite(Vec3 p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::is
 std::string file_stem(const std::string& path) { return std::filesystem::path(path).stem().string(); }
 
 // A binary file starting with "solid" is common; text is recognised by its structure instead.
-bool looks_ascii(const std::string& data) {
+bool looks_ascii(std::string_view data) {
   std::size_t i = 0;
   while (i < data.size() && std::isspace(static_cast<unsigned char>(data[i]))) ++i;
   if (data.size() - i < 5) return false;
@@ -105,12 +157,12 @@ bool looks_ascii(const std::string& data) {
     unsigned char c = static_cast<unsigned char>(data[k]);
     if (c == 0 || (c < 32 && !std::isspace(c))) return false;
   }
-  std::string head = data.substr(0, probe);
+  std::string head(data.substr(0, probe));
   for (auto& c : head) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return head.find("facet") != std::string::npos || head.find("endsolid") != std::string::npos;
 }
 
-TriangleSoup parse_binary(const std::string& path, const std::string& data, StlReadInfo& info) {
+TriangleSoup parse_binary(const std::string& path, std::string_view data, StlReadInfo& info) {
   if (data.size() < 84)
     throw InputError(path + ": not an STL file: " + std::to_string(data.size()) +
                      " bytes is shorter than a binary STL header (84 bytes) and it is not ASCII STL");
@@ -140,17 +192,28 @@ TriangleSoup parse_binary(const std::string& path, const std::string& data, StlR
   soup.points.reserve(count / 2 + 16);
   Welder welder(soup.points);
   welder.reserve(count / 2 + 16);
-  const char* rec = data.data() + 84;
-  for (std::uint32_t t = 0; t < count; ++t, rec += 50) {
-    float f[9];
-    std::memcpy(f, rec + 12, sizeof f);
-    for (int k = 0; k < 3; ++k) {
-      Vec3 p{f[3 * k], f[3 * k + 1], f[3 * k + 2]};
-      if (!finite(p))
-        throw InputError(path + ": triangle " + std::to_string(t) + " (byte offset " +
-                         std::to_string(84 + 50ull * t) + ") has a NaN or infinite coordinate");
-      soup.triangles[t][k] = welder.index_of(p);
+  // Corners are hashed a block ahead and their table slots prefetched: the table probe is a
+  // cache miss per new vertex, which dominates the read otherwise.
+  constexpr std::uint32_t kBlock = 16;
+  Vec3 corner[3 * kBlock];
+  std::uint64_t hashes[3 * kBlock];
+  for (std::uint32_t first = 0; first < count; first += kBlock) {
+    std::uint32_t n = std::min(kBlock, count - first);
+    const char* rec = data.data() + 84 + 50ull * first;
+    for (std::uint32_t t = 0; t < n; ++t, rec += 50) {
+      float f[9];
+      std::memcpy(f, rec + 12, sizeof f);
+      for (int k = 0; k < 3; ++k) {
+        Vec3 p{f[3 * k], f[3 * k + 1], f[3 * k + 2]};
+        if (!finite(p))
+          throw InputError(path + ": triangle " + std::to_string(first + t) + " (byte offset " +
+                           std::to_string(84 + 50ull * (first + t)) + ") has a NaN or infinite coordinate");
+        corner[3 * t + k] = Welder::canonical(p);
+        hashes[3 * t + k] = welder.prefetch(corner[3 * t + k]);
+      }
     }
+    for (std::uint32_t t = 0; t < n; ++t)
+      for (int k = 0; k < 3; ++k) soup.triangles[first + t][k] = welder.index_of(corner[3 * t + k], hashes[3 * t + k]);
   }
   info.format = StlFormat::Binary;
   info.raw_triangles = count;
@@ -159,7 +222,7 @@ TriangleSoup parse_binary(const std::string& path, const std::string& data, StlR
 
 class AsciiParser {
  public:
-  AsciiParser(const std::string& path, const std::string& data) : path_(path), data_(data) {}
+  AsciiParser(const std::string& path, std::string_view data) : path_(path), data_(data) {}
 
   TriangleSoup parse(StlReadInfo& info) {
     TriangleSoup soup;
@@ -225,7 +288,7 @@ class AsciiParser {
     if (pos_ >= data_.size()) return false;
     std::size_t b = pos_;
     while (pos_ < data_.size() && !std::isspace(static_cast<unsigned char>(data_[pos_]))) ++pos_;
-    tok.assign(data_, b, pos_ - b);
+    tok.assign(data_.data() + b, pos_ - b);
     return true;
   }
   std::string rest_of_line() {
@@ -234,7 +297,7 @@ class AsciiParser {
     while (pos_ < data_.size() && data_[pos_] != '\n' && data_[pos_] != '\r') ++pos_;
     std::size_t e = pos_;
     while (e > b && std::isspace(static_cast<unsigned char>(data_[e - 1]))) --e;
-    return data_.substr(b, e - b);
+    return std::string(data_.substr(b, e - b));
   }
   static bool keyword(const std::string& tok, const char* word) {
     std::size_t n = std::strlen(word);
@@ -259,7 +322,7 @@ class AsciiParser {
   }
 
   const std::string& path_;
-  const std::string& data_;
+  std::string_view data_;
   std::size_t pos_ = 0;
   std::size_t line_ = 1;
 };
@@ -274,7 +337,8 @@ Box3 TriangleSoup::bbox() const {
 }
 
 TriangleSoup read_stl(const std::string& path, StlReadInfo* info_out) {
-  std::string data = read_whole_file(path);
+  FileBytes file(path);
+  std::string_view data = file.view();
   if (data.empty()) throw InputError(path + ": empty file");
   StlReadInfo info;
   info.bytes = data.size();
@@ -285,7 +349,7 @@ TriangleSoup read_stl(const std::string& path, StlReadInfo* info_out) {
     std::memcpy(&count, data.data() + 80, 4);
     binary_size_matches = 84ull + 50ull * count == data.size();
   }
-  if (looks_ascii(data) && !(binary_size_matches && data.find('\0') != std::string::npos))
+  if (looks_ascii(data) && !(binary_size_matches && data.find('\0') != std::string_view::npos))
     soup = AsciiParser(path, data).parse(info);
   else
     soup = parse_binary(path, data, info);
