@@ -1,0 +1,61 @@
+// Mesh output: format chosen by file extension, every file written atomically (temporary file in
+// the same directory, renamed into place on success), so a failed run leaves no partial mesh.
+#pragma once
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace hulk {
+class HexMesh;
+}
+
+namespace hulk::io {
+
+struct WriteOptions {
+  bool compress = false;          // VTU: zlib blocks (vtkZLibDataCompressor)
+  int compression_level = 6;      // zlib level 1..9
+  int threads = 1;                // compression threads; output does not depend on it
+  std::string title = "hulk-robust mesh";  // legacy VTK title line, QA records
+  std::size_t fail_after_bytes = 0;  // testing aid: simulate an I/O error after this many bytes
+};
+
+enum class Format { Vtu, Vtk };
+
+// Format from the extension (case-insensitive); throws InputError naming the known ones.
+Format format_from_path(const std::string& path);
+const char* format_name(Format f);
+
+// Write `mesh` to `path` in the format its extension names.
+void write_mesh(const std::string& path, const HexMesh& mesh, const WriteOptions& opts = {});
+
+// A file that appears at `path` only on commit(): data goes to a unique temporary file in the
+// same directory (same file system, so the rename is atomic). Destruction without commit()
+// removes the temporary. Writes are buffered in large blocks. Errors throw std::runtime_error.
+class AtomicFile {
+ public:
+  explicit AtomicFile(const std::string& path, std::size_t fail_after_bytes = 0);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  void write(const void* data, std::size_t n);
+  void write(std::string_view s) { write(s.data(), s.size()); }
+  std::size_t bytes_written() const { return total_; }
+  void commit();
+  const std::string& temp_path() const { return temp_; }
+
+ private:
+  void flush();
+  void raw_write(const char* p, std::size_t n);
+  void discard() noexcept;
+
+  std::string path_, temp_;
+  int fd_ = -1;
+  bool committed_ = false;
+  std::size_t total_ = 0, fail_after_ = 0;
+  std::vector<char> buf_;
+  std::size_t used_ = 0;
+};
+
+}  // namespace hulk::io
