@@ -295,7 +295,7 @@ TEST_CASE("coarsening never breaks the balance", "[forest]") {
   }
 }
 
-TEST_CASE("refine flags at max level are dropped; ripple refines the coarse side", "[forest]") {
+TEST_CASE("refine flags at max level are dropped, ripple refines the coarse side", "[forest]") {
   Forest f = Forest(Box3{{0, 0, 0}, {1, 1, 1}}, 1, 1, 1, 8).refined_all(2);
   std::vector<std::int8_t> flags(f.size(), kRefine);
   Forest g = f.adapt(flags, {Balance::Vertex, 2});
