@@ -1,5 +1,7 @@
 // Forest adaptation: refinement closed by a balance ripple, safe coarsening, rebuild in one pass.
 #include <algorithm>
+#include <atomic>
+#include <thread>
 #include <stdexcept>
 #include <string>
 
@@ -54,16 +56,24 @@ struct Forest::Plan {
 };
 
 bool Forest::is_balanced(Balance mode) const {
-  for (std::size_t n = 0; n < leaves_.size(); ++n) {
-    const Octant& o = leaves_[n];
-    if (o.level < 2) continue;
-    bool ok = true;
-    outward_parent_octants(o, L_, mode, N_, [&](std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-      if (leaves_[find(x, y, z, n)].level + 1 < o.level) ok = false;
-    });
-    if (!ok) return false;
-  }
-  return true;
+  // Read-only and embarrassingly parallel: split by index ranges over the hardware threads.
+  std::atomic<bool> ok{true};
+  auto range = [&](std::size_t b, std::size_t e) {
+    for (std::size_t n = b; n < e && ok.load(std::memory_order_relaxed); ++n) {
+      const Octant& o = leaves_[n];
+      if (o.level < 2) continue;
+      outward_parent_octants(o, L_, mode, N_, [&](std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+        if (leaves_[find(x, y, z, n)].level + 1 < o.level) ok = false;
+      });
+    }
+  };
+  const std::size_t n = leaves_.size();
+  const std::size_t t = std::clamp<std::size_t>(n / 65536, 1, std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> pool;
+  for (std::size_t w = 1; w < t; ++w) pool.emplace_back(range, n * w / t, n * (w + 1) / t);
+  range(0, n / t);
+  for (auto& th : pool) th.join();
+  return ok;
 }
 
 Forest::Plan Forest::plan(std::span<const std::int8_t> flags, const AdaptOptions& opts) const {
