@@ -1,0 +1,386 @@
+// Overlaps between solids: do their interiors intersect? Touching (shared faces, edges,
+// vertices of adjacent formations) is not an overlap. Every verdict "overlap" rests on an exact
+// proof of a point in both interiors:
+//  - crossing: two triangles whose relative interiors cross transversally (positive-length
+//    intersection, each triangle strictly on both sides of the other's plane);
+//  - coincident: coplanar triangles overlapping in area with the same outward side;
+//  - wedge: at an edge both solids share, a face of one lies strictly inside the other's
+//    dihedral wedge;
+//  - inside vertex: a vertex of one solid strictly inside the other (one per shell, which finds
+//    containment, plus the vertices of every touching triangle pair);
+//  - witness: near a touching pair, a sample point strictly inside both (exact side tests).
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/box_intersection_d.h>
+
+#include <map>
+
+#include "check_internal.hpp"
+#include "check_kernel.hpp"
+
+namespace hulk {
+namespace {
+
+using detail::IdTri;
+using detail::K;
+using detail::P3;
+using EK = CGAL::Exact_predicates_exact_constructions_kernel;
+using Box = CGAL::Box_intersection_d::Box_with_handle_d<double, 3, const Tri*,
+                                                        CGAL::Box_intersection_d::ID_FROM_HANDLE>;
+
+struct SolidData {
+  detail::Prepared prep;
+  std::vector<Tri> gtris;  // triangles in global point ids (shared across solids)
+  struct Edge {
+    std::uint64_t key;       // (min gid << 32) | max gid
+    std::uint32_t t_up, t_down;  // triangle running min->max, and max->min
+    bool operator<(const Edge& o) const { return key < o.key; }
+  };
+  std::vector<Edge> edges;
+  std::vector<Box3> shell_box;
+  std::unique_ptr<detail::InsideTester> inside;
+  Box3 box;
+};
+
+IdTri id_tri(const SolidData& s, std::size_t t) {
+  const Tri& f = s.prep.tris[t];
+  return {{detail::to_p3(s.prep.points[f[0]]), detail::to_p3(s.prep.points[f[1]]),
+           detail::to_p3(s.prep.points[f[2]])},
+          s.gtris[t]};
+}
+
+// Two non-degenerate coplanar triangles: sign of their orientation in a common projection, and
+// whether their interiors overlap (no edge line weakly separates them).
+struct Coplanar {
+  bool same_orientation;
+  bool area_overlap;
+};
+Coplanar coplanar_relation(const IdTri& a, const IdTri& b) {
+  using P2 = K::Point_2;
+  auto proj = [](const P3& p, int drop) {
+    return drop == 0 ? P2(p.y(), p.z()) : drop == 1 ? P2(p.z(), p.x()) : P2(p.x(), p.y());
+  };
+  int drop = 0;
+  std::array<P2, 3> pa, pb;
+  CGAL::Orientation oa = CGAL::COLLINEAR;
+  for (drop = 0; drop < 3 && oa == CGAL::COLLINEAR; ++drop) {
+    for (int k = 0; k < 3; ++k) pa[k] = proj(a.p[k], drop);
+    oa = CGAL::orientation(pa[0], pa[1], pa[2]);
+  }
+  --drop;
+  for (int k = 0; k < 3; ++k) pb[k] = proj(b.p[k], drop);
+  CGAL::Orientation ob = CGAL::orientation(pb[0], pb[1], pb[2]);
+  Coplanar r{oa == ob, true};
+  if (oa == CGAL::CLOCKWISE) std::swap(pa[1], pa[2]);
+  if (ob == CGAL::CLOCKWISE) std::swap(pb[1], pb[2]);
+  auto separated = [](const std::array<P2, 3>& s, const std::array<P2, 3>& o) {
+    for (int e = 0; e < 3; ++e) {
+      bool all_out = true;
+      for (int k = 0; k < 3 && all_out; ++k)
+        all_out = CGAL::orientation(s[e], s[(e + 1) % 3], o[k]) != CGAL::LEFT_TURN;
+      if (all_out) return true;
+    }
+    return false;
+  };
+  r.area_overlap = !separated(pa, pb) && !separated(pb, pa);
+  return r;
+}
+
+bool positive_length_intersection(const IdTri& a, const IdTri& b) {
+  CGAL::Cartesian_converter<K, EK> conv;
+  auto res = CGAL::intersection(conv(K::Triangle_3(a.p[0], a.p[1], a.p[2])),
+                                conv(K::Triangle_3(b.p[0], b.p[1], b.p[2])));
+  if (!res) return false;
+  if (const EK::Segment_3* s = boost::get<EK::Segment_3>(&*res)) return !s->is_degenerate();
+  return false;
+}
+
+enum class PairKind { None, Crossing, Coincident, Contact };
+
+PairKind classify(const IdTri& a, const IdTri& b) {
+  int ia[3], ib[3];
+  const int n = detail::shared_corners(a, b, ia, ib);
+  if (n == 3) {
+    // Same cyclic order <=> same orientation.
+    const int j = ib[0];  // position in b of a's corner ia[0]
+    const bool same = b.id[(j + 1) % 3] == a.id[(ia[0] + 1) % 3];
+    return same ? PairKind::Coincident : PairKind::None;
+  }
+  if (n == 2) {
+    const P3& p = a.p[ia[0]];
+    const P3& q = a.p[ia[1]];
+    const P3& r = a.p[3 - ia[0] - ia[1]];
+    const P3& s = b.p[3 - ib[0] - ib[1]];
+    if (CGAL::orientation(p, q, r, s) != CGAL::COPLANAR) return PairKind::None;  // wedge test
+    if (CGAL::coplanar_orientation(p, q, r, s) != CGAL::POSITIVE) return PairKind::None;
+    return coplanar_relation(a, b).same_orientation ? PairKind::Coincident : PairKind::None;
+  }
+  if (n == 1 ? !detail::intersect_beyond_shared(a, b)
+             : !CGAL::do_intersect(K::Triangle_3(a.p[0], a.p[1], a.p[2]),
+                                   K::Triangle_3(b.p[0], b.p[1], b.p[2])))
+    return PairKind::None;
+  int pos_a = 0, neg_a = 0, pos_b = 0, neg_b = 0;
+  for (int k = 0; k < 3; ++k) {
+    auto o = CGAL::orientation(b.p[0], b.p[1], b.p[2], a.p[k]);
+    pos_a += o == CGAL::POSITIVE;
+    neg_a += o == CGAL::NEGATIVE;
+    o = CGAL::orientation(a.p[0], a.p[1], a.p[2], b.p[k]);
+    pos_b += o == CGAL::POSITIVE;
+    neg_b += o == CGAL::NEGATIVE;
+  }
+  if (pos_a + neg_a == 0) {
+    Coplanar c = coplanar_relation(a, b);
+    if (!c.area_overlap) return PairKind::Contact;
+    return c.same_orientation ? PairKind::Coincident : PairKind::None;
+  }
+  if (pos_a && neg_a && pos_b && neg_b && positive_length_intersection(a, b)) return PairKind::Crossing;
+  return PairKind::Contact;
+}
+
+// Is the point x strictly inside the solid's dihedral wedge at edge pq, whose faces are
+// (p, q, r1) and (q, p, r2), both outward oriented?
+bool inside_wedge(const P3& p, const P3& q, const P3& r1, const P3& r2, const P3& x) {
+  const auto c = CGAL::orientation(p, q, r1, r2);
+  const bool in1 = CGAL::orientation(p, q, r1, x) == CGAL::NEGATIVE;
+  const bool in2 = CGAL::orientation(q, p, r2, x) == CGAL::NEGATIVE;
+  if (c == CGAL::NEGATIVE) return in1 && in2;
+  if (c == CGAL::POSITIVE) return in1 || in2;
+  if (CGAL::coplanar_orientation(p, q, r1, r2) == CGAL::NEGATIVE) return in1;  // flat
+  return false;  // folded onto itself: a self-intersection, reported by check_solid
+}
+
+P3 third_corner(const SolidData& s, std::uint32_t t, std::uint64_t key) {
+  const std::uint32_t lo = static_cast<std::uint32_t>(key >> 32), hi = static_cast<std::uint32_t>(key);
+  for (int c = 0; c < 3; ++c)
+    if (s.gtris[t][c] != lo && s.gtris[t][c] != hi) return detail::to_p3(s.prep.points[s.prep.tris[t][c]]);
+  return P3();
+}
+
+P3 corner_by_gid(const SolidData& s, std::uint32_t t, std::uint32_t gid) {
+  for (int c = 0; c < 3; ++c)
+    if (s.gtris[t][c] == gid) return detail::to_p3(s.prep.points[s.prep.tris[t][c]]);
+  return P3();
+}
+
+void wedge_tests(const SolidData& A, const SolidData& B, Overlap& ov, std::size_t examples) {
+  std::size_t i = 0, j = 0;
+  while (i < A.edges.size() && j < B.edges.size()) {
+    if (A.edges[i].key < B.edges[j].key) { ++i; continue; }
+    if (B.edges[j].key < A.edges[i].key) { ++j; continue; }
+    const auto& ea = A.edges[i];
+    const auto& eb = B.edges[j];
+    const std::uint32_t lo = static_cast<std::uint32_t>(ea.key >> 32), hi = static_cast<std::uint32_t>(ea.key);
+    const P3 p = corner_by_gid(A, ea.t_up, lo), q = corner_by_gid(A, ea.t_up, hi);
+    const P3 ra1 = third_corner(A, ea.t_up, ea.key), ra2 = third_corner(A, ea.t_down, ea.key);
+    const P3 rb1 = third_corner(B, eb.t_up, eb.key), rb2 = third_corner(B, eb.t_down, eb.key);
+    auto note = [&](std::uint32_t ta, std::uint32_t tb) {
+      ++ov.wedge_edges;
+      detail::keep_smallest(ov.examples, {ta, tb}, examples);
+    };
+    if (inside_wedge(p, q, ra1, ra2, rb1)) note(ea.t_up, eb.t_up);
+    else if (inside_wedge(p, q, ra1, ra2, rb2)) note(ea.t_up, eb.t_down);
+    else if (inside_wedge(p, q, rb1, rb2, ra1)) note(ea.t_up, eb.t_up);
+    else if (inside_wedge(p, q, rb1, rb2, ra2)) note(ea.t_down, eb.t_up);
+    ++i;
+    ++j;
+  }
+}
+
+// Sample points near a triangle, on both sides of it (double constructions: each is only a
+// candidate, proven by exact side tests).
+std::vector<Vec3> witness_candidates(const SolidData& s, std::uint32_t t) {
+  Vec3 a = s.prep.points[s.prep.tris[t][0]], b = s.prep.points[s.prep.tris[t][1]],
+       c = s.prep.points[s.prep.tris[t][2]];
+  Vec3 g = (1.0 / 3.0) * (a + b + c);
+  Vec3 n = cross(b - a, c - a);
+  double len = std::sqrt(dot(n, n));
+  double size = std::sqrt(std::max({dot(b - a, b - a), dot(c - a, c - a), dot(c - b, c - b)}));
+  std::vector<Vec3> out{g};
+  if (len > 0)
+    for (double f : {1e-6, 1e-3})
+      for (double sg : {-1.0, 1.0}) out.push_back(g + (sg * f * size / len) * n);
+  return out;
+}
+
+}  // namespace
+
+std::string Overlap::kind() const {
+  std::vector<std::string> parts;
+  if (crossing_pairs) parts.push_back("surfaces cross");
+  if (coincident_pairs) parts.push_back("coincident faces on the same side");
+  if (wedge_edges) parts.push_back("a face enters the other solid at a shared edge");
+  if (a_in_b && !crossing_pairs && !coincident_pairs && !wedge_edges) parts.push_back("first lies inside second");
+  else if (b_in_a && !crossing_pairs && !coincident_pairs && !wedge_edges) parts.push_back("second lies inside first");
+  else if (a_in_b || b_in_a) parts.push_back("vertices inside the other solid");
+  if (witness_points && parts.empty()) parts.push_back("interiors meet near a touching contact");
+  std::string s;
+  for (auto& p : parts) s += (s.empty() ? "" : "; ") + p;
+  return s;
+}
+
+OverlapReport check_overlaps(const std::vector<TriangleSoup>& solids,
+                             const std::vector<SolidCheck>& checks, const CheckOptions& opt) {
+  OverlapReport rep;
+  std::vector<std::unique_ptr<SolidData>> data(solids.size());
+  std::vector<std::size_t> active;
+  for (std::size_t i = 0; i < solids.size(); ++i) {
+    const SolidCheck& c = checks.at(i);
+    if (c.triangles == 0 || !c.closed() || !c.manifold() || !c.oriented() || c.volume_sign <= 0) {
+      rep.skipped.push_back(i);
+      continue;
+    }
+    active.push_back(i);
+  }
+  if (active.size() < 2) return rep;
+
+  // Global exact welding across solids, so shared interface points get one id.
+  std::vector<std::pair<Vec3, std::uint64_t>> all;
+  for (std::size_t i : active) {
+    data[i] = std::make_unique<SolidData>();
+    SolidCheck scratch;
+    detail::analyze_topology(solids[i], opt, data[i]->prep, scratch);
+    data[i]->box = checks[i].bbox;
+    for (std::size_t p = 0; p < data[i]->prep.points.size(); ++p) all.push_back({data[i]->prep.points[p], (std::uint64_t(i) << 32) | p});
+  }
+  std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) {
+    return std::tie(a.first.x, a.first.y, a.first.z, a.second) < std::tie(b.first.x, b.first.y, b.first.z, b.second);
+  });
+  std::vector<std::vector<std::uint32_t>> gid(solids.size());
+  for (std::size_t i : active) gid[i].resize(data[i]->prep.points.size());
+  std::uint32_t next = 0;
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    if (k > 0 && !(all[k].first == all[k - 1].first)) ++next;
+    gid[all[k].second >> 32][all[k].second & 0xffffffffu] = next;
+  }
+  for (std::size_t i : active) {
+    SolidData& s = *data[i];
+    const std::size_t nt = s.prep.tris.size();
+    s.gtris.resize(nt);
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> half;  // key, triangle (+ up bit)
+    half.reserve(3 * nt);
+    s.shell_box.assign(s.prep.shells, Box3{});
+    for (std::size_t t = 0; t < nt; ++t) {
+      for (int c = 0; c < 3; ++c) s.gtris[t][c] = gid[i][s.prep.tris[t][c]];
+      if (s.prep.shell[t] == detail::kNone) continue;
+      for (int c = 0; c < 3; ++c) s.shell_box[s.prep.shell[t]].add(s.prep.points[s.prep.tris[t][c]]);
+      for (int c = 0; c < 3; ++c) {
+        std::uint64_t u = s.gtris[t][c], v = s.gtris[t][(c + 1) % 3];
+        half.push_back({(std::min(u, v) << 32) | std::max(u, v), static_cast<std::uint32_t>(2 * t + (u < v))});
+      }
+    }
+    std::sort(half.begin(), half.end());
+    for (std::size_t k = 0; k + 1 < half.size(); k += 2) {  // closed, manifold, oriented
+      std::uint32_t x = half[k].second, y = half[k + 1].second;
+      if (x & 1) std::swap(x, y);
+      s.edges.push_back({half[k].first, y >> 1, x >> 1});
+    }
+  }
+
+  auto tester = [&](std::size_t i) -> const detail::InsideTester& {
+    if (!data[i]->inside) data[i]->inside = std::make_unique<detail::InsideTester>(data[i]->prep.points, data[i]->prep.tris, std::vector<std::uint32_t>{});
+    return *data[i]->inside;
+  };
+  auto boxes_of = [](const SolidData& s, const Box3& other) {
+    std::vector<Box> out;
+    for (std::size_t t = 0; t < s.prep.tris.size(); ++t) {
+      if (s.prep.skip[t]) continue;
+      Box3 b;
+      for (int c = 0; c < 3; ++c) b.add(s.prep.points[s.prep.tris[t][c]]);
+      if (b.lo.x > other.hi.x || b.lo.y > other.hi.y || b.lo.z > other.hi.z || b.hi.x < other.lo.x ||
+          b.hi.y < other.lo.y || b.hi.z < other.lo.z)
+        continue;
+      out.emplace_back(CGAL::Bbox_3(b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z), &s.prep.tris[t]);
+    }
+    return out;
+  };
+  auto boxes_meet = [](const Box3& a, const Box3& b) {
+    for (int d = 0; d < 3; ++d)
+      if (a.lo[d] > b.hi[d] || b.lo[d] > a.hi[d]) return false;
+    return true;
+  };
+
+  for (std::size_t x = 0; x < active.size(); ++x)
+    for (std::size_t y = x + 1; y < active.size(); ++y) {
+      const std::size_t ia = active[x], ib = active[y];
+      const SolidData& A = *data[ia];
+      const SolidData& B = *data[ib];
+      if (!boxes_meet(A.box, B.box)) continue;
+      ++rep.pairs_checked;
+      Overlap ov;
+      ov.a = ia;
+      ov.b = ib;
+      std::vector<std::array<std::uint32_t, 2>> contacts;
+      std::vector<Box> ba = boxes_of(A, B.box), bb = boxes_of(B, A.box);
+      const Tri* base_a = A.prep.tris.data();
+      const Tri* base_b = B.prep.tris.data();
+      CGAL::box_intersection_d(ba.begin(), ba.end(), bb.begin(), bb.end(), [&](const Box& p, const Box& q) {
+        std::uint32_t ta = static_cast<std::uint32_t>(p.handle() - base_a), tb = static_cast<std::uint32_t>(q.handle() - base_b);
+        switch (classify(id_tri(A, ta), id_tri(B, tb))) {
+          case PairKind::Crossing:
+            ++ov.crossing_pairs;
+            detail::keep_smallest(ov.examples, {ta, tb}, opt.examples);
+            break;
+          case PairKind::Coincident:
+            ++ov.coincident_pairs;
+            detail::keep_smallest(ov.examples, {ta, tb}, opt.examples);
+            break;
+          case PairKind::Contact: contacts.push_back({ta, tb}); break;
+          case PairKind::None: break;
+        }
+      });
+      wedge_tests(A, B, ov, opt.examples);
+      std::sort(contacts.begin(), contacts.end());
+
+      // Vertices strictly inside the other solid: one per shell (containment), then the
+      // vertices of touching pairs.
+      auto probe_shells = [&](const SolidData& S, std::size_t other, bool& flag) {
+        const SolidData& O = *data[other];
+        std::vector<std::uint8_t> done(S.prep.shells, 0);
+        std::vector<int> tries(S.prep.shells, 0);
+        for (std::size_t t = 0; t < S.prep.tris.size(); ++t) {
+          std::uint32_t sh = S.prep.shell[t];
+          if (sh == detail::kNone || done[sh]) continue;
+          if (!boxes_meet(S.shell_box[sh], O.box)) { done[sh] = 1; continue; }
+          for (int c = 0; c < 3 && !done[sh]; ++c) {
+            int side = tester(other).side(S.prep.points[S.prep.tris[t][c]]);
+            if (side != 0 || ++tries[sh] > 64) done[sh] = 1;
+            if (side > 0) { flag = true; ++ov.inside_vertices; }
+          }
+        }
+      };
+      probe_shells(A, ib, ov.a_in_b);
+      probe_shells(B, ia, ov.b_in_a);
+      const bool proven0 = ov.crossing_pairs || ov.coincident_pairs || ov.wedge_edges || ov.a_in_b || ov.b_in_a;
+      if (!proven0 && !contacts.empty()) {
+        std::vector<std::uint32_t> va, vb;
+        for (auto& c : contacts) {
+          for (int k = 0; k < 3; ++k) va.push_back(A.prep.tris[c[0]][k]);
+          for (int k = 0; k < 3; ++k) vb.push_back(B.prep.tris[c[1]][k]);
+        }
+        for (auto* v : {&va, &vb}) {
+          std::sort(v->begin(), v->end());
+          v->erase(std::unique(v->begin(), v->end()), v->end());
+        }
+        for (auto v : va)
+          if (tester(ib).side(A.prep.points[v]) > 0) { ov.a_in_b = true; ++ov.inside_vertices; }
+        for (auto v : vb)
+          if (tester(ia).side(B.prep.points[v]) > 0) { ov.b_in_a = true; ++ov.inside_vertices; }
+        constexpr std::size_t kMaxWitnessPairs = 2000;
+        for (std::size_t k = 0; k < contacts.size() && k < kMaxWitnessPairs && !ov.a_in_b && !ov.b_in_a && !ov.witness_points; ++k) {
+          for (int side = 0; side < 2 && !ov.witness_points; ++side) {
+            auto cands = side == 0 ? witness_candidates(A, contacts[k][0]) : witness_candidates(B, contacts[k][1]);
+            for (const Vec3& w : cands)
+              if (tester(ia).side(w) > 0 && tester(ib).side(w) > 0) {
+                ++ov.witness_points;
+                detail::keep_smallest(ov.examples, {contacts[k][0], contacts[k][1]}, opt.examples);
+                break;
+              }
+          }
+        }
+      }
+      if (ov.crossing_pairs || ov.coincident_pairs || ov.wedge_edges || ov.a_in_b || ov.b_in_a || ov.witness_points)
+        rep.overlaps.push_back(std::move(ov));
+    }
+  return rep;
+}
+
+}  // namespace hulk
