@@ -41,21 +41,25 @@ double fold(double x, double y) {
   return 0.55 * dome + 0.30 * waves + 0.15 * third;
 }
 
-// Interface k (0 = bottom plane, layers = top plane) of a block whose stratigraphy is slipped
-// `throw_` down-dip. Between neighbours the fold amplitude changes by at most pi*S/layers and
-// the individual term by 2*0.04 of a layer, so every formation keeps >= ~0.29 of its nominal
-// thickness (>= ~0.13 for the thinned bottom formation of the slipped block).
+// Interface k (0 = bottom plane, layers = top plane). The reference stratigraphy has interface
+// k at depth k * dz plus a fold whose amplitude 0.15 H sin^2(pi k dz / H) vanishes at both box
+// planes; between neighbours it changes by at most 0.15 pi dz, the individual term by 0.08 dz, so
+// every reference formation keeps >= 0.45 of its nominal thickness. A block slipped `throw_`
+// down-dip is the reference translated by (-dip * throw_, 0, -throw_) (a rigid slip along the
+// fault); with throw_ = dz / 2 its thinned bottom formation keeps >= 0.1 dz (checked below).
 struct Stratigraphy {
   int layers;
   double throw_;
+  double reference(int k, double x, double y) const {
+    const double dz = kH / layers, amp = 0.15 * kH;
+    double s = std::sin(kPi * k / layers);
+    double own = 0.04 * dz * std::sin(2 * kPi * x / 1300 + 1.7 * k) * std::sin(2 * kPi * y / 900 + 0.9 * k);
+    return kZmin + k * dz + amp * s * s * fold(x, y) + own;
+  }
   double z(int k, double x, double y) const {
     if (k == 0) return kZmin;
     if (k == layers) return kZmax;
-    const double dz = kH / layers, amp = 0.2 * kH;
-    double xs = x + kDip * throw_;  // the block moved down-dip: sample where it came from
-    double s = k * dz - throw_;
-    double own = 0.04 * dz * std::sin(2 * kPi * xs / 1300 + 1.7 * k) * std::sin(2 * kPi * y / 900 + 0.9 * k);
-    return kZmin + s + amp * std::sin(kPi * s / kH) * fold(xs, y) + own;
+    return reference(k, x + kDip * throw_, y) - throw_;
   }
 };
 
@@ -102,7 +106,7 @@ std::vector<Block> make_blocks(bool faulted, int layers, int resolution) {
 }
 
 // Samples interface k of a block: on a fan column the point solves z = z_k(x(z), y) (a
-// contraction: |slope * dz/dx| <= 0.5 * ~1.2 < 1), then z is snapped and x recomputed from it.
+// contraction: |slope * dz/dx| <= 0.5 * ~1 < 1), then z is snapped and x recomputed from it.
 Grid sample(const Block& b, int k, const std::vector<double>& ys) {
   Grid g;
   g.nc = static_cast<int>(b.cols.size());

@@ -18,9 +18,9 @@ const char* kDescription =
     "  basin    LAYERS folded formations tiling the box, shared interface vertices\n"
     "  faulted  the basin cut by an inclined normal fault; every formation has two parts\n"
     "Triangles vs resolution r (L layers, ny = round(3r/4)):\n"
-    "  dike     4r^2 + 8r (r rounded up to even)       r=64: 16,896   r=1732: 12.0M\n"
-    "  basin    L(4 r ny + 4r + 4ny)                   L=5 r=40: 24,700   r=895: 12.0M\n"
-    "  faulted  about 1.25 x basin                     L=5 r=40: 31,560   r=800: 12.0M\n"
+    "  dike     4r^2 + 8r (r rounded up to even)   r=64: 16,896       r=1732: 12,013,152\n"
+    "  basin    L(4 r ny + 4r + 4ny)               L=5 r=32: 16,480   r=893: 11,997,460\n"
+    "  faulted  about 1.25 x basin                 L=5 r=40: 32,200   r=800: 12,044,000\n"
     "Use --target-triangles T to pick the resolution nearest to T triangles.";
 
 }  // namespace

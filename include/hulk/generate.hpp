@@ -13,9 +13,11 @@
 //   thickness. Each formation is two closed parts ("_west", "_east") sharing one material.
 //
 // Triangles vs resolution r (exact formulas, see generated_triangle_count):
-// - dike (r rounded up to even): 4 r^2 + 8 r                        e.g. r=64: 16,896; r=1732: ~12.0M
-// - basin, L layers, ny = round(3 r / 4): L (4 r ny + 4 r + 4 ny)  e.g. L=5, r=40: 24,700; r=895: ~12.0M
-// - faulted, L layers: about 1.25 x the basin at the same r      e.g. L=5, r=40: ~31k; r=800: ~12M
+// - dike (r rounded up to even): 4 r^2 + 8 r                 r=64: 16,896    r=1732: 12,013,152
+// - basin, L layers, ny = round(3r/4): L (4 r ny + 4 r + 4 ny) L=5: r=32: 16,480  r=40: 25,400
+//                                                            r=893: 11,997,460
+// - faulted, L layers: 2 L (4 c ny + 4 c + 4 ny) with c = round(500/h) + round(2000/h) columns
+//   per block, h = 4000/r: about 1.25 x the basin.          L=5: r=40: 32,200  r=800: 12,044,000
 #pragma once
 #include <cstddef>
 #include <string>
