@@ -1,0 +1,352 @@
+// Fragments with implicit vertices: exact classification against a splitting plane and cutting.
+#include "bsp_fragment.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+namespace hulk::bspi {
+
+namespace {
+std::uint32_t find(std::vector<std::uint32_t>& uf, std::uint32_t x) {
+  while (uf[x] != x) x = uf[x] = uf[uf[x]];
+  return x;
+}
+}  // namespace
+
+void FragmentStore::prepare() {
+  nT_ = static_cast<std::uint32_t>(D.tris.size());
+  nP_ = static_cast<std::uint32_t>(D.points.size());
+  // Plane classes: union edge-adjacent triangles that are exactly coplanar.
+  std::vector<std::uint32_t> uf(nT_);
+  std::iota(uf.begin(), uf.end(), 0u);
+  {
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> e;
+    e.reserve(3 * static_cast<std::size_t>(nT_));
+    for (std::uint32_t t = 0; t < nT_; ++t)
+      for (int k = 0; k < 3; ++k) {
+        std::uint64_t a = D.tris[t][k], b = D.tris[t][(k + 1) % 3];
+        if (a > b) std::swap(a, b);
+        e.push_back({(a << 32) | b, 3 * t + k});
+      }
+    std::sort(e.begin(), e.end());
+    nbr_.assign(3 * static_cast<std::size_t>(nT_), kNoNbr);
+    for (std::size_t i = 0; i < e.size();) {
+      std::size_t j = i;
+      while (j < e.size() && e[j].first == e[i].first) ++j;
+      for (std::size_t x = i; x < j; ++x)
+        for (std::size_t y = x + 1; y < j; ++y) {
+          std::uint32_t tx = e[x].second / 3, ty = e[y].second / 3;
+          if (nbr_[e[x].second] == kNoNbr) nbr_[e[x].second] = ty;
+          if (nbr_[e[y].second] == kNoNbr) nbr_[e[y].second] = tx;
+          std::int8_t sx = D.shape[tx], sy = D.shape[ty];
+          bool coplanar;
+          if (sx >= 0 || sy >= 0) {
+            // Axis-aligned planes sharing an edge coincide iff they have the same axis.
+            coplanar = sx >= 0 && sy >= 0 && (sx & 3) == (sy & 3);
+          } else {
+            const Tri& a = D.tris[tx];
+            const Tri& b = D.tris[ty];
+            int k = (e[y].second % 3 + 2) % 3;  // corner of ty opposite the shared edge
+            coplanar = orient3d(D.points[a[0]], D.points[a[1]], D.points[a[2]], D.points[b[k]],
+                                fallbacks) == 0;
+          }
+          if (coplanar) uf[find(uf, tx)] = find(uf, ty);
+        }
+      i = j;
+    }
+  }
+  cls_.assign(nT_, 0);
+  std::vector<std::uint32_t> id(nT_, kNoNbr);
+  nC_ = 0;
+  for (std::uint32_t t = 0; t < nT_; ++t) {
+    std::uint32_t r = find(uf, t);
+    if (id[r] == kNoNbr) id[r] = nC_++;
+    cls_[t] = id[r];
+  }
+  for (std::uint32_t t = 0; t < nT_; ++t)
+    for (int k = 0; k < 3; ++k) {
+      std::uint32_t& n = nbr_[3 * t + k];
+      n = n == kNoNbr ? cls_[t] : cls_[n];
+    }
+  D.stats.plane_classes = nC_;
+  stamp_.assign(nP_, 0);
+  memo_.assign(nP_, 0);
+}
+
+void FragmentStore::push_triangle(std::vector<std::uint32_t>& buf, std::uint32_t t) const {
+  const Tri& tr = D.tris[t];
+  buf.insert(buf.end(), {t, 3u, tr[0], kEdgeBit | 0u, tr[1], kEdgeBit | 1u, tr[2], kEdgeBit | 2u});
+}
+
+void FragmentStore::offsets(const std::vector<std::uint32_t>& buf, std::vector<std::uint32_t>& out) const {
+  out.clear();
+  for (std::size_t p = 0; p < buf.size(); p += 2 + 2 * buf[p + 1]) out.push_back(static_cast<std::uint32_t>(p));
+}
+
+Vec3 FragmentStore::centroid(const std::uint32_t* f) const {
+  Vec3 s;
+  for (std::uint32_t i = 0; i < f[1]; ++i) s = s + pos(f[2 + 2 * i]);
+  return (1.0 / f[1]) * s;
+}
+
+void FragmentStore::coordinate_bracket(const std::vector<std::uint32_t>& buf, int axis, double m,
+                                       double& lo, double& hi) const {
+  lo = -std::numeric_limits<double>::infinity();
+  hi = std::numeric_limits<double>::infinity();
+  for (std::size_t p = 0; p < buf.size(); p += 2 + 2 * buf[p + 1])
+    for (std::uint32_t i = 0; i < buf[p + 1]; ++i) {
+      double x = pos(buf[p + 2 + 2 * i])[axis];
+      if (x <= m)
+        lo = std::max(lo, x);
+      else
+        hi = std::min(hi, x);
+    }
+}
+
+double FragmentStore::score(const std::vector<std::uint32_t>& buf, const std::vector<std::uint32_t>& offs,
+                            std::uint32_t t) const {
+  const Tri& tr = D.tris[t];
+  Vec3 a = D.points[tr[0]];
+  Vec3 n = cross(D.points[tr[1]] - a, D.points[tr[2]] - a);
+  double tol = 1e-12 * (std::fabs(n.x) + std::fabs(n.y) + std::fabs(n.z));
+  std::uint32_t c = cls_[t];
+  int front = 0, back = 0, cuts = 0;
+  for (std::uint32_t o : offs) {
+    const std::uint32_t* f = &buf[o];
+    if (cls_[f[0]] == c) continue;
+    bool pos_ = false, neg = false;
+    for (std::uint32_t i = 0; i < f[1]; ++i) {
+      Vec3 q = pos(f[2 + 2 * i]) - a;
+      double s = dot(n, q);
+      double scale = tol * (std::fabs(q.x) + std::fabs(q.y) + std::fabs(q.z));
+      pos_ |= s > scale;
+      neg |= s < -scale;
+    }
+    if (pos_ && neg)
+      ++cuts;
+    else if (pos_)
+      ++front;
+    else
+      ++back;
+  }
+  return 3.0 * cuts + std::abs(front - back);
+}
+
+void FragmentStore::set_plane(std::uint32_t id) {
+  H_ = plane(id);
+  hid_ = id;
+  hcls_ = class_of(id);
+  if (++cur_ == 0) {  // stamp wrap-around: forget every memo
+    std::fill(stamp_.begin(), stamp_.end(), 0u);
+    cur_ = 1;
+  }
+}
+
+int FragmentStore::vside(std::uint32_t v) {
+  if (stamp_[v] == cur_) return memo_[v];
+  int s;
+  if (v < nP_) {
+    s = side_of_point(H_, D.points[v], fallbacks);
+  } else {
+    const SplitVertex x = sv_[v - nP_];
+    if (x.kind == 0) {
+      // On the input edge, strictly between its ends: the ends decide unless they disagree.
+      std::uint32_t a = D.tris[x.t][x.k], b = D.tris[x.t][(x.k + 1) % 3];
+      if (hcls_ == cls_[x.t] || hcls_ == nbr_[3 * x.t + x.k] || hcls_ == class_of(x.h)) {
+        s = 0;
+      } else {
+        int sa = vside(a), sb = vside(b);
+        if (sa == sb || sb == 0)
+          s = sa;
+        else if (sa == 0)
+          s = sb;
+        else
+          s = side_of_edge_point(D.points[a], D.points[b], plane(x.h), H_, fallbacks);
+      }
+    } else if (hcls_ == cls_[x.t] || hcls_ == class_of(x.r) || hcls_ == class_of(x.h)) {
+      s = 0;
+    } else {
+      s = side_of_three_point(plane(x.t), plane(x.r), plane(x.h), H_, fallbacks);
+    }
+  }
+  stamp_[v] = cur_;
+  memo_[v] = static_cast<std::int8_t>(s);
+  return s;
+}
+
+// 1 front, -1 back, 0 in the plane, 2 cut (vertex signs left in sg_).
+int FragmentStore::classify(const std::uint32_t* f) {
+  // A fragment lies inside its source triangle: if the triangle does not straddle the plane,
+  // neither does the fragment, and its made vertices need no look.
+  const Tri& tr = D.tris[f[0]];
+  int s0 = vside(tr[0]), s1 = vside(tr[1]), s2 = vside(tr[2]);
+  bool pos = s0 > 0 || s1 > 0 || s2 > 0, neg = s0 < 0 || s1 < 0 || s2 < 0;
+  if (!(pos && neg)) return pos ? 1 : (neg ? -1 : 0);
+  std::uint32_t n = f[1];
+  sg_.resize(n);
+  pos = neg = false;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    int s = vside(f[2 + 2 * i]);
+    sg_[i] = static_cast<std::int8_t>(s);
+    pos |= s > 0;
+    neg |= s < 0;
+  }
+  if (pos && neg) return 2;
+  return pos ? 1 : (neg ? -1 : 0);
+}
+
+std::uint32_t FragmentStore::new_vertex(std::uint32_t t, std::uint32_t support) {
+  SplitVertex x{};
+  x.t = t;
+  x.h = hid_;
+  Vec3 ap;  // approximate position, for splitter heuristics only
+  if (support & kEdgeBit) {
+    x.kind = 0;
+    x.k = static_cast<std::uint8_t>(support & 3u);
+    Vec3 a = D.points[D.tris[t][x.k]], b = D.points[D.tris[t][(x.k + 1) % 3]];
+    double da, db;
+    if (H_.axis >= 0) {
+      da = H_.sgn * (a[H_.axis] - H_.value);
+      db = H_.sgn * (b[H_.axis] - H_.value);
+    } else {
+      Vec3 n = cross(H_.b - H_.a, H_.c - H_.a);
+      da = dot(n, a - H_.a);
+      db = dot(n, b - H_.a);
+    }
+    double u = da - db != 0 ? da / (da - db) : 0.5;
+    u = std::clamp(u, 0.0, 1.0);
+    ap = a + u * (b - a);
+  } else {
+    x.kind = 1;
+    x.r = support;
+    // Rough position: solve the 3x3 system in doubles; fall back to the centroid of t.
+    PlaneD p[3] = {plane(t), plane(support), H_};
+    Vec3 n[3];
+    double d[3];
+    for (int i = 0; i < 3; ++i) {
+      if (p[i].axis >= 0) {
+        n[i] = Vec3{};
+        n[i][p[i].axis] = 1;
+        d[i] = p[i].value;
+      } else {
+        n[i] = cross(p[i].b - p[i].a, p[i].c - p[i].a);
+        d[i] = dot(n[i], p[i].a);
+      }
+    }
+    Vec3 c12 = cross(n[1], n[2]), c20 = cross(n[2], n[0]), c01 = cross(n[0], n[1]);
+    double det = dot(n[0], c12);
+    const Tri& tr = D.tris[t];
+    ap = (1.0 / 3.0) * (D.points[tr[0]] + D.points[tr[1]] + D.points[tr[2]]);
+    if (det != 0 && std::isfinite(det)) {
+      Vec3 q = (1.0 / det) * (d[0] * c12 + d[1] * c20 + d[2] * c01);
+      if (std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z)) ap = q;
+    }
+  }
+  sv_.push_back(x);
+  approx_.push_back(ap);
+  stamp_.push_back(cur_);
+  memo_.push_back(0);  // it lies in the current plane
+  return nP_ + static_cast<std::uint32_t>(sv_.size() - 1);
+}
+
+// Cuts a fragment in two along the current plane (signs in sg_). Edge supports: a piece keeps
+// the support of every original edge it keeps part of; the new edge lies in the plane.
+void FragmentStore::cut(const std::uint32_t* f, std::vector<std::uint32_t>& front,
+                        std::vector<std::uint32_t>& back) {
+  std::uint32_t t = f[0], n = f[1];
+  tmp_f_.clear();
+  tmp_b_.clear();
+  for (std::uint32_t i = 0; i < n; ++i) {
+    std::uint32_t j = (i + 1) % n;
+    std::uint32_t v = f[2 + 2 * i], e = f[3 + 2 * i];
+    int si = sg_[i], sj = sg_[j];
+    if (si >= 0) tmp_f_.insert(tmp_f_.end(), {v, (si == 0 && sj < 0) ? hid_ : e});
+    if (si <= 0) tmp_b_.insert(tmp_b_.end(), {v, (si == 0 && sj > 0) ? hid_ : e});
+    if (si * sj < 0) {
+      std::uint32_t x = new_vertex(t, e);
+      tmp_f_.insert(tmp_f_.end(), {x, si > 0 ? hid_ : e});
+      tmp_b_.insert(tmp_b_.end(), {x, si < 0 ? hid_ : e});
+    }
+  }
+  front.insert(front.end(), {t, static_cast<std::uint32_t>(tmp_f_.size() / 2)});
+  front.insert(front.end(), tmp_f_.begin(), tmp_f_.end());
+  back.insert(back.end(), {t, static_cast<std::uint32_t>(tmp_b_.size() / 2)});
+  back.insert(back.end(), tmp_b_.begin(), tmp_b_.end());
+}
+
+Partition FragmentStore::run(const std::vector<std::uint32_t>& buf, bool absorb_class,
+                             std::vector<std::uint32_t>& front, std::vector<std::uint32_t>& back) {
+  Partition p;
+  if (absorb_class) {
+    // Every corner of a triangle in the splitter's plane class is in the plane: say so before
+    // any arithmetic, so neighbours touching them need no exact evaluation.
+    for (std::size_t o = 0; o < buf.size(); o += 2 + 2 * buf[o + 1])
+      if (cls_[buf[o]] == hcls_)
+        for (std::uint32_t v : D.tris[buf[o]]) {
+          stamp_[v] = cur_;
+          memo_[v] = 0;
+        }
+  }
+  for (std::size_t o = 0; o < buf.size(); o += 2 + 2 * buf[o + 1]) {
+    const std::uint32_t* f = &buf[o];
+    std::size_t len = 2 + 2 * f[1];
+    if (absorb_class && cls_[f[0]] == hcls_) {
+      ++p.coplanar;
+      continue;
+    }
+    switch (classify(f)) {
+      case 1:
+        front.insert(front.end(), f, f + len);
+        ++p.front;
+        break;
+      case -1:
+        back.insert(back.end(), f, f + len);
+        ++p.back;
+        break;
+      case 0:
+        ++p.coplanar;
+        break;
+      default:
+        cut(f, front, back);
+        ++p.front;
+        ++p.back;
+        ++D.stats.split_fragments;
+        break;
+    }
+  }
+  return p;
+}
+
+Partition FragmentStore::partition(const std::vector<std::uint32_t>& buf, std::uint32_t t,
+                                   std::vector<std::uint32_t>& front, std::vector<std::uint32_t>& back) {
+  set_plane(t);
+  return run(buf, true, front, back);
+}
+
+Partition FragmentStore::partition_free(const std::vector<std::uint32_t>& buf, int axis, double value,
+                                        std::vector<std::uint32_t>& front,
+                                        std::vector<std::uint32_t>& back) {
+  D.free_planes.push_back({value, axis});
+  undo_sv_ = sv_.size();
+  undo_splits_ = D.stats.split_fragments;
+  set_plane(nT_ + static_cast<std::uint32_t>(D.free_planes.size() - 1));
+  return run(buf, false, front, back);
+}
+
+void FragmentStore::undo_free() {
+  D.free_planes.pop_back();
+  sv_.resize(undo_sv_);
+  approx_.resize(undo_sv_);
+  stamp_.resize(nP_ + undo_sv_);
+  memo_.resize(nP_ + undo_sv_);
+  D.stats.split_fragments = undo_splits_;
+}
+
+std::size_t FragmentStore::bytes() const {
+  return sv_.capacity() * sizeof(SplitVertex) + approx_.capacity() * sizeof(Vec3) +
+         stamp_.capacity() * 5 + cls_.capacity() * 4 + nbr_.capacity() * 4;
+}
+
+}  // namespace hulk::bspi

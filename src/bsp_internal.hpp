@@ -1,0 +1,95 @@
+// Internal to the bsp module: plane descriptions and the exact predicates on implicit points.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+#include "hulk/geometry.hpp"
+
+namespace hulk::bspi {
+
+// A plane as the predicates see it: through three input points (a, b, c), or axis-aligned:
+// sgn * (x[axis] - value), sgn = +-1. Triangle planes that happen to be axis-aligned use the
+// second form, which makes input points exact comparisons (layered models are full of them).
+struct PlaneD {
+  Vec3 a, b, c;
+  int axis = -1;
+  int sgn = 1;
+  double value = 0;
+};
+
+// Sign (+1 front / -1 back / 0 on) of an input point. *fallbacks counts filter failures.
+int side_of_point(const PlaneD& q, Vec3 p, std::size_t& fallbacks);
+// Sign of the point where input line (a,b) meets plane p (a, b strictly on opposite sides).
+int side_of_edge_point(Vec3 a, Vec3 b, const PlaneD& p, const PlaneD& q, std::size_t& fallbacks);
+// Sign of the common point of three independent planes.
+int side_of_three_point(const PlaneD& f, const PlaneD& p1, const PlaneD& p2, const PlaneD& q,
+                        std::size_t& fallbacks);
+
+// Filtered orient3d with exact (CGAL Epick) fallback; +1 when p is on the side where
+// (b-a)x(c-a) points.
+int orient3d(Vec3 a, Vec3 b, Vec3 c, Vec3 p, std::size_t& fallbacks);
+// Sign of the 2D orientation of (a,b,c) projected by dropping `axis`, oriented so that it is the
+// `axis` component of (b-a)x(c-a).
+int orient2d_axis(Vec3 a, Vec3 b, Vec3 c, int axis);
+
+// Builds the predicate form of a triangle's plane (detects axis-aligned planes).
+PlaneD triangle_plane(Vec3 a, Vec3 b, Vec3 c);
+
+}  // namespace hulk::bspi
+
+#include <vector>
+
+#include "hulk/bsp.hpp"
+
+namespace hulk::bspi {
+
+// Child links: a node index, or one of the two leaf labels.
+constexpr std::uint32_t kLeafOut = 0xFFFFFFFEu;
+constexpr std::uint32_t kLeafIn = 0xFFFFFFFFu;
+// Node::plane with this bit set: index of a free axis-aligned plane; else a triangle index.
+constexpr std::uint32_t kFreeBit = 0x80000000u;
+
+struct Node {
+  std::uint32_t plane, front, back;  // 12 bytes
+};
+struct FreePlane {
+  double value;
+  int axis;
+};
+
+// Per-triangle plane shape: -1 general, else axis + 4 if the normal points to -axis.
+inline PlaneD plane_of_triangle(const std::vector<Vec3>& pts, const Tri& t, std::int8_t code) {
+  PlaneD p;
+  p.a = pts[t[0]];
+  p.b = pts[t[1]];
+  p.c = pts[t[2]];
+  if (code >= 0) {
+    p.axis = code & 3;
+    p.sgn = (code & 4) ? -1 : 1;
+    p.value = p.a[p.axis];
+  }
+  return p;
+}
+inline PlaneD plane_of_free(const FreePlane& f) {
+  PlaneD p;
+  p.axis = f.axis;
+  p.sgn = 1;
+  p.value = f.value;
+  return p;
+}
+
+}  // namespace hulk::bspi
+
+namespace hulk {
+struct BspTree::Impl {
+  std::vector<Vec3> points;
+  std::vector<Tri> tris;            // non-degenerate input triangles; node planes index these
+  std::vector<std::int8_t> shape;   // per triangle: plane shape code (see plane_of_triangle)
+  std::vector<bspi::Node> nodes;
+  std::vector<bspi::FreePlane> free_planes;
+  std::uint32_t root = bspi::kLeafOut;
+  BspStats stats;
+
+  int node_side(const bspi::Node& n, Vec3 p) const;
+};
+}  // namespace hulk

@@ -1,0 +1,222 @@
+// Exact predicates of the BSP module. Implicit points (edge x plane, three planes) are never
+// constructed: their side of a plane is the sign of a polynomial in the input doubles, which is
+// evaluated first in floating point with a running error bound and, only when the bound does not
+// decide it, again with CGAL's exact Mpzf numbers.
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Mpzf.h>
+
+#include <cmath>
+
+#include "bsp_internal.hpp"
+#include "hulk/bsp.hpp"
+
+namespace hulk::bspi {
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+
+// A double with a bound on its distance to the exact value of the expression it approximates.
+// Every operation adds its own rounding error (2^-52 relative, generous) plus a tiny absolute
+// term that keeps the bound valid through underflow.
+struct FD {
+  double v = 0, e = 0;
+  FD() = default;
+  explicit FD(double d) : v(d), e(0) {}
+  FD(double v_, double e_) : v(v_), e(e_) {}
+};
+constexpr double kU = 0x1p-52;
+constexpr double kTiny = 0x1p-1000;
+inline FD operator+(FD x, FD y) {
+  double v = x.v + y.v;
+  return {v, x.e + y.e + kU * std::fabs(v) + kTiny};
+}
+inline FD operator-(FD x, FD y) {
+  double v = x.v - y.v;
+  return {v, x.e + y.e + kU * std::fabs(v) + kTiny};
+}
+inline FD operator*(FD x, FD y) {
+  double v = x.v * y.v;
+  return {v, std::fabs(x.v) * y.e + std::fabs(y.v) * x.e + x.e * y.e + kU * std::fabs(v) + kTiny};
+}
+// 2 = undecided. The bound itself was computed with rounding: inflate it slightly. NaN and
+// infinities compare false and so fall to the exact path.
+inline int sign_of(const FD& x) {
+  double e = x.e * (1.0 + 1e-10);
+  if (x.v > e) return 1;
+  if (-x.v > e) return -1;
+  return 2;
+}
+inline int sign_of(const CGAL::Mpzf& x) { return static_cast<int>(x.sign()); }
+
+template <class T>
+struct V {
+  T x, y, z;
+};
+template <class T>
+V<T> sub(Vec3 p, Vec3 q) {
+  return {T(p.x) - T(q.x), T(p.y) - T(q.y), T(p.z) - T(q.z)};
+}
+template <class T>
+V<T> cross(const V<T>& u, const V<T>& v) {
+  return {u.y * v.z - u.z * v.y, u.z * v.x - u.x * v.z, u.x * v.y - u.y * v.x};
+}
+template <class T>
+T dot(const V<T>& u, const V<T>& v) {
+  return u.x * v.x + u.y * v.y + u.z * v.z;
+}
+template <class T>
+void plane_of(const PlaneD& p, V<T>& n, Vec3& p0) {
+  if (p.axis >= 0) {
+    n = {T(0.0), T(0.0), T(0.0)};
+    T s(static_cast<double>(p.sgn));
+    (p.axis == 0 ? n.x : p.axis == 1 ? n.y : n.z) = s;
+    p0 = {p.value, p.value, p.value};
+  } else {
+    n = cross(sub<T>(p.b, p.a), sub<T>(p.c, p.a));
+    p0 = p.a;
+  }
+}
+
+template <class T>
+int edge_sign(Vec3 a, Vec3 b, const PlaneD& P, const PlaneD& Q) {
+  V<T> np, nq;
+  Vec3 p0, q0;
+  plane_of(P, np, p0);
+  plane_of(Q, nq, q0);
+  T sa = dot(np, sub<T>(a, p0));
+  int s = sign_of(sa);
+  if (s == 2 || s == 0) return 2;  // s == 0 cannot happen exactly (precondition)
+  T sb = dot(np, sub<T>(b, p0));
+  T oa = dot(nq, sub<T>(a, q0));
+  T ob = dot(nq, sub<T>(b, q0));
+  // X = (sa*b - sb*a) / (sa - sb); sign(sa - sb) = sign(sa) since sa, sb have opposite signs.
+  int d = sign_of(sa * ob - sb * oa);
+  return d == 2 ? 2 : d * s;
+}
+
+template <class T>
+int three_sign(const PlaneD& f, const PlaneD& p1, const PlaneD& p2, const PlaneD& q) {
+  V<T> n1, n2, n3, nq;
+  Vec3 o1, o2, o3, q0;
+  plane_of(f, n1, o1);
+  plane_of(p1, n2, o2);
+  plane_of(p2, n3, o3);
+  plane_of(q, nq, q0);
+  // Solve n_i . y = d_i for y = X - q0 by Cramer's rule; sign(nq . y) is wanted.
+  V<T> n23 = cross(n2, n3), n31 = cross(n3, n1), n12 = cross(n1, n2);
+  int sd = sign_of(dot(n1, n23));
+  if (sd == 2 || sd == 0) return 2;
+  T d1 = dot(n1, sub<T>(o1, q0)), d2 = dot(n2, sub<T>(o2, q0)), d3 = dot(n3, sub<T>(o3, q0));
+  T num = d1 * dot(nq, n23) + d2 * dot(nq, n31) + d3 * dot(nq, n12);
+  int s = sign_of(num);
+  return s == 2 ? 2 : s * sd;
+}
+
+int orient3d_exact(Vec3 a, Vec3 b, Vec3 c, Vec3 p) {
+  return static_cast<int>(CGAL::orientation(K::Point_3(a.x, a.y, a.z), K::Point_3(b.x, b.y, b.z),
+                                            K::Point_3(c.x, c.y, c.z), K::Point_3(p.x, p.y, p.z)));
+}
+
+}  // namespace
+
+int orient3d(Vec3 a, Vec3 b, Vec3 c, Vec3 p, std::size_t& fallbacks) {
+  // Shewchuk's orient3d with its static error bound; his sign is the opposite of ours.
+  double adx = a.x - p.x, bdx = b.x - p.x, cdx = c.x - p.x;
+  double ady = a.y - p.y, bdy = b.y - p.y, cdy = c.y - p.y;
+  double adz = a.z - p.z, bdz = b.z - p.z, cdz = c.z - p.z;
+  double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
+  double cdxady = cdx * ady, adxcdy = adx * cdy;
+  double adxbdy = adx * bdy, bdxady = bdx * ady;
+  double det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
+  double perm = (std::fabs(bdxcdy) + std::fabs(cdxbdy)) * std::fabs(adz) +
+                (std::fabs(cdxady) + std::fabs(adxcdy)) * std::fabs(bdz) +
+                (std::fabs(adxbdy) + std::fabs(bdxady)) * std::fabs(cdz);
+  constexpr double eps = 0x1p-53;
+  constexpr double bound = (7.0 + 56.0 * eps) * eps;
+  double err = bound * perm;
+  if (perm > 1e-250) {
+    if (det > err) return -1;
+    if (-det > err) return 1;
+  }
+  ++fallbacks;
+  return orient3d_exact(a, b, c, p);
+}
+
+int orient2d_axis(Vec3 a, Vec3 b, Vec3 c, int axis) {
+  int i = (axis + 1) % 3, j = (axis + 2) % 3;
+  auto eval = [&](auto tag) {
+    using T = decltype(tag);
+    T ui = T(b[i]) - T(a[i]), uj = T(b[j]) - T(a[j]);
+    T vi = T(c[i]) - T(a[i]), vj = T(c[j]) - T(a[j]);
+    return sign_of(ui * vj - uj * vi);
+  };
+  int s = eval(FD());
+  return s != 2 ? s : eval(CGAL::Mpzf(0));
+}
+
+PlaneD triangle_plane(Vec3 a, Vec3 b, Vec3 c) {
+  PlaneD p;
+  p.a = a;
+  p.b = b;
+  p.c = c;
+  for (int k = 0; k < 3; ++k) {
+    if (a[k] == b[k] && a[k] == c[k]) {
+      p.axis = k;
+      p.value = a[k];
+      p.sgn = orient2d_axis(a, b, c, k);
+      break;
+    }
+  }
+  return p;
+}
+
+int side_of_point(const PlaneD& q, Vec3 p, std::size_t& fallbacks) {
+  if (q.axis >= 0) {
+    double v = p[q.axis];
+    return v > q.value ? q.sgn : (v < q.value ? -q.sgn : 0);
+  }
+  return orient3d(q.a, q.b, q.c, p, fallbacks);
+}
+
+int side_of_edge_point(Vec3 a, Vec3 b, const PlaneD& p, const PlaneD& q, std::size_t& fallbacks) {
+  int s = edge_sign<FD>(a, b, p, q);
+  if (s != 2) return s;
+  ++fallbacks;
+  return edge_sign<CGAL::Mpzf>(a, b, p, q);
+}
+
+int side_of_three_point(const PlaneD& f, const PlaneD& p1, const PlaneD& p2, const PlaneD& q,
+                        std::size_t& fallbacks) {
+  int s = three_sign<FD>(f, p1, p2, q);
+  if (s != 2) return s;
+  ++fallbacks;
+  return three_sign<CGAL::Mpzf>(f, p1, p2, q);
+}
+
+}  // namespace hulk::bspi
+
+namespace hulk::bsp_detail {
+namespace {
+bspi::PlaneD general(const Plane3& p) {
+  bspi::PlaneD d;
+  d.a = p.a;
+  d.b = p.b;
+  d.c = p.c;
+  return d;
+}
+}  // namespace
+
+int side_of_edge_plane_point(Vec3 a, Vec3 b, const Plane3& p, const Plane3& q) {
+  std::size_t fb = 0;
+  return bspi::side_of_edge_point(a, b, general(p), general(q), fb);
+}
+int side_of_three_plane_point(const Plane3& f, const Plane3& p1, const Plane3& p2,
+                              const Plane3& q) {
+  std::size_t fb = 0;
+  return bspi::side_of_three_point(general(f), general(p1), general(p2), general(q), fb);
+}
+int orientation(Vec3 a, Vec3 b, Vec3 c, Vec3 p) {
+  std::size_t fb = 0;
+  return bspi::orient3d(a, b, c, p, fb);
+}
+}  // namespace hulk::bsp_detail
