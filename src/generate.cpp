@@ -104,13 +104,17 @@ void check_stacked(const Grid& lower, const Grid& upper, const char* what) {
 }
 
 __int128 six_volume_units(const TriangleSoup& soup) {
-  std::vector<std::array<std::int64_t, 3>> p(soup.points.size());
+  // |coordinates| < 2^22 units: 32-bit lattice integers.
+  std::vector<std::array<std::int32_t, 3>> p(soup.points.size());
   for (std::size_t i = 0; i < p.size(); ++i)
-    for (int c = 0; c < 3; ++c) p[i][c] = std::llround(soup.points[i][c] * kUnitsPerMetre);
+    for (int c = 0; c < 3; ++c) p[i][c] = static_cast<std::int32_t>(std::lround(soup.points[i][c] * kUnitsPerMetre));
   __int128 sum = 0;
   for (const Tri& t : soup.triangles) {
-    const auto &a = p[t[0]], &b = p[t[1]], &c = p[t[2]];
-    // |coordinates| < 2^22 units: each 2x2 minor fits in 64 bits, the triple product in 128.
+    const auto& ai = p[t[0]];
+    const auto& bi = p[t[1]];
+    const auto& ci = p[t[2]];
+    const std::int64_t a[3] = {ai[0], ai[1], ai[2]}, b[3] = {bi[0], bi[1], bi[2]}, c[3] = {ci[0], ci[1], ci[2]};
+    // Each 2x2 minor fits in 64 bits, the triple product in 128.
     std::int64_t m0 = b[1] * c[2] - b[2] * c[1];
     std::int64_t m1 = b[2] * c[0] - b[0] * c[2];
     std::int64_t m2 = b[0] * c[1] - b[1] * c[0];
