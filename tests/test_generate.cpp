@@ -66,7 +66,10 @@ bool nearest_double(double d, const Q& q) {
 }
 
 // Every check on one closed part that CGAL can make.
-void check_part(const hulk::GeneratedPart& part, double stored_volume, const hulk::Box3& box) {
+// PMP::volume sums tetrahedra in double: 1e-12 relative holds for the small models; large ones
+// (100k+ triangles) accumulate more rounding, the exact rational check stays exact.
+void check_part(const hulk::GeneratedPart& part, double stored_volume, const hulk::Box3& box,
+                double pmp_tolerance) {
   INFO(part.file);
   const auto& soup = part.soup;
   for (const auto& p : soup.points)
@@ -80,16 +83,16 @@ void check_part(const hulk::GeneratedPart& part, double stored_volume, const hul
   for (auto f : faces(m)) REQUIRE_FALSE(PMP::is_degenerate_triangle_face(f, m));
   double v = PMP::volume(m);
   REQUIRE(v > 0);
-  REQUIRE(std::abs(v - stored_volume) <= 1e-12 * std::abs(stored_volume));
+  REQUIRE(std::abs(v - stored_volume) <= pmp_tolerance * std::abs(stored_volume));
   REQUIRE(nearest_double(stored_volume, exact_volume(soup)));
 }
 
-void check_model(const hulk::GeneratedModel& model) {
+void check_model(const hulk::GeneratedModel& model, double pmp_tolerance = 1e-12) {
   for (const auto& s : model.solids) {
     REQUIRE(s.parts.size() == s.part_volumes.size());
     Q total = 0;
     for (std::size_t i = 0; i < s.parts.size(); ++i) {
-      check_part(s.parts[i], s.part_volumes[i], model.box);
+      check_part(s.parts[i], s.part_volumes[i], model.box, pmp_tolerance);
       total += exact_volume(s.parts[i].soup);
     }
     REQUIRE(nearest_double(s.volume, total));
@@ -396,3 +399,11 @@ TEST_CASE("hulk-gen: writes the model, reports counts, rejects bad arguments", "
   REQUIRE(run("basin").first == 2);  // no output directory
 }
 #endif
+
+// Hidden (run by hand: test_generate "[slow]"): the same CGAL checks at larger resolutions.
+TEST_CASE("larger models pass the same checks", "[.][slow]") {
+  check_model(hulk::make_dike(400), 1e-10);
+  check_model(hulk::make_faulted(5, 200), 1e-10);
+  check_model(hulk::make_faulted(40, 100), 1e-10);
+  check_model(hulk::make_basin(12, 200), 1e-10);
+}
