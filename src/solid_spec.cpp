@@ -116,3 +116,25 @@ void assign_materials(ModelSpec& spec) {
 }
 
 }  // namespace hulk
+
+namespace hulk {
+
+ModelSpec spec_from_command_line(const std::string& manifest, const std::vector<std::string>& solids,
+                                 const std::vector<int>& material_ids, std::optional<int> background) {
+  if (!manifest.empty() && !solids.empty())
+    throw InputError("give either a model manifest or --solid options, not both");
+  if (manifest.empty() && solids.empty()) throw InputError("no solids: give --solid [NAME=]FILE[,FILE...] or MODEL.json");
+  ModelSpec spec = manifest.empty() ? ModelSpec{} : load_manifest(manifest);
+  for (const auto& s : solids) spec.solids.push_back(parse_solid_option(s));
+  if (!material_ids.empty()) {
+    if (material_ids.size() != spec.solids.size())
+      throw InputError("--material-id given " + std::to_string(material_ids.size()) + " times for " +
+                       std::to_string(spec.solids.size()) + " solids");
+    for (std::size_t i = 0; i < material_ids.size(); ++i) spec.solids[i].material = material_ids[i];
+  }
+  if (background) spec.background_material = *background;
+  assign_materials(spec);
+  return spec;
+}
+
+}  // namespace hulk

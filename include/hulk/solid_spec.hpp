@@ -41,3 +41,12 @@ void assign_materials(ModelSpec& spec);
 Box3 parse_box(const std::string& text);
 
 }  // namespace hulk
+
+namespace hulk {
+
+// The model as the command line gives it: a manifest, or one `--solid` per formation in priority
+// order, with optional explicit material ids (one per --solid, in order).
+ModelSpec spec_from_command_line(const std::string& manifest, const std::vector<std::string>& solids,
+                                 const std::vector<int>& material_ids, std::optional<int> background);
+
+}  // namespace hulk

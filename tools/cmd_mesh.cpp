@@ -1,0 +1,143 @@
+// hulk-robust mesh: solids in, adaptive hex mesh out (the paper's Algorithm 1), with its report.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "commands.hpp"
+#include "hulk/error.hpp"
+#include "hulk/hexmesh.hpp"
+#include "hulk/io/writer.hpp"
+#include "hulk/mesher.hpp"
+#include "hulk/model.hpp"
+#include "hulk/parallel.hpp"
+#include "hulk/report.hpp"
+#include "model_options.hpp"
+
+namespace {
+
+struct MeshArgs {
+  hulk::cli::ModelArgs model;
+  std::string manifest;
+  std::vector<std::string> outputs;
+  std::string report_path;
+  std::string box, grid, balance = "vertex", strategy = "paper";
+  hulk::MeshOptions mesh;
+  bool drop_background = false, quiet = false, zlib = false;
+};
+
+std::array<int, 3> parse_grid(const std::string& g) {
+  std::array<int, 3> n{};
+  if (std::sscanf(g.c_str(), "%dx%dx%d", &n[0], &n[1], &n[2]) != 3 || n[0] < 1 || n[1] < 1 || n[2] < 1)
+    throw hulk::InputError("--grid '" + g + "': expected NXxNYxNZ with positive counts");
+  return n;
+}
+
+// Manifest "options" fill in what the command line did not set.
+void apply_manifest_options(const nlohmann::json& o, CLI::App& app, MeshArgs& a) {
+  auto unset = [&](const char* opt) { return app.count(opt) == 0; };
+  try {
+    if (o.contains("cycles") && unset("--cycles")) a.mesh.cycles = o["cycles"].get<int>();
+    if (o.contains("cells") && unset("--cells")) a.mesh.cells = o["cells"].get<std::size_t>();
+    if (o.contains("grid") && unset("--grid")) a.grid = o["grid"].get<std::string>();
+    if (o.contains("initial_refinement") && unset("--initial-refinement"))
+      a.mesh.initial_refinement = o["initial_refinement"].get<int>();
+    if (o.contains("max_cells") && unset("--max-cells")) a.mesh.max_cells = o["max_cells"].get<std::size_t>();
+    if (o.contains("eps_factor") && unset("--eps-factor")) a.mesh.eps_factor = o["eps_factor"].get<double>();
+    if (o.contains("max_level") && unset("--max-level")) a.mesh.max_level = o["max_level"].get<int>();
+    if (o.contains("balance") && unset("--balance")) a.balance = o["balance"].get<std::string>();
+    if (o.contains("strategy") && unset("--strategy")) a.strategy = o["strategy"].get<std::string>();
+    if (o.contains("drop_background") && unset("--drop-background"))
+      a.drop_background = o["drop_background"].get<bool>();
+  } catch (const nlohmann::json::exception& e) {
+    throw hulk::InputError(a.manifest + ": bad \"options\": " + e.what());
+  }
+  if (a.balance != "vertex" && a.balance != "face") throw hulk::InputError("balance must be vertex or face");
+  if (a.strategy != "paper" && a.strategy != "uniform") throw hulk::InputError("strategy must be paper or uniform");
+}
+
+int run_mesh(CLI::App& app, MeshArgs& a) {
+  hulk::ModelSpec spec = a.model.spec(a.manifest);
+  apply_manifest_options(spec.options, app, a);
+  if (a.outputs.empty()) throw hulk::InputError("no output: give -o OUT.vtu (or .vtk)");
+  for (const auto& o : a.outputs) hulk::io::format_from_path(o);  // reject unknown formats before meshing
+  if (!a.box.empty()) spec.box = hulk::parse_box(a.box);
+  if (!a.grid.empty()) a.mesh.grid = parse_grid(a.grid);
+  a.mesh.balance = a.balance == "face" ? hulk::Balance::Face : hulk::Balance::Vertex;
+  a.mesh.strategy = a.strategy == "uniform" ? hulk::Strategy::Uniform : hulk::Strategy::Paper;
+  a.mesh.threads = hulk::resolve_threads(a.mesh.threads);
+
+  hulk::ModelOptions mo;
+  mo.bsp.order = hulk::parse_bsp_order(a.model.bsp_order);
+  mo.threads = a.mesh.threads;
+  hulk::Model model = hulk::Model::load(spec, mo);
+  if (spec.box) a.mesh.box = *spec.box;
+
+  auto progress = [&](const hulk::CycleReport& r) {
+    if (!a.quiet) std::cerr << hulk::progress_line(r) << std::endl;
+  };
+  hulk::MeshResult result = hulk::run_mesher(model, a.mesh, progress);
+
+  std::vector<std::uint8_t> keep;
+  if (a.drop_background) {
+    keep.resize(result.material.size());
+    for (std::size_t n = 0; n < keep.size(); ++n) keep[n] = result.material[n] != model.background();
+  }
+  std::vector<hulk::Material> names;
+  for (const auto& [id, name] : model.material_names()) names.push_back({id, name});
+  hulk::HexMesh mesh(std::move(result.forest), result.material, keep, std::move(names));
+  hulk::io::WriteOptions wo;
+  wo.compress = a.zlib;
+  wo.threads = static_cast<int>(a.mesh.threads);
+  for (const auto& o : a.outputs) hulk::io::write_mesh(o, mesh, wo);
+  if (!a.report_path.empty()) {
+    nlohmann::json j = hulk::report_json(result);
+    j["outputs"] = a.outputs;
+    j["written_cells"] = mesh.num_cells();
+    j["written_nodes"] = mesh.num_nodes();
+    std::string tmp = a.report_path + ".tmp-hulk";
+    {
+      std::ofstream out(tmp);
+      out << j.dump(2) << "\n";
+      if (!out) throw hulk::InputError(a.report_path + ": cannot write report");
+    }
+    std::rename(tmp.c_str(), a.report_path.c_str());
+  }
+  if (!a.quiet) {
+    std::cout << hulk::format_report(result);
+    std::cout << "\nwrote " << mesh.num_cells() << " cells, " << mesh.num_nodes() << " nodes:";
+    for (const auto& o : a.outputs) std::cout << " " << o;
+    std::cout << "\n";
+  }
+  return 0;
+}
+
+hulk::cli::Registrar reg("mesh", 10, [](CLI::App& app) {
+  app.description("Mesh the solids into an adaptive hexahedral mesh (HULK refinement cycles)");
+  auto a = std::make_shared<MeshArgs>();
+  a->mesh.threads = 0;  // all cores unless --threads
+  a->model.add_to(app);
+  app.add_option("model", a->manifest, "model manifest (JSON) instead of --solid options");
+  app.add_option("-o,--output", a->outputs, "output mesh, format by extension (.vtu, .vtk); may repeat")
+      ->allow_extra_args(false);
+  app.add_option("--report", a->report_path, "write the per-cycle quality figures as JSON");
+  app.add_option("--box", a->box, "domain box xmin,ymin,zmin,xmax,ymax,zmax (default: the solids' bounding box)");
+  app.add_option("--grid", a->grid, "background grid NXxNYxNZ");
+  app.add_option("--cells", a->mesh.cells, "background cell count when no --grid (default 32768)");
+  app.add_option("--initial-refinement", a->mesh.initial_refinement,
+                 "roots = background grid coarsened R times, refined back before cycle 0 (default 2)");
+  app.add_option("--cycles", a->mesh.cycles, "refinement cycles (default 4)");
+  app.add_option("--max-cells", a->mesh.max_cells, "stop before a cycle would exceed this many cells");
+  app.add_option("--eps-factor", a->mesh.eps_factor, "eps = factor x max box extent (default 0.005)");
+  app.add_option("--max-level", a->mesh.max_level, "finest refinement level (default R + cycles)");
+  app.add_option("--balance", a->balance, "2:1 balance across vertices (default) or faces only")
+      ->check(CLI::IsMember({"vertex", "face"}));
+  app.add_option("--strategy", a->strategy, "paper (default) or uniform (refine all interface cells)")
+      ->check(CLI::IsMember({"paper", "uniform"}));
+  app.add_option("--threads", a->mesh.threads, "worker threads (default: all cores)");
+  app.add_flag("--drop-background", a->drop_background, "leave cells of the background material out");
+  app.add_flag("--zlib", a->zlib, "zlib-compress VTU data arrays");
+  app.add_flag("-q,--quiet", a->quiet, "no progress lines and no final table");
+  return [a, &app]() { return run_mesh(app, *a); };
+});
+
+}  // namespace
