@@ -11,7 +11,8 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  # base_dir makes the cache hit from any checkout path (CI builds a fresh clone elsewhere).
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR} ${CCACHE_PROGRAM})
 endif()
 
 # CTest must come before CGAL: CGAL's CMake otherwise turns BUILD_TESTING off.
@@ -23,6 +24,15 @@ find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(TBB QUIET)
+# Exodus II (Debian libexodusii-dev, API 6.02): no CMake config or pkg-config file, so by hand.
+find_path(EXODUS_INCLUDE_DIR exodusII.h)
+find_library(EXODUS_LIBRARY NAMES exodus exoIIv2c)
+find_library(NETCDF_LIBRARY NAMES netcdf)
+if(NOT EXODUS_INCLUDE_DIR OR NOT EXODUS_LIBRARY OR NOT NETCDF_LIBRARY)
+  message(FATAL_ERROR "Exodus II / netCDF not found (exodusII.h: ${EXODUS_INCLUDE_DIR}, "
+          "library: ${EXODUS_LIBRARY}, netcdf: ${NETCDF_LIBRARY}); run tools/setup.sh "
+          "(Debian packages libexodusii-dev libnetcdf-dev)")
+endif()
 
 # The library: everything but the command-line front ends.
 file(GLOB HULK_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp ${CMAKE_SOURCE_DIR}/src/io/*.cpp)
@@ -38,6 +48,8 @@ hulk_filter(HULK_SOURCES)
 add_library(hulk STATIC ${HULK_SOURCES})
 target_include_directories(hulk PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_link_libraries(hulk PUBLIC CGAL::CGAL Threads::Threads ZLIB::ZLIB nlohmann_json::nlohmann_json)
+target_include_directories(hulk PRIVATE ${EXODUS_INCLUDE_DIR})
+target_link_libraries(hulk PRIVATE ${EXODUS_LIBRARY} ${NETCDF_LIBRARY})
 target_compile_options(hulk PRIVATE -Wall -Wextra)
 target_compile_definitions(hulk PUBLIC HULK_VERSION="${PROJECT_VERSION}")
 

@@ -6,6 +6,7 @@ packages=(
   libcgal-dev libboost-dev libgmp-dev libmpfr-dev zlib1g-dev
   catch2 libcli11-dev nlohmann-json3-dev libtbb-dev
   python3 python3-meshio python3-numpy python3-netcdf4
+  libexodusii-dev libnetcdf-dev netcdf-bin gmsh
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -11,6 +11,12 @@
 #include <stdexcept>
 
 #include "hulk/error.hpp"
+#include "hulk/io/exodus.hpp"
+#include "hulk/io/gmsh.hpp"
+#include "hulk/io/grdecl.hpp"
+#include "hulk/io/mfem.hpp"
+#include "hulk/io/pflotran.hpp"
+#include "hulk/io/tough.hpp"
 #include "hulk/io/vtk.hpp"
 #include "hulk/io/vtu.hpp"
 
@@ -33,24 +39,68 @@ constexpr std::size_t kBufferSize = std::size_t(4) << 20;
 
 Format format_from_path(const std::string& path) {
   const std::string ext = lower_extension(path);
+  const auto slash = path.find_last_of('/');
+  const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
   if (ext == ".vtu") return Format::Vtu;
   if (ext == ".vtk") return Format::Vtk;
+  if (ext == ".exo" || ext == ".e" || ext == ".ex2") return Format::Exodus;
+  if (ext == ".uge") return Format::Pflotran;
+  if (ext == ".msh") return Format::Gmsh;
+  if (ext == ".mesh") return Format::Mfem;
+  if (ext == ".grdecl") return Format::Grdecl;
+  if (ext == ".tough" || base == "MESH") return Format::Tough;
   throw InputError("output '" + path + "': unknown extension '" + ext +
-                   "' (known: .vtu VTK XML unstructured grid, .vtk legacy VTK)");
+                   "' (known: .vtu VTK XML, .vtk legacy VTK, .exo/.e Exodus II, .uge PFLOTRAN, "
+                   ".msh Gmsh 4.1, .mesh MFEM, .grdecl Eclipse, MESH or .tough TOUGH; "
+                   "or give --format)");
+}
+
+Format format_from_name(const std::string& name) {
+  std::string n = name;
+  for (char& c : n) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (n == "vtu") return Format::Vtu;
+  if (n == "vtk") return Format::Vtk;
+  if (n == "exodus" || n == "exo" || n == "exodusii") return Format::Exodus;
+  if (n == "pflotran" || n == "uge") return Format::Pflotran;
+  if (n == "tough" || n == "tough2" || n == "tough3") return Format::Tough;
+  if (n == "gmsh" || n == "msh") return Format::Gmsh;
+  if (n == "gmsh-binary" || n == "msh-binary") return Format::GmshBinary;
+  if (n == "mfem") return Format::Mfem;
+  if (n == "grdecl" || n == "eclipse") return Format::Grdecl;
+  throw InputError("unknown output format '" + name +
+                   "' (known: vtu vtk exodus pflotran tough gmsh gmsh-binary mfem grdecl)");
 }
 
 const char* format_name(Format f) {
   switch (f) {
     case Format::Vtu: return "vtu";
     case Format::Vtk: return "vtk";
+    case Format::Exodus: return "exodus";
+    case Format::Pflotran: return "pflotran";
+    case Format::Tough: return "tough";
+    case Format::Gmsh: return "gmsh";
+    case Format::GmshBinary: return "gmsh-binary";
+    case Format::Mfem: return "mfem";
+    case Format::Grdecl: return "grdecl";
   }
   return "?";
 }
 
+Format resolve_format(const std::string& path, const WriteOptions& opts) {
+  return opts.format ? *opts.format : format_from_path(path);
+}
+
 void write_mesh(const std::string& path, const HexMesh& mesh, const WriteOptions& opts) {
-  switch (format_from_path(path)) {
+  switch (resolve_format(path, opts)) {
     case Format::Vtu: write_vtu(path, mesh, opts); return;
     case Format::Vtk: write_vtk(path, mesh, opts); return;
+    case Format::Exodus: write_exodus(path, mesh, opts); return;
+    case Format::Pflotran: write_pflotran(path, mesh, opts); return;
+    case Format::Tough: write_tough(path, mesh, opts); return;
+    case Format::Gmsh: write_gmsh(path, mesh, opts, false); return;
+    case Format::GmshBinary: write_gmsh(path, mesh, opts, true); return;
+    case Format::Mfem: write_mfem(path, mesh, opts); return;
+    case Format::Grdecl: write_grdecl(path, mesh, opts); return;
   }
 }
 

@@ -2,6 +2,7 @@
 // the same directory, renamed into place on success), so a failed run leaves no partial mesh.
 #pragma once
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -12,21 +13,33 @@ class HexMesh;
 
 namespace hulk::io {
 
+enum class Format { Vtu, Vtk, Exodus, Pflotran, Tough, Gmsh, GmshBinary, Mfem, Grdecl };
+
 struct WriteOptions {
   bool compress = false;          // VTU: zlib blocks (vtkZLibDataCompressor)
   int compression_level = 6;      // zlib level 1..9
   int threads = 1;                // compression threads; output does not depend on it
   std::string title = "hulk-robust mesh";  // legacy VTK title line, QA records
   std::size_t fail_after_bytes = 0;  // testing aid: simulate an I/O error after this many bytes
+  std::optional<Format> format;   // overrides the extension (--format NAME)
+  std::string command_line;       // Exodus QA/info records and file headers (provenance)
+  bool material_sidesets = true;  // Exodus: one side set per pair of touching materials
+  std::string grdecl_keyword = "SATNUM";  // GRDECL: integer keyword holding the material id
 };
 
-enum class Format { Vtu, Vtk };
-
-// Format from the extension (case-insensitive); throws InputError naming the known ones.
+// Format from the extension (case-insensitive): .vtu .vtk .exo/.e/.ex2 .uge .msh .mesh .grdecl;
+// a file named MESH (no extension, TOUGH's convention) or *.tough is TOUGH. Throws InputError
+// naming the known ones.
 Format format_from_path(const std::string& path);
+// Format from a --format name: vtu vtk exodus pflotran tough gmsh gmsh-binary mfem grdecl
+// (plus aliases exo, msh, msh-binary, uge, eclipse). Throws InputError naming the known ones.
+Format format_from_name(const std::string& name);
 const char* format_name(Format f);
+// The format write_mesh uses for `path` under `opts` (override first, then the extension).
+Format resolve_format(const std::string& path, const WriteOptions& opts);
 
-// Write `mesh` to `path` in the format its extension names.
+// Write `mesh` to `path` in opts.format or else the format its extension names. Formats that
+// write a second file (PFLOTRAN's material file) name it after `path` (see pflotran.hpp).
 void write_mesh(const std::string& path, const HexMesh& mesh, const WriteOptions& opts = {});
 
 // A file that appears at `path` only on commit(): data goes to a unique temporary file in the
