@@ -155,7 +155,8 @@ class Builder {
       case BspOrder::Hybrid:
         break;
     }
-    if (m <= 2 || opt.candidates <= 1) return it.buf[offsets_[rng.below(m)]];
+    // Scoring costs k passes over the node; below 8 fragments it buys nothing measurable.
+    if (m < 8 || opt.candidates <= 1) return it.buf[offsets_[rng.below(m)]];
     std::uint32_t best = kNone;
     double best_score = 0;
     for (int k = 0; k < opt.candidates; ++k) {

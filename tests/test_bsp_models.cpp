@@ -1,0 +1,107 @@
+// BSP side() on the generated geological models (dike, basin, faulted basin) against CGAL's
+// Side_of_triangle_mesh: uniform points, surface points, and background-lattice points that lie
+// exactly in the horizontal top/bottom planes and the vertical box walls.
+#include <catch2/catch.hpp>
+
+#include "hulk/generate.hpp"
+#include "test_bsp_common.hpp"
+
+using namespace bsptest;
+using hulk::BspOptions;
+using hulk::BspOrder;
+using hulk::BspTree;
+
+namespace {
+
+struct Count {
+  std::size_t bad = 0, in = 0, out = 0, on = 0;
+  void add(Side ours, Side want) {
+    bad += ours != want;
+    in += want == Side::Inside;
+    out += want == Side::Outside;
+    on += want == Side::OnBoundary;
+  }
+};
+
+// Lattice of a background grid over the model box: nodes and cell centres at spacing h.
+std::vector<Vec3> lattice(const hulk::Box3& b, int nx, int ny, int nz) {
+  std::vector<Vec3> p;
+  Vec3 e = b.extent();
+  for (int i = 0; i <= 2 * nx; ++i)
+    for (int j = 0; j <= 2 * ny; ++j)
+      for (int k = 0; k <= 2 * nz; ++k)
+        p.push_back({b.lo.x + e.x * i / (2 * nx), b.lo.y + e.y * j / (2 * ny), b.lo.z + e.z * k / (2 * nz)});
+  return p;
+}
+
+void check_part(const TriangleSoup& part, const hulk::Box3& box, std::size_t n_random, Count& total,
+                const std::vector<Vec3>& extra) {
+  BspTree tree = BspTree::build(part);
+  Oracle oracle(part);
+  Count c;
+  for (const Vec3& p : random_points(box, n_random, 21)) c.add(tree.side(p), oracle(p));
+  for (const Vec3& p : surface_points(part, 10000, 22, false)) c.add(tree.side(p), oracle(p));
+  for (const Vec3& p : surface_points(part, 10000, 23, true)) c.add(tree.side(p), oracle(p));
+  for (const Vec3& p : extra) c.add(tree.side(p), oracle(p));
+  INFO(part.name << " (" << part.size() << " triangles, " << tree.stats().nodes << " nodes, mean leaf depth "
+                 << tree.stats().mean_leaf_depth << "): " << c.bad << " disagreements");
+  CHECK(c.bad == 0);
+  CHECK(c.in > 0);
+  CHECK(c.on >= 10000);
+  total.bad += c.bad;
+  total.in += c.in;
+  total.out += c.out;
+  total.on += c.on;
+}
+
+}  // namespace
+
+TEST_CASE("generated dike: oracle agreement", "[bsp][models]") {
+  hulk::GeneratedModel m = hulk::make_dike(100);  // 40,800 triangles
+  const TriangleSoup& dike = m.solids.at(0).parts.at(0).soup;
+  Count total;
+  check_part(dike, m.box, 100000, total, lattice(m.box, 16, 16, 16));
+  CHECK(total.bad == 0);
+}
+
+TEST_CASE("generated basin: oracle agreement and lattice points on interfaces", "[bsp][models]") {
+  hulk::GeneratedModel m = hulk::make_basin(5, 40);  // 24,700 triangles in 5 formations
+  auto grid = lattice(m.box, 20, 15, 10);  // z = 0 and z = -2000 are the top and bottom planes
+  Count total;
+  for (const auto& s : m.solids)
+    for (const auto& p : s.parts) check_part(p.soup, m.box, 100000, total, grid);
+  CHECK(total.bad == 0);
+  CHECK(total.on > 5 * 10000 + 2 * 41 * 31);  // lattice nodes on the top and bottom planes count
+}
+
+TEST_CASE("generated faulted basin: every closed part agrees with the oracle", "[bsp][models]") {
+  hulk::GeneratedModel m = hulk::make_faulted(3, 24);
+  auto grid = lattice(m.box, 8, 6, 8);
+  Count total;
+  for (const auto& s : m.solids)
+    for (const auto& p : s.parts) check_part(p.soup, m.box, 20000, total, grid);
+  CHECK(total.bad == 0);
+}
+
+TEST_CASE("generated dike: every splitter order gives the same answers", "[bsp][models]") {
+  hulk::GeneratedModel m = hulk::make_dike(24);
+  const TriangleSoup& dike = m.solids.at(0).parts.at(0).soup;
+  BspOptions h, r, i;
+  r.order = BspOrder::Random;
+  i.order = BspOrder::Input;
+  BspTree th = BspTree::build(dike, h), tr = BspTree::build(dike, r), ti = BspTree::build(dike, i);
+  Oracle oracle(dike);
+  auto pts = random_points(m.box, 20000, 5);
+  auto on = surface_points(dike, 5000, 6, false);
+  pts.insert(pts.end(), on.begin(), on.end());
+  std::size_t diff = 0, bad = 0;
+  for (const Vec3& p : pts) {
+    Side a = th.side(p);
+    diff += a != tr.side(p) || a != ti.side(p);
+    bad += a != oracle(p);
+  }
+  CHECK(diff == 0);
+  CHECK(bad == 0);
+  // The hybrid's point: the paper's input order chains on a convex-ish body.
+  CHECK(th.stats().mean_leaf_depth < ti.stats().mean_leaf_depth);
+}
