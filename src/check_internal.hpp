@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -26,12 +27,28 @@ struct Prepared {
 void analyze_topology(const TriangleSoup& soup, const CheckOptions& opt, Prepared& prep,
                       SolidCheck& out);
 
+// check_solid on one surface (no splitting into parts).
+SolidCheck check_part(const TriangleSoup& soup, const CheckOptions& opt);
+
+// The files of a multi-file solid as separate parts, when each file is a closed surface on its
+// own; empty otherwise (one file, or files that are patches of one surface).
+struct Part {
+  TriangleSoup soup;               // re-indexed on the points it uses
+  std::vector<std::uint32_t> tri;  // index in the whole soup of each part triangle
+};
+std::vector<Part> split_parts(const TriangleSoup& soup);
+
 // Pairs of non-skipped triangles that intersect beyond the vertices/edge they share.
 struct PairList {
   std::size_t count = 0;
   std::vector<std::array<std::size_t, 2>> smallest;  // ascending (i < j)
 };
 PairList find_self_intersections(const Prepared& prep, std::size_t examples, unsigned threads);
+
+// Calls f(thread, i, j), i < j, once for every pair of boxes that meet (closed boxes); with a
+// non-empty `group`, only for pairs in different groups. f runs on up to `threads` threads.
+void for_box_pairs(const std::vector<Box3>& boxes, const std::vector<std::uint8_t>& group,
+                   unsigned threads, const std::function<void(unsigned, std::uint32_t, std::uint32_t)>& f);
 
 // Signed volume of every shell and of the whole soup (divergence theorem); signs are exact.
 struct Volumes {

@@ -10,7 +10,6 @@
 //    containment, plus the vertices of every touching triangle pair);
 //  - witness: near a touching pair, a sample point strictly inside both (exact side tests).
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
-#include <CGAL/box_intersection_d.h>
 
 #include <map>
 
@@ -24,9 +23,6 @@ using detail::IdTri;
 using detail::K;
 using detail::P3;
 using EK = CGAL::Exact_predicates_exact_constructions_kernel;
-using Box = CGAL::Box_intersection_d::Box_with_handle_d<double, 3, const Tri*,
-                                                        CGAL::Box_intersection_d::ID_FROM_HANDLE>;
-
 struct SolidData {
   detail::Prepared prep;
   std::vector<Tri> gtris;  // triangles in global point ids (shared across solids)
@@ -39,6 +35,9 @@ struct SolidData {
   std::vector<Box3> shell_box;
   std::unique_ptr<detail::InsideTester> inside;
   Box3 box;
+  std::size_t owner = 0;             // index of the solid this part belongs to
+  std::vector<std::uint32_t> to_solid;  // triangle index in the owner (empty: identity)
+  std::uint32_t solid_tri(std::uint32_t t) const { return to_solid.empty() ? t : to_solid[t]; }
 };
 
 IdTri id_tri(const SolidData& s, std::size_t t) {
@@ -220,7 +219,13 @@ std::string Overlap::kind() const {
 OverlapReport check_overlaps(const std::vector<TriangleSoup>& solids,
                              const std::vector<SolidCheck>& checks, const CheckOptions& opt) {
   OverlapReport rep;
-  std::vector<std::unique_ptr<SolidData>> data(solids.size());
+  auto boxes_meet = [](const Box3& a, const Box3& b) {
+    for (int d = 0; d < 3; ++d)
+      if (a.lo[d] > b.hi[d] || b.lo[d] > a.hi[d]) return false;
+    return true;
+  };
+  // Units: the solids, or the parts of multi-part solids (see split_parts).
+  std::vector<std::unique_ptr<SolidData>> data;
   std::vector<std::size_t> active;
   for (std::size_t i = 0; i < solids.size(); ++i) {
     const SolidCheck& c = checks.at(i);
@@ -230,108 +235,132 @@ OverlapReport check_overlaps(const std::vector<TriangleSoup>& solids,
     }
     active.push_back(i);
   }
+  for (std::size_t x = 0; x < active.size(); ++x)
+    for (std::size_t y = x + 1; y < active.size(); ++y)
+      rep.pairs_checked += boxes_meet(checks[active[x]].bbox, checks[active[y]].bbox);
   if (active.size() < 2) return rep;
-
-  // Global exact welding across solids, so shared interface points get one id.
-  std::vector<std::pair<Vec3, std::uint64_t>> all;
   for (std::size_t i : active) {
-    data[i] = std::make_unique<SolidData>();
     SolidCheck scratch;
-    detail::analyze_topology(solids[i], opt, data[i]->prep, scratch);
-    data[i]->box = checks[i].bbox;
-    for (std::size_t p = 0; p < data[i]->prep.points.size(); ++p) all.push_back({data[i]->prep.points[p], (std::uint64_t(i) << 32) | p});
+    std::vector<detail::Part> parts = detail::split_parts(solids[i]);
+    if (parts.empty()) {
+      data.push_back(std::make_unique<SolidData>());
+      detail::analyze_topology(solids[i], opt, data.back()->prep, scratch);
+      data.back()->owner = i;
+    }
+    for (auto& p : parts) {
+      data.push_back(std::make_unique<SolidData>());
+      detail::analyze_topology(p.soup, opt, data.back()->prep, scratch);
+      data.back()->owner = i;
+      data.back()->to_solid = std::move(p.tri);
+    }
   }
+
+  // Global exact welding across units, so shared interface points get one id.
+  std::vector<std::pair<Vec3, std::uint64_t>> all;
+  for (std::size_t u = 0; u < data.size(); ++u)
+    for (std::size_t p = 0; p < data[u]->prep.points.size(); ++p)
+      all.push_back({data[u]->prep.points[p], (std::uint64_t(u) << 32) | p});
   std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) {
     return std::tie(a.first.x, a.first.y, a.first.z, a.second) < std::tie(b.first.x, b.first.y, b.first.z, b.second);
   });
-  std::vector<std::vector<std::uint32_t>> gid(solids.size());
-  for (std::size_t i : active) gid[i].resize(data[i]->prep.points.size());
+  std::vector<std::vector<std::uint32_t>> gid(data.size());
+  for (std::size_t u = 0; u < data.size(); ++u) gid[u].resize(data[u]->prep.points.size());
   std::uint32_t next = 0;
   for (std::size_t k = 0; k < all.size(); ++k) {
     if (k > 0 && !(all[k].first == all[k - 1].first)) ++next;
     gid[all[k].second >> 32][all[k].second & 0xffffffffu] = next;
   }
-  for (std::size_t i : active) {
-    SolidData& s = *data[i];
+  std::vector<std::pair<Vec3, std::uint64_t>>().swap(all);
+  for (std::size_t u = 0; u < data.size(); ++u) {
+    SolidData& s = *data[u];
     const std::size_t nt = s.prep.tris.size();
     s.gtris.resize(nt);
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> half;  // key, triangle (+ up bit)
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> half;  // key, 2*triangle + (runs up)
     half.reserve(3 * nt);
     s.shell_box.assign(s.prep.shells, Box3{});
     for (std::size_t t = 0; t < nt; ++t) {
-      for (int c = 0; c < 3; ++c) s.gtris[t][c] = gid[i][s.prep.tris[t][c]];
+      for (int c = 0; c < 3; ++c) s.gtris[t][c] = gid[u][s.prep.tris[t][c]];
       if (s.prep.shell[t] == detail::kNone) continue;
-      for (int c = 0; c < 3; ++c) s.shell_box[s.prep.shell[t]].add(s.prep.points[s.prep.tris[t][c]]);
       for (int c = 0; c < 3; ++c) {
-        std::uint64_t u = s.gtris[t][c], v = s.gtris[t][(c + 1) % 3];
-        half.push_back({(std::min(u, v) << 32) | std::max(u, v), static_cast<std::uint32_t>(2 * t + (u < v))});
+        s.shell_box[s.prep.shell[t]].add(s.prep.points[s.prep.tris[t][c]]);
+        s.box.add(s.prep.points[s.prep.tris[t][c]]);
+      }
+      for (int c = 0; c < 3; ++c) {
+        std::uint64_t a = s.gtris[t][c], b = s.gtris[t][(c + 1) % 3];
+        half.push_back({(std::min(a, b) << 32) | std::max(a, b), static_cast<std::uint32_t>(2 * t + (a < b))});
       }
     }
     std::sort(half.begin(), half.end());
-    for (std::size_t k = 0; k + 1 < half.size(); k += 2) {  // closed, manifold, oriented
-      std::uint32_t x = half[k].second, y = half[k + 1].second;
-      if (x & 1) std::swap(x, y);
-      s.edges.push_back({half[k].first, y >> 1, x >> 1});
+    for (std::size_t k = 0; k < half.size();) {  // keep edges with one triangle each way
+      std::size_t j = k;
+      while (j < half.size() && half[j].first == half[k].first) ++j;
+      if (j - k == 2 && ((half[k].second ^ half[k + 1].second) & 1)) {
+        std::uint32_t a = half[k].second, b = half[k + 1].second;
+        if (a & 1) std::swap(a, b);  // b runs up
+        s.edges.push_back({half[k].first, b >> 1, a >> 1});
+      }
+      k = j;
     }
   }
 
-  auto tester = [&](std::size_t i) -> const detail::InsideTester& {
-    if (!data[i]->inside) data[i]->inside = std::make_unique<detail::InsideTester>(data[i]->prep.points, data[i]->prep.tris, std::vector<std::uint32_t>{});
-    return *data[i]->inside;
+  auto tester = [&](std::size_t u) -> const detail::InsideTester& {
+    if (!data[u]->inside)
+      data[u]->inside = std::make_unique<detail::InsideTester>(data[u]->prep.points, data[u]->prep.tris, std::vector<std::uint32_t>{});
+    return *data[u]->inside;
   };
-  auto boxes_of = [](const SolidData& s, const Box3& other) {
-    std::vector<Box> out;
+  // Boxes of the triangles of s that meet `other`, appended to `boxes` with their triangles.
+  auto boxes_of = [&](const SolidData& s, const Box3& other, std::vector<Box3>& boxes,
+                      std::vector<std::uint32_t>& tri) {
     for (std::size_t t = 0; t < s.prep.tris.size(); ++t) {
       if (s.prep.skip[t]) continue;
       Box3 b;
       for (int c = 0; c < 3; ++c) b.add(s.prep.points[s.prep.tris[t][c]]);
-      if (b.lo.x > other.hi.x || b.lo.y > other.hi.y || b.lo.z > other.hi.z || b.hi.x < other.lo.x ||
-          b.hi.y < other.lo.y || b.hi.z < other.lo.z)
-        continue;
-      out.emplace_back(CGAL::Bbox_3(b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z), &s.prep.tris[t]);
+      if (!boxes_meet(b, other)) continue;
+      boxes.push_back(b);
+      tri.push_back(static_cast<std::uint32_t>(t));
     }
-    return out;
-  };
-  auto boxes_meet = [](const Box3& a, const Box3& b) {
-    for (int d = 0; d < 3; ++d)
-      if (a.lo[d] > b.hi[d] || b.lo[d] > a.hi[d]) return false;
-    return true;
   };
 
-  for (std::size_t x = 0; x < active.size(); ++x)
-    for (std::size_t y = x + 1; y < active.size(); ++y) {
-      const std::size_t ia = active[x], ib = active[y];
-      const SolidData& A = *data[ia];
-      const SolidData& B = *data[ib];
-      if (!boxes_meet(A.box, B.box)) continue;
-      ++rep.pairs_checked;
+  std::map<std::pair<std::size_t, std::size_t>, Overlap> found;
+  for (std::size_t x = 0; x < data.size(); ++x)
+    for (std::size_t y = x + 1; y < data.size(); ++y) {
+      const SolidData& A = *data[x];
+      const SolidData& B = *data[y];
+      if (A.owner == B.owner || !boxes_meet(A.box, B.box)) continue;
+      // Evidence in unit triangle indices; mapped to the solids' indices when stored.
       Overlap ov;
-      ov.a = ia;
-      ov.b = ib;
       std::vector<std::array<std::uint32_t, 2>> contacts;
-      std::vector<Box> ba = boxes_of(A, B.box), bb = boxes_of(B, A.box);
-      const Tri* base_a = A.prep.tris.data();
-      const Tri* base_b = B.prep.tris.data();
-      CGAL::box_intersection_d(ba.begin(), ba.end(), bb.begin(), bb.end(), [&](const Box& p, const Box& q) {
-        std::uint32_t ta = static_cast<std::uint32_t>(p.handle() - base_a), tb = static_cast<std::uint32_t>(q.handle() - base_b);
+      std::vector<std::array<std::size_t, 2>> examples;
+      auto example = [&](std::uint32_t ta, std::uint32_t tb) {
+        detail::keep_smallest(examples, {A.solid_tri(ta), B.solid_tri(tb)}, opt.examples);
+      };
+      std::vector<Box3> boxes;
+      std::vector<std::uint32_t> tri;
+      boxes_of(A, B.box, boxes, tri);
+      const std::size_t na = boxes.size();
+      boxes_of(B, A.box, boxes, tri);
+      std::vector<std::uint8_t> group(boxes.size(), 0);
+      std::fill(group.begin() + na, group.end(), 1);
+      // One thread: the classification may build Epeck (lazy exact) objects.
+      detail::for_box_pairs(boxes, group, 1, [&](unsigned, std::uint32_t i, std::uint32_t j) {
+        const std::uint32_t ta = tri[i], tb = tri[j];  // i < j: i is in A
         switch (classify(id_tri(A, ta), id_tri(B, tb))) {
-          case PairKind::Crossing:
-            ++ov.crossing_pairs;
-            detail::keep_smallest(ov.examples, {ta, tb}, opt.examples);
-            break;
-          case PairKind::Coincident:
-            ++ov.coincident_pairs;
-            detail::keep_smallest(ov.examples, {ta, tb}, opt.examples);
-            break;
+          case PairKind::Crossing: ++ov.crossing_pairs; example(ta, tb); break;
+          case PairKind::Coincident: ++ov.coincident_pairs; example(ta, tb); break;
           case PairKind::Contact: contacts.push_back({ta, tb}); break;
           case PairKind::None: break;
         }
       });
-      wedge_tests(A, B, ov, opt.examples);
+      {
+        Overlap w;
+        wedge_tests(A, B, w, opt.examples);
+        ov.wedge_edges = w.wedge_edges;
+        for (auto& e : w.examples) example(static_cast<std::uint32_t>(e[0]), static_cast<std::uint32_t>(e[1]));
+      }
       std::sort(contacts.begin(), contacts.end());
 
-      // Vertices strictly inside the other solid: one per shell (containment), then the
-      // vertices of touching pairs.
+      // Vertices strictly inside the other unit: one per shell (finds containment), then the
+      // vertices of touching pairs, then sample points near touching pairs.
       auto probe_shells = [&](const SolidData& S, std::size_t other, bool& flag) {
         const SolidData& O = *data[other];
         std::vector<std::uint8_t> done(S.prep.shells, 0);
@@ -347,8 +376,8 @@ OverlapReport check_overlaps(const std::vector<TriangleSoup>& solids,
           }
         }
       };
-      probe_shells(A, ib, ov.a_in_b);
-      probe_shells(B, ia, ov.b_in_a);
+      probe_shells(A, y, ov.a_in_b);
+      probe_shells(B, x, ov.b_in_a);
       const bool proven0 = ov.crossing_pairs || ov.coincident_pairs || ov.wedge_edges || ov.a_in_b || ov.b_in_a;
       if (!proven0 && !contacts.empty()) {
         std::vector<std::uint32_t> va, vb;
@@ -361,25 +390,42 @@ OverlapReport check_overlaps(const std::vector<TriangleSoup>& solids,
           v->erase(std::unique(v->begin(), v->end()), v->end());
         }
         for (auto v : va)
-          if (tester(ib).side(A.prep.points[v]) > 0) { ov.a_in_b = true; ++ov.inside_vertices; }
+          if (tester(y).side(A.prep.points[v]) > 0) { ov.a_in_b = true; ++ov.inside_vertices; }
         for (auto v : vb)
-          if (tester(ia).side(B.prep.points[v]) > 0) { ov.b_in_a = true; ++ov.inside_vertices; }
+          if (tester(x).side(B.prep.points[v]) > 0) { ov.b_in_a = true; ++ov.inside_vertices; }
         constexpr std::size_t kMaxWitnessPairs = 2000;
         for (std::size_t k = 0; k < contacts.size() && k < kMaxWitnessPairs && !ov.a_in_b && !ov.b_in_a && !ov.witness_points; ++k) {
           for (int side = 0; side < 2 && !ov.witness_points; ++side) {
             auto cands = side == 0 ? witness_candidates(A, contacts[k][0]) : witness_candidates(B, contacts[k][1]);
             for (const Vec3& w : cands)
-              if (tester(ia).side(w) > 0 && tester(ib).side(w) > 0) {
+              if (tester(x).side(w) > 0 && tester(y).side(w) > 0) {
                 ++ov.witness_points;
-                detail::keep_smallest(ov.examples, {contacts[k][0], contacts[k][1]}, opt.examples);
+                example(contacts[k][0], contacts[k][1]);
                 break;
               }
           }
         }
       }
-      if (ov.crossing_pairs || ov.coincident_pairs || ov.wedge_edges || ov.a_in_b || ov.b_in_a || ov.witness_points)
-        rep.overlaps.push_back(std::move(ov));
+      if (!(ov.crossing_pairs || ov.coincident_pairs || ov.wedge_edges || ov.a_in_b || ov.b_in_a || ov.witness_points))
+        continue;
+      // Store under (owner a, owner b) with a < b, merging the parts' evidence.
+      const bool swap = A.owner > B.owner;
+      Overlap& o = found[{std::min(A.owner, B.owner), std::max(A.owner, B.owner)}];
+      o.a = std::min(A.owner, B.owner);
+      o.b = std::max(A.owner, B.owner);
+      o.crossing_pairs += ov.crossing_pairs;
+      o.coincident_pairs += ov.coincident_pairs;
+      o.wedge_edges += ov.wedge_edges;
+      o.inside_vertices += ov.inside_vertices;
+      o.witness_points += ov.witness_points;
+      o.a_in_b = o.a_in_b || (swap ? ov.b_in_a : ov.a_in_b);
+      o.b_in_a = o.b_in_a || (swap ? ov.a_in_b : ov.b_in_a);
+      for (auto e : examples) {
+        if (swap) std::swap(e[0], e[1]);
+        detail::keep_smallest(o.examples, e, opt.examples);
+      }
     }
+  for (auto& [key, o] : found) rep.overlaps.push_back(std::move(o));
   return rep;
 }
 

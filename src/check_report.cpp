@@ -70,7 +70,9 @@ nlohmann::json to_json(const SolidCheck& c) {
           {"non_manifold_vertices", defect_json(c.non_manifold_vertices)},
           {"inconsistent_edges", defect_json(c.inconsistent_edges)},
           {"self_intersections", si},
-          {"misoriented_shells", mis}};
+          {"misoriented_shells", mis},
+          {"parts", c.parts},
+          {"overlapping_parts", defect_json(c.overlapping_parts)}};
 }
 
 nlohmann::json to_json(const OverlapReport& r, const std::vector<SolidCheck>& checks) {
@@ -124,6 +126,7 @@ std::string to_text(const SolidCheck& c) {
     os << "  self-intersecting pairs        not checked\n";
   }
   if (c.nesting_checked) line(os, "misoriented shells", c.misoriented_shells);
+  if (c.parts > 1) line(os, "overlapping parts", c.overlapping_parts, " (of " + std::to_string(c.parts) + " parts)");
   return os.str();
 }
 

@@ -1,10 +1,6 @@
 // Self-intersections (box intersection + exact triangle predicates) and exact-sign volumes.
 #include <CGAL/Interval_nt.h>
 #include <CGAL/Mpzf.h>
-#include <CGAL/box_intersection_d.h>
-
-#include <deque>
-#include <future>
 
 #include "check_internal.hpp"
 #include "check_kernel.hpp"
@@ -12,24 +8,9 @@
 namespace hulk::detail {
 namespace {
 
-using Box = CGAL::Box_intersection_d::Box_with_handle_d<double, 3, const Tri*,
-                                                        CGAL::Box_intersection_d::ID_FROM_HANDLE>;
-using Pair = std::array<std::uint32_t, 2>;
-
 IdTri id_tri(const Prepared& prep, std::size_t t) {
   const Tri& f = prep.tris[t];
   return {{to_p3(prep.points[f[0]]), to_p3(prep.points[f[1]]), to_p3(prep.points[f[2]])}, f};
-}
-
-PairList test_pairs(const Prepared& prep, const std::vector<Pair>& pairs, std::size_t examples) {
-  PairList out;
-  for (const Pair& pr : pairs) {
-    if (!intersect_beyond_shared(id_tri(prep, pr[0]), id_tri(prep, pr[1]))) continue;
-    ++out.count;
-    std::array<std::size_t, 2> e{std::min(pr[0], pr[1]), std::max(pr[0], pr[1])};
-    keep_smallest(out.smallest, e, examples);
-  }
-  return out;
 }
 
 void merge(PairList& into, const PairList& part, std::size_t examples) {
@@ -40,47 +21,28 @@ void merge(PairList& into, const PairList& part, std::size_t examples) {
 }  // namespace
 
 PairList find_self_intersections(const Prepared& prep, std::size_t examples, unsigned threads) {
-  std::vector<Box> boxes;
+  std::vector<Box3> boxes;
+  std::vector<std::uint32_t> tri;
   boxes.reserve(prep.tris.size());
+  tri.reserve(prep.tris.size());
   for (std::size_t t = 0; t < prep.tris.size(); ++t) {
     if (prep.skip[t]) continue;
     const Tri& f = prep.tris[t];
     Box3 b;
     for (int c = 0; c < 3; ++c) b.add(prep.points[f[c]]);
-    boxes.emplace_back(CGAL::Bbox_3(b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z), &f);
+    boxes.push_back(b);
+    tri.push_back(static_cast<std::uint32_t>(t));
   }
-  // The box enumeration runs here; candidate pairs are tested in chunks on worker threads.
-  constexpr std::size_t kChunk = 1 << 16;
-  PairList result;
-  std::vector<Pair> buffer;
-  buffer.reserve(kChunk);
-  std::deque<std::future<PairList>> running;
-  const std::size_t max_running = threads > 1 ? threads - 1 : 0;
-  const Tri* base = prep.tris.data();
-  auto flush = [&] {
-    if (max_running == 0) {
-      merge(result, test_pairs(prep, buffer, examples), examples);
-      buffer.clear();
-      return;
-    }
-    if (running.size() >= max_running) {
-      merge(result, running.front().get(), examples);
-      running.pop_front();
-    }
-    running.push_back(std::async(std::launch::async,
-                                 [&prep, examples, chunk = std::move(buffer)] {
-                                   return test_pairs(prep, chunk, examples);
-                                 }));
-    buffer = std::vector<Pair>();
-    buffer.reserve(kChunk);
-  };
-  CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), [&](const Box& a, const Box& b) {
-    buffer.push_back({static_cast<std::uint32_t>(a.handle() - base),
-                      static_cast<std::uint32_t>(b.handle() - base)});
-    if (buffer.size() == kChunk) flush();
+  threads = std::max(1u, threads);
+  std::vector<PairList> part(threads);
+  for_box_pairs(boxes, {}, threads, [&](unsigned th, std::uint32_t i, std::uint32_t j) {
+    const std::uint32_t a = tri[i], b = tri[j];
+    if (!intersect_beyond_shared(id_tri(prep, a), id_tri(prep, b))) return;
+    ++part[th].count;
+    keep_smallest(part[th].smallest, {std::size_t(std::min(a, b)), std::size_t(std::max(a, b))}, examples);
   });
-  if (!buffer.empty()) merge(result, test_pairs(prep, buffer, examples), examples);
-  for (auto& f : running) merge(result, f.get(), examples);
+  PairList result;
+  for (auto& p : part) merge(result, p, examples);
   return result;
 }
 

@@ -38,7 +38,7 @@ void add_example(Defect& d, std::size_t t, std::size_t k) { detail::keep_smalles
 bool SolidCheck::valid() const {
   return triangles > 0 && !degenerate.any() && !duplicate.any() && closed() && manifold() &&
          oriented() && self_intersections_checked && !self_intersections.any() &&
-         volume_sign > 0 && !misoriented_shells.any();
+         volume_sign > 0 && !misoriented_shells.any() && !overlapping_parts.any();
 }
 
 namespace detail {
@@ -254,7 +254,9 @@ void check_nesting(const detail::Prepared& prep, const detail::Volumes& vol, std
 
 }  // namespace
 
-SolidCheck check_solid(const TriangleSoup& soup, const CheckOptions& opt) {
+namespace detail {
+
+SolidCheck check_part(const TriangleSoup& soup, const CheckOptions& opt) {
   SolidCheck out;
   detail::Prepared prep;
   detail::analyze_topology(soup, opt, prep, out);
@@ -280,5 +282,7 @@ SolidCheck check_solid(const TriangleSoup& soup, const CheckOptions& opt) {
     check_nesting(prep, vol, opt.examples, out);
   return out;
 }
+
+}  // namespace detail
 
 }  // namespace hulk

@@ -19,6 +19,7 @@
 #include <sys/wait.h>
 
 #include "hulk/check.hpp"
+#include "hulk/generate.hpp"
 #include "hulk/stl.hpp"
 
 using namespace hulk;
@@ -371,6 +372,71 @@ TEST_CASE("a stack of layers sharing interfaces exactly is clean") {
   r = check_overlaps(bad, checks);
   CHECK(r.overlaps.size() == 1);
   CHECK(sampled_overlap(bad[1], bad[2]));
+}
+
+TEST_CASE("generated models are reported clean; faulted formations are checked part by part") {
+  for (const GeneratedModel& m : {make_dike(16), make_basin(4, 16), make_faulted(4, 16)}) {
+    CAPTURE(m.kind);
+    std::vector<TriangleSoup> solids;
+    std::vector<SolidCheck> checks;
+    double total = 0;
+    for (const GeneratedSolid& g : m.solids) {
+      TriangleSoup s = g.parts.at(0).soup;
+      for (std::size_t i = 1; i < g.parts.size(); ++i) append_soup(s, g.parts[i].soup);
+      s.name = g.name;
+      checks.push_back(check_solid(s));
+      CAPTURE(to_text(checks.back()));
+      CHECK(checks.back().valid());
+      CHECK(checks.back().parts == g.parts.size());
+      CHECK(checks.back().volume == Approx(g.volume).epsilon(1e-9));
+      total += checks.back().volume;
+      solids.push_back(std::move(s));
+    }
+    if (m.kind != "dike") CHECK(total == Approx(m.box.volume()).epsilon(1e-9));
+    OverlapReport r = check_overlaps(solids, checks);
+    CAPTURE(to_text(r, checks));
+    CHECK(r.overlaps.empty());
+    CHECK(r.skipped.empty());
+    if (m.kind == "faulted") {
+      // Lift one formation by a few metres: it now overlaps its neighbours.
+      TriangleSoup moved = solids[1];
+      for (auto& p : moved.points) p.z += 7;
+      std::vector<TriangleSoup> bad = solids;
+      bad[1] = moved;
+      checks[1] = check_solid(moved);
+      REQUIRE(checks[1].valid());
+      r = check_overlaps(bad, checks);
+      CHECK(r.overlaps.size() >= 1);
+      CHECK(sampled_overlap(moved, solids[2]));
+    }
+  }
+}
+
+TEST_CASE("parts of one solid: touching parts are fine, overlapping parts are a defect") {
+  auto part = [](TriangleSoup s, const char* file) {
+    s.files = {file};
+    return s;
+  };
+  TriangleSoup a = part(cube({0, 0, 0}, {1, 1, 1}), "a.stl");
+  SolidCheck c = check_solid(merged({a, part(cube({1, 0, 0}, {2, 1, 1}, true), "b.stl")}));
+  CHECK(c.parts == 2);
+  CHECK(c.valid());
+  CHECK(c.volume == Approx(2));
+  c = check_solid(merged({a, part(cube({0.5, 0.2, 0.1}, {1.5, 1.2, 1.1}), "b.stl")}));
+  CHECK(c.parts == 2);
+  CHECK(c.overlapping_parts.count == 1);
+  CHECK_FALSE(c.overlapping_parts.triangles.empty());
+  CHECK_FALSE(c.valid());
+  // Files that are patches of one closed surface (each open) are checked as one surface.
+  TriangleSoup whole = cube({0, 0, 0}, {1, 1, 1});
+  TriangleSoup top, rest;
+  for (std::size_t t = 0; t < whole.triangles.size(); ++t) {
+    std::vector<Vec3> tri = {whole.corner(t, 0), whole.corner(t, 1), whole.corner(t, 2)};
+    weld_into(t < 4 ? top : rest, tri);
+  }
+  c = check_solid(merged({part(top, "top.stl"), part(rest, "rest.stl")}));
+  CHECK(c.parts == 1);
+  CHECK(c.valid());
 }
 
 // ---- CLI -------------------------------------------------------------------------------------

@@ -45,6 +45,11 @@ struct SolidCheck {
   std::vector<std::array<std::size_t, 2>> self_intersection_pairs;  // smallest few pairs
   bool self_intersections_checked = false;
 
+  // A solid read from several files that are each closed is checked part by part (a faulted
+  // formation: separate bodies, possibly touching each other); otherwise as one surface.
+  std::size_t parts = 1;
+  Defect overlapping_parts;     // pairs of parts whose interiors intersect
+
   std::size_t shells = 0;       // edge-connected components (degenerate-free triangles)
   Defect misoriented_shells;    // shells oriented against their nesting depth (inverted shell,
                                 // or a positive shell inside another); triangles: one per shell
@@ -57,7 +62,7 @@ struct SolidCheck {
   bool manifold() const { return !non_manifold_edges.any() && !non_manifold_vertices.any(); }
   bool oriented() const { return !inconsistent_edges.any(); }
   // Closed, 2-manifold, consistently and outward oriented, free of degenerate, duplicate and
-  // self-intersecting triangles.
+  // self-intersecting triangles, shells oriented by nesting, parts not overlapping.
   bool valid() const;
 };
 

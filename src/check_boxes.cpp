@@ -1,0 +1,130 @@
+// All intersecting pairs of axis-aligned boxes, by a uniform grid (CSR cell lists). Faster than
+// CGAL's box_intersection_d on the near-uniform triangle sizes of meshed surfaces, and splits
+// into independent cell ranges for threads.
+#include <cmath>
+#include <thread>
+
+#include "check_internal.hpp"
+
+namespace hulk::detail {
+namespace {
+
+bool meet(const Box3& a, const Box3& b) {
+  return a.lo.x <= b.hi.x && b.lo.x <= a.hi.x && a.lo.y <= b.hi.y && b.lo.y <= a.hi.y &&
+         a.lo.z <= b.hi.z && b.lo.z <= a.hi.z;
+}
+
+struct Grid {
+  Vec3 origin;
+  double inv_h = 1;
+  std::int64_t dim[3] = {1, 1, 1};
+  // Monotone in x (floating-point subtraction, multiplication and floor all are), so two boxes
+  // that meet share the cell of the low corner of their intersection.
+  std::int64_t cell(double x, int d) const {
+    double c = std::floor((x - origin[d]) * inv_h);
+    if (!(c >= 0)) return 0;
+    return std::min<std::int64_t>(static_cast<std::int64_t>(std::min(c, 4e18)), dim[d] - 1);
+  }
+  std::size_t index(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    return static_cast<std::size_t>((k * dim[1] + j) * dim[0] + i);
+  }
+};
+
+}  // namespace
+
+void for_box_pairs(const std::vector<Box3>& boxes, const std::vector<std::uint8_t>& group,
+                   unsigned threads, const std::function<void(unsigned, std::uint32_t, std::uint32_t)>& f) {
+  const std::size_t n = boxes.size();
+  if (n < 2) return;
+  Box3 all;
+  std::vector<double> sizes(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    all.add(boxes[i]);
+    sizes[i] = boxes[i].max_extent();
+  }
+  std::nth_element(sizes.begin(), sizes.begin() + n / 2, sizes.end());
+  double h = sizes[n / 2];
+  const double ext = all.max_extent();
+  if (!(h > 0)) h = ext > 0 ? ext / std::cbrt(double(n)) : 1.0;
+
+  Grid g;
+  g.origin = all.lo;
+  std::vector<std::uint64_t> count;
+  std::uint64_t inserted = 0;
+  for (int attempt = 0;; ++attempt) {
+    // Cells: at most ~2n of them, and at most ~8 insertions per box on average.
+    for (;;) {
+      double cells = 1;
+      for (int d = 0; d < 3; ++d) cells *= std::floor(all.extent()[d] / h) + 1;
+      if (cells <= 2.0 * double(n) + 8) break;
+      h *= 1.25;
+    }
+    g.inv_h = 1.0 / h;
+    for (int d = 0; d < 3; ++d) g.dim[d] = static_cast<std::int64_t>(std::floor(all.extent()[d] / h)) + 1;
+    inserted = 0;
+    for (const Box3& b : boxes) {
+      std::uint64_t c = 1;
+      for (int d = 0; d < 3; ++d) c *= static_cast<std::uint64_t>(g.cell(b.hi[d], d) - g.cell(b.lo[d], d) + 1);
+      inserted += c;
+    }
+    if (inserted <= 8 * n || attempt > 40) break;
+    h *= 1.5;
+  }
+  const std::size_t ncells = static_cast<std::size_t>(g.dim[0] * g.dim[1] * g.dim[2]);
+  std::vector<std::uint32_t> start(ncells + 1, 0), items(inserted);
+  auto each_cell = [&](const Box3& b, auto&& fn) {
+    for (std::int64_t k = g.cell(b.lo.z, 2), k1 = g.cell(b.hi.z, 2); k <= k1; ++k)
+      for (std::int64_t j = g.cell(b.lo.y, 1), j1 = g.cell(b.hi.y, 1); j <= j1; ++j)
+        for (std::int64_t i = g.cell(b.lo.x, 0), i1 = g.cell(b.hi.x, 0); i <= i1; ++i) fn(g.index(i, j, k));
+  };
+  for (const Box3& b : boxes) each_cell(b, [&](std::size_t c) { ++start[c + 1]; });
+  for (std::size_t c = 0; c < ncells; ++c) start[c + 1] += start[c];
+  {
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i)
+      each_cell(boxes[i], [&](std::size_t c) { items[fill[c]++] = static_cast<std::uint32_t>(i); });
+  }
+
+  auto run = [&](unsigned t, std::size_t c0, std::size_t c1) {
+    for (std::size_t c = c0; c < c1; ++c) {
+      const std::int64_t ci = static_cast<std::int64_t>(c % g.dim[0]);
+      const std::int64_t cj = static_cast<std::int64_t>((c / g.dim[0]) % g.dim[1]);
+      const std::int64_t ck = static_cast<std::int64_t>(c / (g.dim[0] * g.dim[1]));
+      for (std::uint32_t x = start[c]; x < start[c + 1]; ++x)
+        for (std::uint32_t y = x + 1; y < start[c + 1]; ++y) {
+          const std::uint32_t a = items[x], b = items[y];
+          if (!group.empty() && group[a] == group[b]) continue;
+          const Box3 &ba = boxes[a], &bb = boxes[b];
+          if (!meet(ba, bb)) continue;
+          // Report each pair once: in the cell of the low corner of the intersection.
+          if (g.cell(std::max(ba.lo.x, bb.lo.x), 0) != ci || g.cell(std::max(ba.lo.y, bb.lo.y), 1) != cj ||
+              g.cell(std::max(ba.lo.z, bb.lo.z), 2) != ck)
+            continue;
+          f(t, std::min(a, b), std::max(a, b));
+        }
+    }
+  };
+  threads = std::max(1u, threads);
+  if (threads == 1 || n < 20000) {
+    run(0, 0, ncells);
+    return;
+  }
+  // Split cells so that each thread gets about the same sum of squared cell sizes.
+  std::vector<double> work(ncells + 1, 0);
+  for (std::size_t c = 0; c < ncells; ++c) {
+    double k = start[c + 1] - start[c];
+    work[c + 1] = work[c] + k * k + 1;
+  }
+  std::vector<std::thread> pool;
+  std::size_t c0 = 0;
+  for (unsigned t = 0; t < threads; ++t) {
+    std::size_t c1 = t + 1 == threads ? ncells
+                                      : static_cast<std::size_t>(std::lower_bound(work.begin(), work.end(), work[ncells] * (t + 1) / threads) - work.begin());
+    c1 = std::max(c0, std::min(c1, ncells));
+    pool.emplace_back(run, t, c0, c1);
+    c0 = c1;
+  }
+  for (auto& th : pool) th.join();
+}
+
+}  // namespace hulk::detail
