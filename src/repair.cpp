@@ -1,0 +1,403 @@
+// repair_solid: runs the steps of repair_internal.hpp in order, counts every change, re-checks.
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <sstream>
+
+#include "repair_internal.hpp"
+
+namespace hulk {
+namespace {
+
+using namespace repair_detail;
+
+std::string num(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+
+std::string near(const TriangleSoup& s, std::size_t t) {
+  if (t >= s.triangles.size()) return "";
+  Vec3 c = (1.0 / 3.0) * (s.corner(t, 0) + s.corner(t, 1) + s.corner(t, 2));
+  return " near (" + num(c.x) + ", " + num(c.y) + ", " + num(c.z) + ")";
+}
+
+std::string near(const TriangleSoup& s, const Defect& d) {
+  return d.triangles.empty() ? std::string() : near(s, d.triangles.front());
+}
+
+bool float_exact(const std::vector<Vec3>& pts) {
+  for (const Vec3& p : pts)
+    for (int k = 0; k < 3; ++k)
+      if (static_cast<double>(static_cast<float>(p[k])) != p[k]) return false;
+  return true;
+}
+
+std::string plural(std::size_t n, const char* one, const char* many) {
+  return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
+// What the check still finds, one item per defect kind, most telling first.
+std::vector<std::string> remaining_defects(const SolidCheck& c, const TriangleSoup& s,
+                                           const RepairReport& r, std::size_t max_hole_edges) {
+  std::vector<std::string> out;
+  std::size_t explained = 0;
+  for (std::size_t n : r.holes_too_large) {
+    if (out.size() == 3) {
+      out.back() += " (and more)";
+      break;
+    }
+    out.push_back("hole with " + std::to_string(n) + " edges exceeds --max-hole-edges " +
+                  std::to_string(max_hole_edges));
+  }
+  for (std::size_t n : r.holes_too_large) explained += n;
+  if (!r.holes_failed.empty()) {
+    std::string sizes;
+    for (std::size_t i = 0; i < r.holes_failed.size(); ++i) {
+      explained += r.holes_failed[i];
+      if (i < 8) sizes += (i ? ", " : "") + std::to_string(r.holes_failed[i]);
+    }
+    if (r.holes_failed.size() > 8) sizes += ", ...";
+    out.push_back(plural(r.holes_failed.size(), "hole", "holes") + " (edges " + sizes +
+                  ") could not be closed without repeating or degenerate triangles" +
+                  (r.holes_failed.size() > 100 ? " (unwelded input? try --weld-tol)" : ""));
+  }
+  if (c.boundary_edges.count > explained)
+    out.push_back(plural(c.boundary_edges.count, "boundary edge", "boundary edges") + " left open" +
+                  near(s, c.boundary_edges));
+  if (c.self_intersections.any()) {
+    std::string where;
+    if (!c.self_intersection_pairs.empty()) where = near(s, c.self_intersection_pairs.front()[0]);
+    out.push_back(plural(c.self_intersections.count, "self-intersecting triangle pair",
+                         "self-intersecting triangle pairs") + where);
+  }
+  if (c.non_manifold_edges.any())
+    out.push_back(plural(c.non_manifold_edges.count, "non-manifold edge", "non-manifold edges") +
+                  near(s, c.non_manifold_edges));
+  if (c.non_manifold_vertices.any())
+    out.push_back(plural(c.non_manifold_vertices.count, "non-manifold vertex", "non-manifold vertices") +
+                  near(s, c.non_manifold_vertices));
+  if (c.inconsistent_edges.any())
+    out.push_back(plural(c.inconsistent_edges.count, "inconsistently oriented edge",
+                         "inconsistently oriented edges") + " (non-orientable surface)" +
+                  near(s, c.inconsistent_edges));
+  if (c.degenerate.any())
+    out.push_back(plural(c.degenerate.count, "degenerate triangle", "degenerate triangles") +
+                  near(s, c.degenerate));
+  if (c.duplicate.any())
+    out.push_back(plural(c.duplicate.count, "duplicate triangle", "duplicate triangles") +
+                  near(s, c.duplicate));
+  if (c.misoriented_shells.any())
+    out.push_back(plural(c.misoriented_shells.count, "misoriented shell", "misoriented shells") +
+                  near(s, c.misoriented_shells));
+  if (c.triangles == 0) out.push_back("no triangles left");
+  else if (c.volume_sign <= 0 && out.empty())
+    out.push_back("enclosed volume is not positive (" + num(c.volume) + ")");
+  if (out.empty() && !c.self_intersections_checked) out.push_back("self-intersections not checked");
+  if (out.empty()) out.push_back("the check still fails (run hulk-robust check for details)");
+  return out;
+}
+
+}  // namespace
+
+double signed_volume(const TriangleSoup& soup) {
+  return repair_detail::signed_volume(soup.points, soup.triangles);
+}
+
+bool RepairReport::changed() const {
+  return exact_welded || tol_welded || degenerate_dropped || collinear_dropped || caps_split ||
+         duplicates_dropped || triangles_flipped || shells_inverted || !holes_closed.empty();
+}
+
+std::string RepairReport::summary() const {
+  std::vector<std::string> items;
+  if (exact_welded + tol_welded)
+    items.push_back("welded " + std::to_string(exact_welded + tol_welded) + " vertices" +
+                    (tol_welded ? " (largest move " + num(max_weld_move) + ")" : ""));
+  if (degenerate_dropped + collinear_dropped)
+    items.push_back("dropped " + plural(degenerate_dropped + collinear_dropped, "degenerate triangle",
+                                        "degenerate triangles"));
+  if (caps_split) items.push_back("split " + plural(caps_split, "triangle", "triangles") + " at caps");
+  if (duplicates_dropped)
+    items.push_back("dropped " + plural(duplicates_dropped, "duplicate", "duplicates"));
+  if (triangles_flipped) items.push_back("flipped " + plural(triangles_flipped, "triangle", "triangles"));
+  if (shells_inverted) items.push_back("inverted " + plural(shells_inverted, "shell", "shells"));
+  if (!holes_closed.empty()) {
+    std::string sizes;
+    for (std::size_t i = 0; i < holes_closed.size() && i < 8; ++i)
+      sizes += (i ? "," : "") + std::to_string(holes_closed[i]);
+    if (holes_closed.size() > 8) sizes += ",...";
+    items.push_back("closed " + plural(holes_closed.size(), "hole", "holes") + " (edges " + sizes + ")");
+  }
+  std::string s = "solid '" + name + "': ";
+  if (items.empty()) return s + "no changes";
+  for (std::size_t i = 0; i < items.size(); ++i) s += (i ? ", " : "") + items[i];
+  return s + "; volume " + num(volume_before) + " -> " + num(volume_after);
+}
+
+std::string RepairReport::to_text() const {
+  std::ostringstream o;
+  o << "solid '" << name << "': " << triangles_in << " triangles, " << vertices_in << " vertices in; "
+    << triangles_out << " triangles, " << vertices_out << " vertices out\n";
+  o << "  weld: " << exact_welded << " exact";
+  if (weld_tol)
+    o << ", " << tol_welded << " within " << num(*weld_tol) << " (largest move " << num(max_weld_move)
+      << ", shortest edge " << num(shortest_edge) << ")";
+  o << "\n  dropped: " << degenerate_dropped << " with a repeated vertex, " << collinear_dropped
+    << " collinear, " << duplicates_dropped << " duplicate; " << caps_split << " split at caps\n";
+  o << "  orientation: " << triangles_flipped << " triangles flipped, " << shells_inverted << " of "
+    << shells << " shells inverted";
+  if (non_orientable) o << ", " << non_orientable << " non-orientable";
+  o << "\n  holes: " << holes_closed.size() << " closed";
+  if (!holes_closed.empty()) {
+    o << " (edges";
+    for (auto n : holes_closed) o << " " << n;
+    o << "; " << hole_triangles_added << " triangles added)";
+  }
+  if (!holes_too_large.empty()) o << ", " << holes_too_large.size() << " too large";
+  if (!holes_failed.empty()) o << ", " << holes_failed.size() << " failed";
+  if (parts > 1) o << "\n  parts: " << parts << " files repaired as separate closed bodies";
+  o << "\n  volume: " << num(volume_before) << " -> " << num(volume_after) << "\n";
+  if (checked) {
+    o << "  check: " << (ok ? "valid" : "FAILED");
+    for (const auto& s : remaining) o << "\n    " << s;
+    o << "\n";
+  }
+  return o.str();
+}
+
+nlohmann::json to_json(const RepairReport& r) {
+  nlohmann::json j;
+  j["name"] = r.name;
+  j["triangles_in"] = r.triangles_in;
+  j["vertices_in"] = r.vertices_in;
+  j["triangles_out"] = r.triangles_out;
+  j["vertices_out"] = r.vertices_out;
+  j["weld"] = {{"exact", r.exact_welded},
+               {"tolerance", r.weld_tol ? nlohmann::json(*r.weld_tol) : nlohmann::json(nullptr)},
+               {"within_tolerance", r.tol_welded},
+               {"max_move", r.max_weld_move},
+               {"shortest_edge", r.shortest_edge}};
+  j["dropped"] = {{"repeated_vertex", r.degenerate_dropped},
+                  {"collinear", r.collinear_dropped},
+                  {"duplicate", r.duplicates_dropped}};
+  j["caps_split"] = r.caps_split;
+  j["orientation"] = {{"shells", r.shells},
+                      {"triangles_flipped", r.triangles_flipped},
+                      {"shells_inverted", r.shells_inverted},
+                      {"non_orientable", r.non_orientable}};
+  j["holes"] = {{"closed", r.holes_closed},
+                {"triangles_added", r.hole_triangles_added},
+                {"too_large", r.holes_too_large},
+                {"failed", r.holes_failed}};
+  j["parts"] = r.parts;
+  j["volume_before"] = r.volume_before;
+  j["volume_after"] = r.volume_after;
+  j["float_exact"] = r.float_exact;
+  j["changed"] = r.changed();
+  j["checked"] = r.checked;
+  j["ok"] = r.ok;
+  j["remaining"] = r.remaining;
+  j["summary"] = r.summary();
+  return j;
+}
+
+namespace {
+
+// Steps 1-4 (and the outward turn) on one surface; counts go into r.
+void run_steps(Work& w, const RepairOptions& opt, const std::string& name, RepairReport& r) {
+  // 1. weld
+  weld_exact(w, r);
+  const double shortest = shortest_edge(w);
+  r.shortest_edge = r.shortest_edge > 0 ? std::min(r.shortest_edge, shortest) : shortest;
+  if (opt.weld_tol) {
+    const double tol = *opt.weld_tol;
+    r.weld_tol = tol;
+    if (!(tol > 0) || !std::isfinite(tol))
+      throw ModelError("solid '" + name + "': --weld-tol must be a positive distance, got " + num(tol));
+    if (tol >= 0.5 * shortest)
+      throw ModelError("solid '" + name + "': --weld-tol " + num(tol) +
+                       " is at least half the shortest triangle edge (" + num(shortest) +
+                       ") and would collapse real edges; use less than " + num(0.5 * shortest));
+    weld_tolerance(w, tol, r);
+  }
+
+  // 2. degenerate and duplicate triangles
+  drop_degenerate_and_duplicates(w, r);
+
+  // 3. consistent orientation
+  orient_consistently(w, r);
+
+  // 4. holes: zero-area slits first (they come from dropped caps and T-junctions), then the rest.
+  for (int round = 0; round < 8; ++round) {
+    std::vector<std::uint8_t> touched(w.tris.size(), 0);
+    std::size_t split = 0;
+    for (const Loop& L : boundary_loops(w))
+      if (collinear_loop(w, L)) split += zip_collinear_loop(w, L, touched);
+    r.caps_split += split;
+    if (split == 0) break;
+  }
+  // A patch must not repeat a triangle (an isolated triangle's "hole" is the triangle itself).
+  std::set<Tri> keys;
+  auto key = [](Tri t) {
+    std::sort(t.begin(), t.end());
+    return t;
+  };
+  for (const Tri& t : w.tris) keys.insert(key(t));
+  for (const Loop& L : boundary_loops(w)) {
+    if (L.size() > opt.max_hole_edges) {
+      r.holes_too_large.push_back(L.size());
+      continue;
+    }
+    if (collinear_loop(w, L)) {
+      r.holes_failed.push_back(L.size());
+      continue;
+    }
+    const std::size_t first = w.tris.size();
+    std::size_t added = fill_hole(w, L);
+    for (std::size_t t = first; t < w.tris.size() && added; ++t)
+      if (keys.count(key(w.tris[t]))) added = 0;
+    if (added == 0) {
+      w.tris.resize(first);
+      if (w.has_patch()) w.patch.resize(first);
+      r.holes_failed.push_back(L.size());
+    } else {
+      for (std::size_t t = first; t < w.tris.size(); ++t) keys.insert(key(w.tris[t]));
+      r.holes_closed.push_back(L.size());
+      r.hole_triangles_added += added;
+    }
+  }
+
+  // 3b. outward (after the holes are closed, so that volumes and insideness mean something)
+  orient_outward(w, r);
+}
+
+void add_counts(RepairReport& into, const RepairReport& p) {
+  into.exact_welded += p.exact_welded;
+  into.tol_welded += p.tol_welded;
+  into.weld_tol = p.weld_tol;
+  into.max_weld_move = std::max(into.max_weld_move, p.max_weld_move);
+  if (p.shortest_edge > 0)
+    into.shortest_edge = into.shortest_edge > 0 ? std::min(into.shortest_edge, p.shortest_edge) : p.shortest_edge;
+  into.degenerate_dropped += p.degenerate_dropped;
+  into.collinear_dropped += p.collinear_dropped;
+  into.caps_split += p.caps_split;
+  into.duplicates_dropped += p.duplicates_dropped;
+  into.shells += p.shells;
+  into.triangles_flipped += p.triangles_flipped;
+  into.shells_inverted += p.shells_inverted;
+  into.non_orientable += p.non_orientable;
+  into.holes_closed.insert(into.holes_closed.end(), p.holes_closed.begin(), p.holes_closed.end());
+  into.hole_triangles_added += p.hole_triangles_added;
+  into.holes_too_large.insert(into.holes_too_large.end(), p.holes_too_large.begin(), p.holes_too_large.end());
+  into.holes_failed.insert(into.holes_failed.end(), p.holes_failed.begin(), p.holes_failed.end());
+}
+
+bool closed_surface(const Work& w) {
+  if (w.tris.empty()) return false;
+  auto uses = edge_uses(w);
+  for (std::size_t i = 0; i < uses.size();) {
+    std::size_t j = i;
+    while (j < uses.size() && uses[j].a == uses[i].a && uses[j].b == uses[i].b) ++j;
+    if (j - i == 1) return false;
+    i = j;
+  }
+  return true;
+}
+
+// Several files that each repair into a closed surface are separate bodies of one solid (a
+// faulted formation's blocks, possibly touching along the fault): repaired one by one, so that
+// faces they share are not taken for duplicates. Empty when the files are patches of one surface.
+std::vector<Work> repair_parts(const TriangleSoup& solid, const RepairOptions& opt, RepairReport& r) {
+  const std::size_t nf = solid.files.size();
+  if (nf < 2 || solid.patch.size() != solid.triangles.size() ||
+      solid.file_of_patch.size() != solid.patch_names.size())
+    return {};
+  std::vector<Work> parts(nf);
+  for (std::size_t t = 0; t < solid.triangles.size(); ++t) {
+    const std::uint32_t p = solid.patch[t];
+    if (p >= solid.file_of_patch.size() || solid.file_of_patch[p] >= nf) return {};
+    Work& w = parts[solid.file_of_patch[p]];
+    w.tris.push_back(solid.triangles[t]);
+    w.patch.push_back(p);
+  }
+  RepairReport sum;
+  for (Work& w : parts) {
+    w.points = solid.points;  // shared numbering; compacted when merged
+    RepairReport pr;
+    run_steps(w, opt, solid.name, pr);
+    if (!closed_surface(w)) return {};
+    add_counts(sum, pr);
+  }
+  add_counts(r, sum);
+  r.parts = nf;
+  return parts;
+}
+
+}  // namespace
+
+RepairReport repair_solid(TriangleSoup& solid, const RepairOptions& opt) {
+  RepairReport r;
+  r.name = solid.name;
+  r.triangles_in = solid.triangles.size();
+  {
+    std::vector<std::uint8_t> used(solid.points.size(), 0);
+    for (const Tri& t : solid.triangles)
+      for (auto v : t) used[v] = 1;
+    for (auto u : used) r.vertices_in += u;
+  }
+  r.volume_before = signed_volume(solid);
+
+  Work w;
+  std::vector<Work> parts = repair_parts(solid, opt, r);
+  if (parts.empty()) {
+    w.points = solid.points;
+    w.tris = solid.triangles;
+    if (solid.patch.size() == solid.triangles.size()) w.patch = solid.patch;
+    run_steps(w, opt, solid.name, r);
+  } else {
+    // Parts share the input's point numbering; tolerance welds may have re-pointed indices
+    // within a part only, so concatenation keeps each part's own topology.
+    w.points = solid.points;
+    w.patch.clear();
+    for (Work& p : parts) {
+      w.tris.insert(w.tris.end(), p.tris.begin(), p.tris.end());
+      w.patch.insert(w.patch.end(), p.patch.begin(), p.patch.end());
+    }
+  }
+  std::sort(r.holes_too_large.rbegin(), r.holes_too_large.rend());
+
+  w.compact();
+  TriangleSoup out;
+  out.name = solid.name;
+  out.files = solid.files;
+  out.patch_names = solid.patch_names;
+  out.file_of_patch = solid.file_of_patch;
+  out.points = std::move(w.points);
+  out.triangles = std::move(w.tris);
+  out.patch = std::move(w.patch);
+  r.triangles_out = out.triangles.size();
+  r.vertices_out = out.points.size();
+  r.volume_after = signed_volume(out);
+  r.float_exact = float_exact(out.points);
+
+  // 5. re-check
+  if (opt.recheck) {
+    SolidCheck c = check_solid(out, opt.check);
+    r.checked = true;
+    r.ok = c.valid();
+    if (!r.ok) {
+      r.remaining = remaining_defects(c, out, r, opt.max_hole_edges);
+      const std::string sum = r.summary();
+      std::string msg = "solid '" + solid.name + "': ";
+      for (std::size_t i = 0; i < r.remaining.size(); ++i) msg += (i ? "; " : "") + r.remaining[i];
+      msg += " (after repair: " + sum.substr(sum.find("': ") + 3) + ")";
+      throw RepairError(msg, r);
+    }
+  }
+  solid = std::move(out);
+  return r;
+}
+
+}  // namespace hulk

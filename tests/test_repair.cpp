@@ -1,0 +1,309 @@
+// Repair pre-pass (issue 6): one purpose-made defect per test on a generated or grid model; the
+// repaired solid is compared with the clean one through independent CGAL oracles (PMP::volume,
+// Side_of_triangle_mesh on 10k random points) and must pass check_solid.
+#include <catch2/catch.hpp>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/measure.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Side_of_triangle_mesh.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <fstream>
+
+#include "hulk/check.hpp"
+#include "hulk/error.hpp"
+#include "hulk/repair.hpp"
+#include "test_repair_common.hpp"
+
+using namespace hulk;
+using namespace repair_test;
+
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Mesh = CGAL::Surface_mesh<K::Point_3>;
+namespace PMP = CGAL::Polygon_mesh_processing;
+
+Mesh to_mesh(const TriangleSoup& s) {
+  std::vector<K::Point_3> pts;
+  for (const Vec3& p : s.points) pts.emplace_back(p.x, p.y, p.z);
+  std::vector<std::vector<std::size_t>> polys;
+  for (const Tri& t : s.triangles) polys.push_back({t[0], t[1], t[2]});
+  REQUIRE(PMP::is_polygon_soup_a_polygon_mesh(polys));
+  Mesh m;
+  PMP::polygon_soup_to_polygon_mesh(pts, polys, m);
+  m.collect_garbage();
+  return m;
+}
+
+double cgal_volume(const TriangleSoup& s) {
+  Mesh m = to_mesh(s);
+  return CGAL::to_double(PMP::volume(m));
+}
+
+// 10k random points in the (slightly enlarged) box; answers of Side_of_triangle_mesh.
+std::vector<int> classify(const TriangleSoup& s, const Box3& box, unsigned seed = 7) {
+  Mesh m = to_mesh(s);
+  REQUIRE(CGAL::is_closed(m));
+  CGAL::Side_of_triangle_mesh<Mesh, K> side(m);
+  std::mt19937_64 rng(seed);
+  Vec3 e = box.extent();
+  std::uniform_real_distribution<double> u(-0.05, 1.05);
+  std::vector<int> out;
+  out.reserve(10000);
+  for (int i = 0; i < 10000; ++i) {
+    K::Point_3 p(box.lo.x + u(rng) * e.x, box.lo.y + u(rng) * e.y, box.lo.z + u(rng) * e.z);
+    out.push_back(static_cast<int>(side(p)));
+  }
+  return out;
+}
+
+// The repaired solid must be valid and equal the clean one in volume and point classification.
+void require_same_solid(const TriangleSoup& repaired, const TriangleSoup& clean) {
+  SolidCheck c = check_solid(repaired);
+  INFO(to_text(c));
+  REQUIRE(c.valid());
+  const double v0 = cgal_volume(clean), v1 = cgal_volume(repaired);
+  REQUIRE(v0 > 0);
+  REQUIRE(std::abs(v1 - v0) <= 1e-9 * v0);
+  const auto a = classify(clean, clean.bbox()), b = classify(repaired, clean.bbox());
+  std::size_t inside = std::count(a.begin(), a.end(), static_cast<int>(CGAL::ON_BOUNDED_SIDE));
+  REQUIRE(inside > 500);  // the sample really probes the interior
+  REQUIRE(a == b);
+}
+
+std::string refusal(TriangleSoup s, const RepairOptions& opt = {}) {
+  const TriangleSoup before = s;
+  try {
+    repair_solid(s, opt);
+  } catch (const ModelError& e) {
+    REQUIRE(s.triangles == before.triangles);  // left untouched
+    REQUIRE(s.points == before.points);
+    return e.what();
+  }
+  FAIL("repair did not refuse");
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("repair: a clean solid is left as it is", "[repair]") {
+  TriangleSoup clean = dike(), s = clean;
+  RepairReport r = repair_solid(s);
+  CHECK_FALSE(r.changed());
+  CHECK(r.ok);
+  CHECK(r.float_exact);
+  CHECK(s.triangles == clean.triangles);
+  CHECK(r.summary() == "solid 'dike': no changes");
+  CHECK(std::abs(r.volume_after - cgal_volume(clean)) <= 1e-9 * r.volume_after);
+}
+
+TEST_CASE("repair: all normals flipped (GeoModeller-style inverted solid)", "[repair]") {
+  TriangleSoup clean = dike(), s = clean;
+  flip_all(s);
+  RepairReport r = repair_solid(s);
+  CHECK(r.shells_inverted == 1);
+  CHECK(r.triangles_flipped == 0);
+  CHECK(r.volume_before < 0);
+  CHECK(std::abs(r.volume_before + r.volume_after) <= 1e-9 * r.volume_after);
+  require_same_solid(s, clean);
+}
+
+TEST_CASE("repair: 10% of triangles flipped, also on an inverted solid", "[repair]") {
+  TriangleSoup clean = dike();
+  const auto which = random_subset(clean.size(), clean.size() / 10, 3);
+  for (bool inverted : {false, true}) {
+    TriangleSoup s = clean;
+    if (inverted) flip_all(s);
+    for (auto t : which) flip(s, t);
+    RepairReport r = repair_solid(s);
+    CHECK(r.triangles_flipped == which.size());
+    CHECK(r.shells_inverted == (inverted ? 1u : 0u));
+    require_same_solid(s, clean);
+  }
+}
+
+TEST_CASE("repair: vertices perturbed by 1e-9 relative are welded with --weld-tol", "[repair]") {
+  TriangleSoup clean = dike();
+  TriangleSoup s = unweld_perturbed(clean, 1e-9, 11);
+  const double size = clean.bbox().max_extent();
+  RepairOptions opt;
+  opt.weld_tol = 1e-7 * size;
+  RepairReport r = repair_solid(s, opt);
+  CHECK(r.tol_welded == 3 * clean.size() - clean.points.size());
+  CHECK(r.vertices_out == clean.points.size());
+  CHECK(r.max_weld_move > 0);
+  CHECK(r.max_weld_move <= 2 * std::sqrt(3.0) * 1e-9 * size);
+  CHECK_FALSE(r.float_exact);  // noise is not float32: the CLI must write such points as ASCII
+  require_same_solid(s, clean);
+
+  SECTION("without a tolerance the pieces stay apart and the repair is refused") {
+    std::string msg = refusal(unweld_perturbed(clean, 1e-9, 11));
+    CHECK_THAT(msg, Catch::Contains("solid 'dike'"));
+    CHECK_THAT(msg, Catch::Contains("could not be closed"));
+  }
+  SECTION("a tolerance of half the shortest edge or more is refused") {
+    RepairOptions big;
+    big.weld_tol = 0.5 * r.shortest_edge;
+    std::string msg = refusal(unweld_perturbed(clean, 1e-9, 11), big);
+    CHECK_THAT(msg, Catch::Contains("at least half the shortest triangle edge"));
+  }
+}
+
+TEST_CASE("repair: a few triangles removed leave holes that are closed", "[repair]") {
+  SECTION("scattered single triangles on the curved dike: 3-edge holes") {
+    TriangleSoup clean = dike(), s = clean;
+    const auto gone = scattered_triangles(clean, 5, 5);
+    REQUIRE(gone.size() == 5);
+    remove_triangles(s, gone);
+    RepairReport r = repair_solid(s);
+    CHECK(r.holes_closed == std::vector<std::size_t>(5, 3));
+    CHECK(r.hole_triangles_added == 5);
+    CHECK(r.float_exact);
+    require_same_solid(s, clean);
+  }
+  SECTION("a planar patch with collinear boundary points on a grid cube") {
+    TriangleSoup clean = grid_cube(8, 8), s = clean;
+    // Cells (i, j) in 1..3 x 2..3 of the first face: 12 triangles, a 10-edge hole whose
+    // sides hold collinear vertices (a degenerate triangle there would fail the check).
+    std::vector<std::size_t> gone;
+    for (int i = 1; i <= 3; ++i)
+      for (int j = 2; j <= 3; ++j) gone.push_back(2 * (8 * i + j)), gone.push_back(2 * (8 * i + j) + 1);
+    remove_triangles(s, gone);
+    RepairReport r = repair_solid(s);
+    CHECK(r.holes_closed == std::vector<std::size_t>{10});
+    CHECK(r.hole_triangles_added == 8);  // n - 2 triangles, no new vertex
+    CHECK(r.vertices_out == clean.points.size() - 2);  // the two inner grid points went away
+    require_same_solid(s, clean);
+  }
+}
+
+TEST_CASE("repair: zero-area triangles inserted", "[repair]") {
+  TriangleSoup clean = dike(), s = clean;
+  // A repeated-vertex triangle and a free-standing collinear one.
+  const Tri t0 = clean.triangles[10];
+  add_triangle(s, {t0[0], t0[1], t0[0]});
+  Vec3 a = clean.points[t0[0]], b = clean.points[t0[1]];
+  s.points.push_back(0.5 * (a + b));
+  add_triangle(s, {t0[0], t0[1], static_cast<std::uint32_t>(s.points.size() - 1)});
+  // A cap: split the edge (a, b) of one neighbour at its midpoint m and put the degenerate
+  // triangle (a, m, b) between the halves and the other neighbour (the surface stays closed).
+  const std::size_t t1 = 200;
+  const Tri T1 = clean.triangles[t1];
+  const std::uint32_t ca = T1[0], cb = T1[1];
+  std::size_t t2 = clean.size();
+  for (std::size_t t = 0; t < clean.size(); ++t)
+    for (int k = 0; k < 3; ++k)
+      if (clean.triangles[t][k] == cb && clean.triangles[t][(k + 1) % 3] == ca) t2 = t;
+  REQUIRE(t2 < clean.size());
+  const Tri T2 = clean.triangles[t2];
+  const std::uint32_t d = T2[0] + T2[1] + T2[2] - ca - cb;
+  s.points.push_back(0.5 * (clean.points[ca] + clean.points[cb]));
+  const auto m = static_cast<std::uint32_t>(s.points.size() - 1);
+  s.triangles[t2] = {cb, m, d};
+  add_triangle(s, {m, ca, d});
+  add_triangle(s, {ca, m, cb});
+  {
+    SolidCheck before = check_solid(s);
+    REQUIRE(before.degenerate.count == 3);
+    REQUIRE(before.boundary_edges.count == 2);  // only the free-standing collinear triangle's
+  }
+  RepairReport r = repair_solid(s);
+  CHECK(r.degenerate_dropped == 1);
+  CHECK(r.collinear_dropped == 2);
+  CHECK(r.caps_split == 1);
+  CHECK(r.triangles_out == clean.size() + 2);  // both neighbours now split at m
+  require_same_solid(s, clean);
+}
+
+TEST_CASE("repair: duplicated triangles", "[repair]") {
+  TriangleSoup clean = dike(), s = clean;
+  const auto which = random_subset(clean.size(), 40, 9);
+  for (std::size_t i = 0; i < which.size(); ++i) {
+    Tri t = clean.triangles[which[i]];
+    if (i % 3 == 1) t = {t[1], t[2], t[0]};  // same triangle, other starting corner
+    if (i % 3 == 2) t = {t[0], t[2], t[1]};  // reversed copy
+    add_triangle(s, t);
+  }
+  RepairReport r = repair_solid(s);
+  CHECK(r.duplicates_dropped == which.size());
+  CHECK(r.triangles_out == clean.size());
+  require_same_solid(s, clean);
+}
+
+TEST_CASE("repair: an ASCII file with several solid blocks, some inverted", "[repair]") {
+  TriangleSoup clean = grid_cube(3, 6);
+  // One block per cube face (as exporters write patches); faces 1 and 4 written inward.
+  std::string text;
+  for (int face = 0; face < 6; ++face) {
+    text += "solid face" + std::to_string(face) + "\n";
+    for (int k = 0; k < 18; ++k) {
+      Tri t = clean.triangles[18 * face + k];
+      if (face == 1 || face == 4) std::swap(t[1], t[2]);
+      text += " facet normal 0 0 0\n  outer loop\n";
+      for (auto v : t) {
+        const Vec3& p = clean.points[v];
+        text += "   vertex " + std::to_string(p.x) + " " + std::to_string(p.y) + " " + std::to_string(p.z) + "\n";
+      }
+      text += "  endloop\n endfacet\n";
+    }
+    text += "endsolid face" + std::to_string(face) + "\n";
+  }
+  auto path = scratch("blocks") / "cube_blocks.stl";
+  std::ofstream(path) << text;
+  TriangleSoup s = read_stl(path.string());
+  REQUIRE(s.patch_names.size() == 6);
+  RepairReport r = repair_solid(s);
+  CHECK(r.triangles_flipped == 36);
+  CHECK(r.shells_inverted == 0);
+  CHECK(s.patch_names.size() == 6);
+  require_same_solid(s, clean);
+}
+
+TEST_CASE("repair: nested shells face the right way (cavity inward)", "[repair]") {
+  TriangleSoup outer = grid_cube(2, 8), inner = grid_cube(2, 2, {3, 3, 3});  // both outward
+  TriangleSoup s = outer;
+  append_soup(s, inner);
+  TriangleSoup clean = outer;
+  append_soup(clean, grid_cube(2, 2, {3, 3, 3}, true));
+  RepairReport r = repair_solid(s);
+  CHECK(r.shells == 2);
+  CHECK(r.shells_inverted == 1);
+  CHECK(std::abs(r.volume_after - (512.0 - 8.0)) <= 1e-9 * 504.0);
+  require_same_solid(s, clean);
+  flip_all(s);  // both wrong now
+  r = repair_solid(s);
+  CHECK(r.shells_inverted == 2);
+  require_same_solid(s, clean);
+}
+
+TEST_CASE("repair: a hole too large to close is refused, or closed with a higher limit", "[repair]") {
+  TriangleSoup clean = grid_cube(12, 12), s = clean;
+  std::vector<std::size_t> face;  // the whole first face: a hole of 4 x 12 edges
+  for (std::size_t t = 0; t < 2 * 12 * 12; ++t) face.push_back(t);
+  remove_triangles(s, face);
+  std::string msg = refusal(s);
+  CHECK_THAT(msg, Catch::Contains("solid 'cube': hole with 48 edges exceeds --max-hole-edges 32"));
+  try {
+    TriangleSoup copy = s;
+    repair_solid(copy);
+  } catch (const RepairError& e) {
+    CHECK(e.report.holes_too_large == std::vector<std::size_t>{48});
+    CHECK_FALSE(e.report.ok);
+  }
+  RepairOptions opt;
+  opt.max_hole_edges = 48;
+  RepairReport r = repair_solid(s, opt);
+  CHECK(r.holes_closed == std::vector<std::size_t>{48});
+  require_same_solid(s, clean);
+}
+
+TEST_CASE("repair: a self-intersecting solid is refused with the place", "[repair]") {
+  TriangleSoup s = grid_cube(2, 4);
+  append_soup(s, grid_cube(2, 4, {1.5, 1.5, 1.5}));  // two overlapping closed boxes in one solid
+  s.name = "clay";
+  std::string msg = refusal(s);
+  CHECK_THAT(msg, Catch::Contains("solid 'clay': "));
+  CHECK_THAT(msg, Catch::Contains("self-intersecting triangle pairs near ("));
+}
