@@ -1,3 +1,15 @@
+// Gmsh MSH 4.1 (.msh), ASCII or binary (little endian, 8-byte size_t), as read by Gmsh, deal.II,
+// MOOSE/libMesh, meshio, DUNE and others.
+//
+// - one volume entity per material (entity tags 1..k in id order) with one physical volume
+//   group, named after the material in $PhysicalNames; physical tag = material id, or
+//   id + (1 - smallest id) when some id is < 1 (Gmsh tags are positive);
+// - six surface entities 1..6 with physical surface groups 1..6 named xmin xmax ymin ymax zmin
+//   zmax holding the box faces as quads (outward, counter-clockwise); a seventh group
+//   `dropped_boundary` when cells were dropped;
+// - hexahedra (type 5, same corner order as VTK) with element tag = cell index + 1; quads follow;
+// - all nodes in one node block of volume entity 1, node tag = node index + 1.
+// Hanging nodes are ordinary nodes (the mesh is non-conforming at level jumps).
 #pragma once
 #include <string>
 
@@ -7,5 +19,7 @@ namespace hulk::io {
 
 void write_gmsh(const std::string& path, const HexMesh& mesh, const WriteOptions& opts = {},
                 bool binary = false);
+// Physical tag used for a material id (see above).
+int gmsh_physical_tag(const HexMesh& mesh, std::int32_t material_id);
 
 }  // namespace hulk::io
