@@ -295,6 +295,27 @@ TEST_CASE("Exodus: ids, atomic replacement and bad input", "[io][exodus]") {
   fo.format = io::format_from_name("exodus");
   io::write_mesh((dir / "grid.data").string(), m, fo);
   REQUIRE(slurp(dir / "grid.data").substr(0, 3) == "CDF");
+  // Material 0 (the usual background id) is a valid block id, read back by meshio too.
+  {
+    Forest g(Box3{{0, 0, 0}, {2, 1, 1}}, 2, 1, 1, 2);
+    std::vector<std::int32_t> mz{0, 5};
+    HexMesh zm(g, mz, {}, {{0, "background"}, {5, "ore"}});
+    const fs::path zp = dir / "zero.exo";
+    io::write_mesh(zp.string(), zm);
+    int cpu_ws = 8, io_ws = 0;
+    float version = 0;
+    const int id = ex_open(zp.c_str(), EX_READ, &cpu_ws, &io_ws, &version);
+    REQUIRE(id >= 0);
+    std::int64_t ids[2] = {-7, -7};
+    ex_set_int64_status(id, EX_ALL_INT64_API);
+    REQUIRE(ex_get_ids(id, EX_ELEM_BLOCK, ids) >= 0);
+    REQUIRE(ids[0] == 0);
+    REQUIRE(ids[1] == 5);
+    ex_close(id);
+    auto j = run_python(dir, "read_exodus.py", kMeshio, zp.string(), zp.string() + ".json");
+    REQUIRE(j["eb_prop1"] == nlohmann::json::array({0, 5}));
+    REQUIRE(j["material"] == nlohmann::json::array({nlohmann::json::array({0}), nlohmann::json::array({5})}));
+  }
   // Negative material ids cannot be Exodus block ids.
   Forest f(Box3{{0, 0, 0}, {1, 1, 1}}, 2, 1, 1, 2);
   std::vector<std::int32_t> mat{-1, 2};
