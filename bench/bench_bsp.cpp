@@ -1,6 +1,6 @@
 // BSP build cost versus input size (generated dike and faulted basin, every splitter order) and
 // query throughput next to CGAL's Side_of_triangle_mesh on the same points, same process.
-// Medians of repeated runs. One core.
+// Medians of repeated runs; thread CPU seconds, one core.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Side_of_triangle_mesh.h>
 #include <CGAL/Surface_mesh.h>
@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -21,14 +22,18 @@
 #include "hulk/stl.hpp"
 
 using namespace hulk;
-using Clock = std::chrono::steady_clock;
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Mesh = CGAL::Surface_mesh<K::Point_3>;
 using Oracle = CGAL::Side_of_triangle_mesh<Mesh, K>;
 
 namespace {
 
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+// Thread CPU time: the machine is shared, wall time would measure the neighbours.
+double cpu_now() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0 : v[v.size() / 2];
@@ -80,9 +85,10 @@ Built build_all(const std::vector<TriangleSoup>& solids, const BspOptions& opt, 
   double depth_w = 0;
   std::size_t leaves = 0, mem = 0, peak = 0;
   for (const auto& s : solids) {
+    double c0 = cpu_now();
     BspTree t = BspTree::build(s, opt);
+    b.seconds += cpu_now() - c0;
     const BspStats& st = t.stats();
-    b.seconds += st.build_seconds;
     b.tris += st.triangles;
     b.nodes += st.nodes;
     b.free_splits += st.free_splits;
@@ -176,7 +182,7 @@ int main(int argc, char** argv) {
         std::size_t mism = 0, visited = 0;
         for (int r = 0; r < reps; ++r) {
           std::vector<Side> a(pts.size()), c(pts.size());
-          auto t0 = Clock::now();
+          double t0 = cpu_now();
           for (std::size_t i = 0; i < pts.size(); ++i) {
             Side s = Side::Outside;
             for (const auto& t : trees) {
@@ -185,8 +191,8 @@ int main(int argc, char** argv) {
             }
             a[i] = s;
           }
-          tb.push_back(seconds_since(t0));
-          t0 = Clock::now();
+          tb.push_back(cpu_now() - t0);
+          t0 = cpu_now();
           for (std::size_t i = 0; i < pts.size(); ++i) {
             Side s = Side::Outside;
             for (const auto& o : oracles) {
@@ -196,7 +202,7 @@ int main(int argc, char** argv) {
             }
             c[i] = s;
           }
-          tc.push_back(seconds_since(t0));
+          tc.push_back(cpu_now() - t0);
           if (r == 0)
             for (std::size_t i = 0; i < pts.size(); ++i) mism += a[i] != c[i];
         }

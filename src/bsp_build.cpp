@@ -159,9 +159,10 @@ class Builder {
     if (m < 8 || opt.candidates <= 1) return it.buf[offsets_[rng.below(m)]];
     std::uint32_t best = kNone;
     double best_score = 0;
+    F.gather(it.buf, offsets_);
     for (int k = 0; k < opt.candidates; ++k) {
       std::uint32_t t = it.buf[offsets_[rng.below(m)]];
-      double score = F.score(it.buf, offsets_, t);
+      double score = F.score(t);
       if (best == kNone || score < best_score) {
         best = t;
         best_score = score;
@@ -197,9 +198,7 @@ BspTree BspTree::build(const TriangleSoup& solid, const BspOptions& options) {
   if (d.tris.size() >= kFreeBit) throw ModelError("bsp: too many triangles in solid '" + solid.name + "'");
   d.stats.triangles = d.tris.size();
   Builder(d, options).run();
-  d.nodes.shrink_to_fit();
-  d.stats.memory_bytes = d.nodes.size() * sizeof(Node) + d.free_planes.size() * sizeof(FreePlane) +
-                         d.points.size() * sizeof(Vec3) + d.tris.size() * (sizeof(Tri) + 1);
+  d.finalize();
   d.stats.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return tree;
 }

@@ -105,24 +105,37 @@ void FragmentStore::coordinate_bracket(const std::vector<std::uint32_t>& buf, in
     }
 }
 
-double FragmentStore::score(const std::vector<std::uint32_t>& buf, const std::vector<std::uint32_t>& offs,
-                            std::uint32_t t) const {
+void FragmentStore::gather(const std::vector<std::uint32_t>& buf, const std::vector<std::uint32_t>& offs) {
+  gpos_.clear();
+  gstart_.clear();
+  gcls_.clear();
+  for (std::uint32_t o : offs) {
+    gstart_.push_back(static_cast<std::uint32_t>(gpos_.size()));
+    gcls_.push_back(cls_[buf[o]]);
+    for (std::uint32_t i = 0; i < buf[o + 1]; ++i) gpos_.push_back(pos(buf[o + 2 + 2 * i]));
+  }
+  gstart_.push_back(static_cast<std::uint32_t>(gpos_.size()));
+  Box3 b;
+  for (const Vec3& p : gpos_) b.add(p);
+  gsize_ = b.max_extent() + std::fabs(b.lo.x) + std::fabs(b.lo.y) + std::fabs(b.lo.z);
+}
+
+double FragmentStore::score(std::uint32_t t) const {
   const Tri& tr = D.tris[t];
   Vec3 a = D.points[tr[0]];
   Vec3 n = cross(D.points[tr[1]] - a, D.points[tr[2]] - a);
-  double tol = 1e-12 * (std::fabs(n.x) + std::fabs(n.y) + std::fabs(n.z));
+  // Heuristic only: a tolerance relative to the node's size keeps touching fragments uncut.
+  double tol = 1e-12 * (std::fabs(n.x) + std::fabs(n.y) + std::fabs(n.z)) * gsize_;
+  double d = dot(n, a);
   std::uint32_t c = cls_[t];
   int front = 0, back = 0, cuts = 0;
-  for (std::uint32_t o : offs) {
-    const std::uint32_t* f = &buf[o];
-    if (cls_[f[0]] == c) continue;
+  for (std::size_t f = 0; f + 1 < gstart_.size(); ++f) {
+    if (gcls_[f] == c) continue;
     bool pos_ = false, neg = false;
-    for (std::uint32_t i = 0; i < f[1]; ++i) {
-      Vec3 q = pos(f[2 + 2 * i]) - a;
-      double s = dot(n, q);
-      double scale = tol * (std::fabs(q.x) + std::fabs(q.y) + std::fabs(q.z));
-      pos_ |= s > scale;
-      neg |= s < -scale;
+    for (std::uint32_t i = gstart_[f]; i < gstart_[f + 1]; ++i) {
+      double s = dot(n, gpos_[i]) - d;
+      pos_ |= s > tol;
+      neg |= s < -tol;
     }
     if (pos_ && neg)
       ++cuts;

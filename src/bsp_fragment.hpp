@@ -49,9 +49,11 @@ class FragmentStore {
   // Largest fragment vertex coordinate <= m and smallest > m along axis (approximate).
   void coordinate_bracket(const std::vector<std::uint32_t>& buf, int axis, double m, double& lo,
                           double& hi) const;
-  // Approximate cost of splitting by triangle t: cuts and imbalance.
-  double score(const std::vector<std::uint32_t>& buf, const std::vector<std::uint32_t>& offs,
-               std::uint32_t t) const;
+  // Approximate cost of splitting by triangle t: cuts and imbalance. gather() first copies the
+  // node's approximate vertex positions into one contiguous run, so that k candidates cost k
+  // cache-friendly passes.
+  void gather(const std::vector<std::uint32_t>& buf, const std::vector<std::uint32_t>& offs);
+  double score(std::uint32_t t) const;
 
   // Exact partitions. Fragments of t's plane class, and any other fragment exactly in the plane,
   // are absorbed. partition_free appends a free plane to D.free_planes; undo_free removes it and
@@ -77,6 +79,9 @@ class FragmentStore {
   std::vector<std::int8_t> memo_;
   std::vector<std::int8_t> sg_;
   std::vector<std::uint32_t> tmp_f_, tmp_b_;
+  std::vector<Vec3> gpos_;
+  std::vector<std::uint32_t> gstart_, gcls_;
+  double gsize_ = 0;
   std::uint32_t cur_ = 0;
   // The current splitting plane.
   PlaneD H_;

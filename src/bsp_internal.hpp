@@ -1,5 +1,6 @@
 // Internal to the bsp module: plane descriptions and the exact predicates on implicit points.
 #pragma once
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
@@ -25,9 +26,32 @@ int side_of_edge_point(Vec3 a, Vec3 b, const PlaneD& p, const PlaneD& q, std::si
 int side_of_three_point(const PlaneD& f, const PlaneD& p1, const PlaneD& p2, const PlaneD& q,
                         std::size_t& fallbacks);
 
-// Filtered orient3d with exact (CGAL Epick) fallback; +1 when p is on the side where
-// (b-a)x(c-a) points.
-int orient3d(Vec3 a, Vec3 b, Vec3 c, Vec3 p, std::size_t& fallbacks);
+// CGAL Epick orientation (exact): +1 when p is on the side where (b-a)x(c-a) points.
+int orient3d_exact(Vec3 a, Vec3 b, Vec3 c, Vec3 p);
+
+// The same sign, first from Shewchuk's orient3d with its static error bound (inline: it is the
+// inner loop of queries); *fallbacks counts the cases it leaves to the exact evaluation.
+inline int orient3d(Vec3 a, Vec3 b, Vec3 c, Vec3 p, std::size_t& fallbacks) {
+  double adx = a.x - p.x, bdx = b.x - p.x, cdx = c.x - p.x;
+  double ady = a.y - p.y, bdy = b.y - p.y, cdy = c.y - p.y;
+  double adz = a.z - p.z, bdz = b.z - p.z, cdz = c.z - p.z;
+  double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
+  double cdxady = cdx * ady, adxcdy = adx * cdy;
+  double adxbdy = adx * bdy, bdxady = bdx * ady;
+  double det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
+  double perm = (std::fabs(bdxcdy) + std::fabs(cdxbdy)) * std::fabs(adz) +
+                (std::fabs(cdxady) + std::fabs(adxcdy)) * std::fabs(bdz) +
+                (std::fabs(adxbdy) + std::fabs(bdxady)) * std::fabs(cdz);
+  constexpr double eps = 0x1p-53;
+  constexpr double bound = (7.0 + 56.0 * eps) * eps;
+  double err = bound * perm;
+  if (perm > 1e-250) {  // below that, underflow could void the bound
+    if (det > err) return -1;  // Shewchuk's sign is the opposite of ours
+    if (-det > err) return 1;
+  }
+  ++fallbacks;
+  return orient3d_exact(a, b, c, p);
+}
 // Sign of the 2D orientation of (a,b,c) projected by dropping `axis`, oriented so that it is the
 // `axis` component of (b-a)x(c-a).
 int orient2d_axis(Vec3 a, Vec3 b, Vec3 c, int axis);
@@ -82,14 +106,27 @@ inline PlaneD plane_of_free(const FreePlane& f) {
 
 namespace hulk {
 struct BspTree::Impl {
+  // Build-time form (freed by finalize()).
   std::vector<Vec3> points;
   std::vector<Tri> tris;            // non-degenerate input triangles; node planes index these
   std::vector<std::int8_t> shape;   // per triangle: plane shape code (see plane_of_triangle)
   std::vector<bspi::Node> nodes;
   std::vector<bspi::FreePlane> free_planes;
+  // Query form: nodes in depth-first order carrying their plane inline (three point indices, or
+  // an axis and a coordinate), points renumbered in order of first use, so a descent touches
+  // about one node record and one run of points per level.
+  struct QNode {
+    std::uint32_t w[5];  // w[0]: point index, or kAxisTag | axis | 4 if the normal is -axis;
+                         // w[1], w[2]: point indices, or the coordinate's bits; w[3], w[4]: links
+  };
+  static constexpr std::uint32_t kAxisTag = 0x80000000u;
+  std::vector<QNode> qnodes;
+  std::vector<Vec3> qpoints;
   std::uint32_t root = bspi::kLeafOut;
+  Box3 box;  // of the triangles' corners: a point outside it is outside, no descent needed
   BspStats stats;
 
-  int node_side(const bspi::Node& n, Vec3 p) const;
+  void finalize();
+  int node_side(const QNode& n, Vec3 p) const;
 };
 }  // namespace hulk

@@ -112,34 +112,12 @@ int three_sign(const PlaneD& f, const PlaneD& p1, const PlaneD& p2, const PlaneD
   return s == 2 ? 2 : s * sd;
 }
 
-int orient3d_exact(Vec3 a, Vec3 b, Vec3 c, Vec3 p) {
-  return static_cast<int>(CGAL::orientation(K::Point_3(a.x, a.y, a.z), K::Point_3(b.x, b.y, b.z),
-                                            K::Point_3(c.x, c.y, c.z), K::Point_3(p.x, p.y, p.z)));
-}
 
 }  // namespace
 
-int orient3d(Vec3 a, Vec3 b, Vec3 c, Vec3 p, std::size_t& fallbacks) {
-  // Shewchuk's orient3d with its static error bound; his sign is the opposite of ours.
-  double adx = a.x - p.x, bdx = b.x - p.x, cdx = c.x - p.x;
-  double ady = a.y - p.y, bdy = b.y - p.y, cdy = c.y - p.y;
-  double adz = a.z - p.z, bdz = b.z - p.z, cdz = c.z - p.z;
-  double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
-  double cdxady = cdx * ady, adxcdy = adx * cdy;
-  double adxbdy = adx * bdy, bdxady = bdx * ady;
-  double det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
-  double perm = (std::fabs(bdxcdy) + std::fabs(cdxbdy)) * std::fabs(adz) +
-                (std::fabs(cdxady) + std::fabs(adxcdy)) * std::fabs(bdz) +
-                (std::fabs(adxbdy) + std::fabs(bdxady)) * std::fabs(cdz);
-  constexpr double eps = 0x1p-53;
-  constexpr double bound = (7.0 + 56.0 * eps) * eps;
-  double err = bound * perm;
-  if (perm > 1e-250) {
-    if (det > err) return -1;
-    if (-det > err) return 1;
-  }
-  ++fallbacks;
-  return orient3d_exact(a, b, c, p);
+int orient3d_exact(Vec3 a, Vec3 b, Vec3 c, Vec3 p) {
+  return static_cast<int>(CGAL::orientation(K::Point_3(a.x, a.y, a.z), K::Point_3(b.x, b.y, b.z),
+                                            K::Point_3(c.x, c.y, c.z), K::Point_3(p.x, p.y, p.z)));
 }
 
 int orient2d_axis(Vec3 a, Vec3 b, Vec3 c, int axis) {

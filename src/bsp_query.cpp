@@ -1,4 +1,5 @@
 // BSP queries: exact side of a point, with both-sides descent for points in a node's plane.
+#include <cstring>
 #include <string>
 
 #include "bsp_internal.hpp"
@@ -14,22 +15,61 @@ BspTree& BspTree::operator=(BspTree&&) noexcept = default;
 
 const BspStats& BspTree::stats() const { return impl_->stats; }
 
-int BspTree::Impl::node_side(const Node& n, Vec3 p) const {
-  if (n.plane & kFreeBit) {
-    const FreePlane& f = free_planes[n.plane & ~kFreeBit];
-    double v = p[f.axis];
-    return v > f.value ? 1 : (v < f.value ? -1 : 0);
+void BspTree::Impl::finalize() {
+  std::vector<std::uint32_t> remap(points.size(), kLeafIn);
+  qnodes.resize(nodes.size());
+  qpoints.clear();
+  auto axis_node = [](QNode& q, int axis, bool neg, double value) {
+    q.w[0] = kAxisTag | static_cast<std::uint32_t>(axis) | (neg ? 4u : 0u);
+    std::memcpy(&q.w[1], &value, sizeof value);
+  };
+  box = Box3{};
+  for (const Tri& t : tris)
+    for (auto v : t) box.add(points[v]);
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const Node& n = nodes[i];
+    QNode& q = qnodes[i];
+    q.w[3] = n.front;
+    q.w[4] = n.back;
+    if (n.plane & kFreeBit) {
+      const FreePlane& f = free_planes[n.plane & ~kFreeBit];
+      axis_node(q, f.axis, false, f.value);
+      continue;
+    }
+    const Tri& t = tris[n.plane];
+    std::int8_t code = shape[n.plane];
+    if (code >= 0) {
+      axis_node(q, code & 3, (code & 4) != 0, points[t[0]][code & 3]);
+      continue;
+    }
+    for (int k = 0; k < 3; ++k) {
+      std::uint32_t& r = remap[t[k]];
+      if (r == kLeafIn) {
+        r = static_cast<std::uint32_t>(qpoints.size());
+        qpoints.push_back(points[t[k]]);
+      }
+      q.w[k] = r;
+    }
   }
-  const Tri& t = tris[n.plane];
-  std::int8_t code = shape[n.plane];
-  if (code >= 0) {
-    int axis = code & 3;
-    double v = p[axis], c = points[t[0]][axis];
+  std::vector<Vec3>().swap(points);
+  std::vector<Tri>().swap(tris);
+  std::vector<std::int8_t>().swap(shape);
+  std::vector<Node>().swap(nodes);
+  std::vector<FreePlane>().swap(free_planes);
+  qpoints.shrink_to_fit();
+  stats.memory_bytes = qnodes.size() * sizeof(QNode) + qpoints.size() * sizeof(Vec3);
+}
+
+int BspTree::Impl::node_side(const QNode& n, Vec3 p) const {
+  if (n.w[0] & kAxisTag) {
+    double c;
+    std::memcpy(&c, &n.w[1], sizeof c);
+    double v = p[static_cast<int>(n.w[0] & 3u)];
     int s = v > c ? 1 : (v < c ? -1 : 0);
-    return (code & 4) ? -s : s;
+    return (n.w[0] & 4u) ? -s : s;
   }
   std::size_t fb = 0;
-  return orient3d(points[t[0]], points[t[1]], points[t[2]], p, fb);
+  return orient3d(qpoints[n.w[0]], qpoints[n.w[1]], qpoints[n.w[2]], p, fb);
 }
 
 namespace {
@@ -65,19 +105,20 @@ template <class OnNode>
 Side descend(const BspTree::Impl& d, Vec3 p, OnNode&& on_node) {
   LinkStack stack;
   bool in = false, out = false;
+  if (!d.box.contains(p)) return Side::Outside;
   std::uint32_t link = d.root;
   for (;;) {
     while (link < kLeafOut) {
-      const Node& n = d.nodes[link];
+      const BspTree::Impl::QNode& n = d.qnodes[link];
       on_node();
       int s = d.node_side(n, p);
       if (s > 0) {
-        link = n.front;
+        link = n.w[3];
       } else if (s < 0) {
-        link = n.back;
+        link = n.w[4];
       } else {
-        stack.push(n.back);
-        link = n.front;
+        stack.push(n.w[4]);
+        link = n.w[3];
       }
     }
     (link == kLeafIn ? in : out) = true;
