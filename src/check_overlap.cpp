@@ -361,14 +361,21 @@ OverlapReport check_overlaps(const std::vector<TriangleSoup>& solids,
 
       // Vertices strictly inside the other unit: one per shell (finds containment), then the
       // vertices of touching pairs, then sample points near touching pairs.
+      // A shell with a vertex outside the other's box is not contained in it (crossings are
+      // found above), so only shells inside the other's box are probed.
       auto probe_shells = [&](const SolidData& S, std::size_t other, bool& flag) {
         const SolidData& O = *data[other];
         std::vector<std::uint8_t> done(S.prep.shells, 0);
         std::vector<int> tries(S.prep.shells, 0);
         for (std::size_t t = 0; t < S.prep.tris.size(); ++t) {
           std::uint32_t sh = S.prep.shell[t];
+          if (sh != detail::kNone && !done[sh])
+            for (int c = 0; c < 3; ++c)
+              if (!O.box.contains(S.prep.points[S.prep.tris[t][c]])) done[sh] = 1;
+        }
+        for (std::size_t t = 0; t < S.prep.tris.size(); ++t) {
+          std::uint32_t sh = S.prep.shell[t];
           if (sh == detail::kNone || done[sh]) continue;
-          if (!boxes_meet(S.shell_box[sh], O.box)) { done[sh] = 1; continue; }
           for (int c = 0; c < 3 && !done[sh]; ++c) {
             int side = tester(other).side(S.prep.points[S.prep.tris[t][c]]);
             if (side != 0 || ++tries[sh] > 64) done[sh] = 1;

@@ -242,6 +242,11 @@ TEST_CASE("self-intersections agree with CGAL PMP::self_intersections") {
   SolidCheck c = check_solid(s);
   CHECK(c.self_intersections.count > 0);
   CHECK_FALSE(c.valid());
+  nlohmann::json j = to_json(c);
+  CHECK(j["self_intersections"]["checked"] == true);
+  CHECK(j["self_intersections"]["count"] == c.self_intersections.count);
+  CHECK(j["self_intersections"]["pairs"].size() == std::min<std::size_t>(5, c.self_intersections.count));
+  CHECK(j["valid"] == false);
 
   std::mt19937 rng(3);
   for (int trial = 0; trial < 6; ++trial) {
