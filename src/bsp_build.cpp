@@ -29,6 +29,7 @@ class Builder {
 
   void run() {
     F.prepare();
+    peak_bytes_ = F.prepare_bytes + D.points.capacity() * sizeof(Vec3) + D.tris.capacity() * (sizeof(Tri) + 1);
     Item root;
     root.buf.reserve(8 * D.tris.size());
     for (std::uint32_t t = 0; t < D.tris.size(); ++t) F.push_triangle(root.buf, t);
@@ -94,7 +95,12 @@ class Builder {
       back.count = p.back;
     }
     live_ += front.buf.size() + back.buf.size();
-    peak_bytes_ = std::max(peak_bytes_, live_ * 4 + F.bytes());
+    // Everything the build holds beyond the caller's soup: fragments, cut vertices, classes and
+    // memos, the tree's own geometry copy and its nodes.
+    std::size_t held = live_ * 4 + F.bytes() + D.points.capacity() * sizeof(Vec3) +
+                       D.tris.capacity() * (sizeof(Tri) + 1) + D.nodes.capacity() * sizeof(Node) +
+                       stack.capacity() * sizeof(Item);
+    peak_bytes_ = std::max(peak_bytes_, held);
     stack.push_back(std::move(back));
     stack.push_back(std::move(front));
   }

@@ -31,6 +31,8 @@ void FragmentStore::prepare() {
         e.push_back({(a << 32) | b, 3 * t + k});
       }
     std::sort(e.begin(), e.end());
+    prepare_bytes = e.capacity() * sizeof(e[0]) + uf.capacity() * 4 + 3 * 4 * static_cast<std::size_t>(nT_) +
+                    2 * 4 * static_cast<std::size_t>(nT_);  // edges, union-find, neighbours, class ids
     nbr_.assign(3 * static_cast<std::size_t>(nT_), kNoNbr);
     for (std::size_t i = 0; i < e.size();) {
       std::size_t j = i;
@@ -97,7 +99,9 @@ void FragmentStore::coordinate_bracket(const std::vector<std::uint32_t>& buf, in
   hi = std::numeric_limits<double>::infinity();
   for (std::size_t p = 0; p < buf.size(); p += 2 + 2 * buf[p + 1])
     for (std::uint32_t i = 0; i < buf[p + 1]; ++i) {
-      double x = pos(buf[p + 2 + 2 * i])[axis];
+      std::uint32_t v = buf[p + 2 + 2 * i];
+      if (v >= nP_) continue;  // the plane goes between input vertex coordinates
+      double x = D.points[v][axis];
       if (x <= m)
         lo = std::max(lo, x);
       else

@@ -46,7 +46,7 @@ class FragmentStore {
   void push_triangle(std::vector<std::uint32_t>& buf, std::uint32_t t) const;
   void offsets(const std::vector<std::uint32_t>& buf, std::vector<std::uint32_t>& out) const;
   Vec3 centroid(const std::uint32_t* f) const;  // approximate (heuristics only)
-  // Largest fragment vertex coordinate <= m and smallest > m along axis (approximate).
+  // Largest input vertex coordinate <= m and smallest > m along axis among the fragments.
   void coordinate_bracket(const std::vector<std::uint32_t>& buf, int axis, double m, double& lo,
                           double& hi) const;
   // Approximate cost of splitting by triangle t: cuts and imbalance. gather() first copies the
@@ -67,6 +67,7 @@ class FragmentStore {
   std::size_t split_vertex_count() const { return sv_.size(); }
   std::size_t bytes() const;
   std::size_t fallbacks = 0;
+  std::size_t prepare_bytes = 0;  // high-water mark of prepare()
 
  private:
   BspTree::Impl& D;

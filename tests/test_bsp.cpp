@@ -136,21 +136,23 @@ TEST_CASE("layered block: plateaus, walls and lattice points on interfaces", "[b
   for (BspOrder o : {BspOrder::Hybrid, BspOrder::Random, BspOrder::Input}) check_solid(layer, o, 100000, 10000, true);
   BspTree tree = BspTree::build(layer);
   Oracle oracle(layer);
-  // Background lattice with spacing 0.25: many points lie exactly in the plateau planes z=1 and
-  // z=5 and in the walls x,y = 0 and 10 (inside and outside the solid's footprint).
+  // Background lattice (spacing 0.125 across, 0.25 up): many points lie exactly in the plateau
+  // planes z=1 and z=5 and in the walls x,y = 0 and 10 (inside and outside the footprint), and
+  // in the free splitting planes, which sit halfway between vertex coordinates (0.125 + 0.25 i).
   std::map<Side, std::size_t> seen;
   std::size_t bad = 0;
-  for (int i = -4; i <= 44; ++i)
-    for (int j = -4; j <= 44; ++j)
+  for (int i = -8; i <= 88; ++i)
+    for (int j = -8; j <= 88; ++j)
       for (int k = 0; k <= 28; ++k) {
-        Vec3 p{0.25 * i, 0.25 * j, 0.25 * k};
+        Vec3 p{0.125 * i, 0.125 * j, 0.25 * k};
         Side want = oracle(p);
         ++seen[want];
         bad += tree.side(p) != want;
       }
   CHECK(bad == 0);
-  CHECK(seen[Side::OnBoundary] > 4000);
-  CHECK(seen[Side::Inside] > 10000);
+  CHECK(seen[Side::OnBoundary] > 16000);
+  CHECK(seen[Side::Inside] > 40000);
+  CHECK(tree.stats().free_splits > 0);
   // Points in the plateau plane z=5 but outside the footprint are outside.
   CHECK(tree.side({11, 5, 5}) == Side::Outside);
   CHECK(tree.side({5, -0.25, 1}) == Side::Outside);

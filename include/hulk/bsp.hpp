@@ -38,8 +38,8 @@ struct BspStats {
   double mean_leaf_depth = 0;
   std::size_t exact_fallbacks = 0;  // build-time predicates the floating-point filter could not decide
   double build_seconds = 0;
-  std::size_t memory_bytes = 0;     // retained by the tree (nodes + copy of the geometry)
-  std::size_t peak_transient_bytes = 0;  // fragment/vertex storage high-water mark during build
+  std::size_t memory_bytes = 0;     // retained by the tree (20-byte nodes + the points they use)
+  std::size_t peak_transient_bytes = 0;  // build high-water mark beyond the input soup
 };
 
 class BspTree {
