@@ -14,6 +14,7 @@ BspTree::BspTree(BspTree&&) noexcept = default;
 BspTree& BspTree::operator=(BspTree&&) noexcept = default;
 
 const BspStats& BspTree::stats() const { return impl_->stats; }
+const Box3& BspTree::bounds() const { return impl_->box; }
 
 void BspTree::Impl::finalize() {
   std::vector<std::uint32_t> remap(points.size(), kLeafIn);

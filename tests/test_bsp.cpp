@@ -201,6 +201,7 @@ TEST_CASE("tree statistics and degenerate triangles", "[bsp]") {
   CHECK(st.max_depth >= st.mean_leaf_depth);
   CHECK(st.memory_bytes > 0);
   CHECK(t.query_nodes_visited({5, 5, 3}) >= 1);
+  CHECK(t.bounds() == bbox(s));
   BspTree moved = std::move(t);
   CHECK(moved.side({5, 5, 3}) == Side::Inside);
   TriangleSoup empty;

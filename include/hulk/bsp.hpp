@@ -56,6 +56,8 @@ class BspTree {
   // Exact. Thread-safe (no mutable state).
   Side side(Vec3 p) const;
   const BspStats& stats() const;
+  // Bounding box of the triangles; side() is Outside for every point not in it (closed box).
+  const Box3& bounds() const;
   // Number of tree nodes side(p) evaluates (for benchmarks).
   std::size_t query_nodes_visited(Vec3 p) const;
 
