@@ -1,4 +1,5 @@
 // repair_solid: runs the steps of repair_internal.hpp in order, counts every change, re-checks.
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -14,6 +15,12 @@ using namespace repair_detail;
 std::string num(double v) {
   char b[40];
   std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+
+std::string secs(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.3g", v);
   return b;
 }
 
@@ -88,6 +95,9 @@ std::vector<std::string> remaining_defects(const SolidCheck& c, const TriangleSo
   if (c.duplicate.any())
     out.push_back(plural(c.duplicate.count, "duplicate triangle", "duplicate triangles") +
                   near(s, c.duplicate));
+  if (c.overlapping_parts.any())
+    out.push_back(plural(c.overlapping_parts.count, "pair of overlapping parts", "pairs of overlapping parts") +
+                  near(s, c.overlapping_parts));
   if (c.misoriented_shells.any())
     out.push_back(plural(c.misoriented_shells.count, "misoriented shell", "misoriented shells") +
                   near(s, c.misoriented_shells));
@@ -160,7 +170,8 @@ std::string RepairReport::to_text() const {
   if (parts > 1) o << "\n  parts: " << parts << " files repaired as separate closed bodies";
   o << "\n  volume: " << num(volume_before) << " -> " << num(volume_after) << "\n";
   if (checked) {
-    o << "  check: " << (ok ? "valid" : "FAILED");
+    o << "  check: " << (ok ? "valid" : "FAILED") << " (repair " << secs(seconds_repair) << " s, check "
+      << secs(seconds_check) << " s)";
     for (const auto& s : remaining) o << "\n    " << s;
     o << "\n";
   }
@@ -200,6 +211,7 @@ nlohmann::json to_json(const RepairReport& r) {
   j["ok"] = r.ok;
   j["remaining"] = r.remaining;
   j["summary"] = r.summary();
+  j["seconds"] = {{"repair", r.seconds_repair}, {"check", r.seconds_check}};
   return j;
 }
 
@@ -230,22 +242,35 @@ void run_steps(Work& w, const RepairOptions& opt, const std::string& name, Repai
   orient_consistently(w, r);
 
   // 4. holes: zero-area slits first (they come from dropped caps and T-junctions), then the rest.
-  for (int round = 0; round < 8; ++round) {
+  std::vector<Loop> loops = boundary_loops(w);
+  for (int round = 0; round < 8 && !loops.empty(); ++round) {
     std::vector<std::uint8_t> touched(w.tris.size(), 0);
     std::size_t split = 0;
-    for (const Loop& L : boundary_loops(w))
+    for (const Loop& L : loops)
       if (collinear_loop(w, L)) split += zip_collinear_loop(w, L, touched);
     r.caps_split += split;
     if (split == 0) break;
+    loops = boundary_loops(w);
+  }
+  if (loops.empty()) {
+    orient_outward(w, r);
+    return;
   }
   // A patch must not repeat a triangle (an isolated triangle's "hole" is the triangle itself).
-  std::set<Tri> keys;
   auto key = [](Tri t) {
     std::sort(t.begin(), t.end());
     return t;
   };
-  for (const Tri& t : w.tris) keys.insert(key(t));
-  for (const Loop& L : boundary_loops(w)) {
+  std::vector<Tri> keys;
+  keys.reserve(w.tris.size());
+  for (const Tri& t : w.tris) keys.push_back(key(t));
+  std::sort(keys.begin(), keys.end());
+  std::set<Tri> added_keys;
+  auto known = [&](const Tri& t) {
+    Tri k = key(t);
+    return std::binary_search(keys.begin(), keys.end(), k) || added_keys.count(k);
+  };
+  for (const Loop& L : loops) {
     if (L.size() > opt.max_hole_edges) {
       r.holes_too_large.push_back(L.size());
       continue;
@@ -257,13 +282,13 @@ void run_steps(Work& w, const RepairOptions& opt, const std::string& name, Repai
     const std::size_t first = w.tris.size();
     std::size_t added = fill_hole(w, L);
     for (std::size_t t = first; t < w.tris.size() && added; ++t)
-      if (keys.count(key(w.tris[t]))) added = 0;
+      if (known(w.tris[t])) added = 0;
     if (added == 0) {
       w.tris.resize(first);
       if (w.has_patch()) w.patch.resize(first);
       r.holes_failed.push_back(L.size());
     } else {
-      for (std::size_t t = first; t < w.tris.size(); ++t) keys.insert(key(w.tris[t]));
+      for (std::size_t t = first; t < w.tris.size(); ++t) added_keys.insert(key(w.tris[t]));
       r.holes_closed.push_back(L.size());
       r.hole_triangles_added += added;
     }
@@ -348,6 +373,9 @@ RepairReport repair_solid(TriangleSoup& solid, const RepairOptions& opt) {
     for (auto u : used) r.vertices_in += u;
   }
   r.volume_before = signed_volume(solid);
+  using Clock = std::chrono::steady_clock;
+  auto seconds = [](Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); };
+  const auto t0 = Clock::now();
 
   Work w;
   std::vector<Work> parts = repair_parts(solid, opt, r);
@@ -382,9 +410,13 @@ RepairReport repair_solid(TriangleSoup& solid, const RepairOptions& opt) {
   r.volume_after = signed_volume(out);
   r.float_exact = float_exact(out.points);
 
+  r.seconds_repair = seconds(t0);
+
   // 5. re-check
   if (opt.recheck) {
+    const auto t1 = Clock::now();
     SolidCheck c = check_solid(out, opt.check);
+    r.seconds_check = seconds(t1);
     r.checked = true;
     r.ok = c.valid();
     if (!r.ok) {

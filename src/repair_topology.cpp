@@ -191,15 +191,29 @@ void drop_degenerate_and_duplicates(Work& w, RepairReport& r) {
 void orient_consistently(Work& w, RepairReport& r) {
   const std::size_t nt = w.tris.size();
   auto uses = edge_uses(w);
-  // Adjacency across manifold edges: (neighbour, must flip relative to me).
-  std::vector<std::vector<std::pair<std::uint32_t, bool>>> adj(nt);
+  // Adjacency across manifold edges (at most one per triangle edge): neighbour, and whether it
+  // must flip relative to me.
+  constexpr std::uint32_t none = 0xffffffffu;
+  struct Adj {
+    std::uint32_t n[3] = {none, none, none};
+    bool same[3] = {false, false, false};
+    void add(std::uint32_t t, bool s) {
+      for (int k = 0; k < 3; ++k)
+        if (n[k] == none) {
+          n[k] = t;
+          same[k] = s;
+          return;
+        }
+    }
+  };
+  std::vector<Adj> adj(nt);
   for (std::size_t i = 0; i < uses.size();) {
     std::size_t j = i;
     while (j < uses.size() && uses[j].a == uses[i].a && uses[j].b == uses[i].b) ++j;
     if (j - i == 2 && uses[i].t != uses[i + 1].t) {
       bool same = uses[i].forward == uses[i + 1].forward;
-      adj[uses[i].t].push_back({uses[i + 1].t, same});
-      adj[uses[i + 1].t].push_back({uses[i].t, same});
+      adj[uses[i].t].add(uses[i + 1].t, same);
+      adj[uses[i + 1].t].add(uses[i].t, same);
     }
     i = j;
   }
@@ -214,7 +228,9 @@ void orient_consistently(Work& w, RepairReport& r) {
     for (std::size_t q = 0; q < queue.size(); ++q) {
       std::uint32_t t = queue[q];
       comp.push_back(t);
-      for (auto [n, same] : adj[t]) {
+      for (int k = 0; k < 3 && adj[t].n[k] != none; ++k) {
+        const std::uint32_t n = adj[t].n[k];
+        const bool same = adj[t].same[k];
         std::int8_t want = static_cast<std::int8_t>(flip[t] ^ (same ? 1 : 0));
         if (flip[n] < 0) {
           flip[n] = want;

@@ -1,6 +1,7 @@
 // Repair pre-pass (issue 6): one purpose-made defect per test on a generated or grid model; the
 // repaired solid is compared with the clean one through independent CGAL oracles (PMP::volume,
-// Side_of_triangle_mesh on 10k random points) and must pass check_solid.
+// Side_of_triangle_mesh on 10k random points), classifies those points like the clean one
+// through the project's BspTree too, and must pass check_solid.
 #include <catch2/catch.hpp>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -11,6 +12,7 @@
 
 #include <fstream>
 
+#include "hulk/bsp.hpp"
 #include "hulk/check.hpp"
 #include "hulk/error.hpp"
 #include "hulk/repair.hpp"
@@ -42,35 +44,52 @@ double cgal_volume(const TriangleSoup& s) {
   return CGAL::to_double(PMP::volume(m));
 }
 
-// 10k random points in the (slightly enlarged) box; answers of Side_of_triangle_mesh.
-std::vector<int> classify(const TriangleSoup& s, const Box3& box, unsigned seed = 7) {
+// 10k random points in the (slightly enlarged) box (braced init: evaluated left to right).
+std::vector<Vec3> sample_points(const Box3& box, unsigned seed = 7) {
+  std::mt19937_64 rng(seed);
+  const Vec3 e = box.extent();
+  std::uniform_real_distribution<double> u(-0.05, 1.05);
+  std::vector<Vec3> pts;
+  for (int i = 0; i < 10000; ++i) pts.push_back(Vec3{box.lo.x + u(rng) * e.x, box.lo.y + u(rng) * e.y, box.lo.z + u(rng) * e.z});
+  return pts;
+}
+
+// Answers of CGAL's Side_of_triangle_mesh: +1 inside, 0 on the boundary, -1 outside.
+std::vector<int> classify(const TriangleSoup& s, const std::vector<Vec3>& pts) {
   Mesh m = to_mesh(s);
   REQUIRE(CGAL::is_closed(m));
   CGAL::Side_of_triangle_mesh<Mesh, K> side(m);
-  std::mt19937_64 rng(seed);
-  Vec3 e = box.extent();
-  std::uniform_real_distribution<double> u(-0.05, 1.05);
   std::vector<int> out;
-  out.reserve(10000);
-  for (int i = 0; i < 10000; ++i) {
-    K::Point_3 p(box.lo.x + u(rng) * e.x, box.lo.y + u(rng) * e.y, box.lo.z + u(rng) * e.z);
-    out.push_back(static_cast<int>(side(p)));
+  for (const Vec3& p : pts) out.push_back(static_cast<int>(side(K::Point_3(p.x, p.y, p.z))));
+  return out;
+}
+
+// The same through the project's exact BSP classifier (what the mesher uses), same encoding.
+std::vector<int> classify_bsp(const TriangleSoup& s, const std::vector<Vec3>& pts) {
+  BspTree tree = BspTree::build(s);
+  std::vector<int> out;
+  for (const Vec3& p : pts) {
+    Side x = tree.side(p);
+    out.push_back(x == Side::Inside ? 1 : x == Side::Outside ? -1 : 0);
   }
   return out;
 }
 
 // The repaired solid must be valid and equal the clean one in volume and point classification.
 void require_same_solid(const TriangleSoup& repaired, const TriangleSoup& clean) {
-  SolidCheck c = check_solid(repaired);
-  INFO(to_text(c));
-  REQUIRE(c.valid());
+  SolidCheck chk = check_solid(repaired);
+  INFO(to_text(chk));
+  REQUIRE(chk.valid());
   const double v0 = cgal_volume(clean), v1 = cgal_volume(repaired);
   REQUIRE(v0 > 0);
   REQUIRE(std::abs(v1 - v0) <= 1e-9 * v0);
-  const auto a = classify(clean, clean.bbox()), b = classify(repaired, clean.bbox());
-  std::size_t inside = std::count(a.begin(), a.end(), static_cast<int>(CGAL::ON_BOUNDED_SIDE));
-  REQUIRE(inside > 500);  // the sample really probes the interior
+  const auto pts = sample_points(clean.bbox());
+  const auto a = classify(clean, pts), b = classify(repaired, pts);
+  REQUIRE(std::count(a.begin(), a.end(), 1) > 500);  // the sample really probes the interior
   REQUIRE(a == b);
+  const auto c = classify_bsp(clean, pts), d = classify_bsp(repaired, pts);
+  REQUIRE(c == a);  // the two classifiers agree on the clean solid
+  REQUIRE(d == b);
 }
 
 std::string refusal(TriangleSoup s, const RepairOptions& opt = {}) {
@@ -306,4 +325,44 @@ TEST_CASE("repair: a self-intersecting solid is refused with the place", "[repai
   std::string msg = refusal(s);
   CHECK_THAT(msg, Catch::Contains("solid 'clay': "));
   CHECK_THAT(msg, Catch::Contains("self-intersecting triangle pairs near ("));
+}
+
+TEST_CASE("repair: a T-junction (edge split on one side only) is zipped", "[repair]") {
+  TriangleSoup clean = dike(), s = clean;
+  const Tri T1 = clean.triangles[333];
+  const std::uint32_t ca = T1[0], cb = T1[1];
+  std::size_t t2 = clean.size();
+  for (std::size_t t = 0; t < clean.size(); ++t)
+    for (int k = 0; k < 3; ++k)
+      if (clean.triangles[t][k] == cb && clean.triangles[t][(k + 1) % 3] == ca) t2 = t;
+  REQUIRE(t2 < clean.size());
+  const Tri T2 = clean.triangles[t2];
+  const std::uint32_t d = T2[0] + T2[1] + T2[2] - ca - cb;
+  s.points.push_back(0.5 * (clean.points[ca] + clean.points[cb]));
+  const auto m = static_cast<std::uint32_t>(s.points.size() - 1);
+  s.triangles[t2] = {cb, m, d};
+  add_triangle(s, {m, ca, d});
+  REQUIRE(check_solid(s).boundary_edges.count == 3);
+  RepairReport r = repair_solid(s);
+  CHECK(r.caps_split == 1);
+  CHECK(r.holes_closed.empty());
+  CHECK(r.triangles_out == clean.size() + 2);
+  require_same_solid(s, clean);
+}
+
+TEST_CASE("repair: repairing a repaired solid changes nothing", "[repair]") {
+  TriangleSoup clean = dike(), s = clean;
+  flip_all(s);
+  for (auto t : random_subset(s.size(), 50, 21)) flip(s, t);
+  remove_triangles(s, scattered_triangles(s, 4, 8));
+  add_triangle(s, s.triangles[7]);
+  RepairReport first = repair_solid(s);
+  CHECK(first.changed());
+  const TriangleSoup once = s;
+  RepairReport second = repair_solid(s);
+  CHECK_FALSE(second.changed());
+  CHECK(s.triangles == once.triangles);
+  CHECK(s.points == once.points);
+  CHECK(second.volume_before == first.volume_after);
+  require_same_solid(s, clean);
 }

@@ -77,6 +77,8 @@ struct RepairReport {
   bool ok = false;                    // the result passes check_solid (valid())
   std::vector<std::string> remaining; // what is left when !ok, one item per defect kind
 
+  double seconds_repair = 0, seconds_check = 0;  // wall-clock time of steps 1-4 and of step 5
+
   bool changed() const;
   std::string summary() const;        // one line: "solid 'x': welded 12, flipped 3, ..."
   std::string to_text() const;        // several lines, every change
