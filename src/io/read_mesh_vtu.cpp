@@ -204,6 +204,15 @@ std::string VtuFile::base64(std::string_view s, std::size_t b, std::size_t e, co
 }
 
 void VtuFile::scan() {
+  // A truncated file loses its closing tag (arrays that are never decoded would hide it).
+  {
+    std::size_t e = buf_.size();
+    while (e > 0 && std::isspace(static_cast<unsigned char>(buf_[e - 1]))) --e;
+    if (buf_.compare(0, 5, "<?xml") != 0 && buf_.find("<VTKFile") == std::string::npos)
+      throw InputError(path_ + ": not a VTK XML file (no <VTKFile>)");
+    if (e < 10 || buf_.compare(e - 10, 10, "</VTKFile>") != 0)
+      throw InputError(path_ + ": truncated (no closing </VTKFile>)");
+  }
   std::size_t xml_end = buf_.size();
   if (std::size_t a = buf_.find("<AppendedData"); a != std::string::npos) {
     xml_end = a;
