@@ -88,4 +88,14 @@ double SurfaceIndex::distance(Vec3 p) const {
   return std::sqrt(CGAL::to_double(impl_->tree.squared_distance(K::Point_3(p.x, p.y, p.z))));
 }
 
+Vec3 SurfaceIndex::closest_point(Vec3 p, Vec3 hint) const {
+  K::Point_3 c = impl_->tree.closest_point(K::Point_3(p.x, p.y, p.z), K::Point_3(hint.x, hint.y, hint.z));
+  return {c.x(), c.y(), c.z()};
+}
+
+Vec3 SurfaceIndex::closest_point(Vec3 p) const {
+  K::Point_3 c = impl_->tree.closest_point(K::Point_3(p.x, p.y, p.z));
+  return {c.x(), c.y(), c.z()};
+}
+
 }  // namespace hulk

@@ -1,11 +1,27 @@
 #include "hulk/model.hpp"
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <thread>
 
 #include "hulk/error.hpp"
 
 namespace hulk {
+namespace {
+
+// Squared distance from p to a box, rounded (relative error a few ulp). Only used to skip whole
+// parts, with a margin far above that error, so every decision is still the exact predicate's.
+double box_distance2(const Box3& b, Vec3 p) {
+  double d2 = 0;
+  for (int i = 0; i < 3; ++i) {
+    double d = std::max({b.lo[i] - p[i], 0.0, p[i] - b.hi[i]});
+    d2 += d * d;
+  }
+  return d2;
+}
+
+}  // namespace
 
 double soup_volume(const TriangleSoup& soup) {
   Box3 b = soup.bbox();
@@ -26,29 +42,6 @@ std::size_t Solid::triangles() const {
   std::size_t n = 0;
   for (const auto& p : parts) n += p.soup.size();
   return n;
-}
-
-Model Model::load(const ModelSpec& spec_in, const ModelOptions& options) {
-  ModelSpec spec = spec_in;
-  assign_materials(spec);
-  Model m;
-  m.background_ = spec.background_material;
-  for (const auto& s : spec.solids) {
-    Solid solid;
-    solid.name = s.name;
-    solid.material = s.material;
-    for (const auto& f : s.files) {
-      SolidPart part;
-      part.soup = read_stl(f);
-      solid.volume += soup_volume(part.soup);
-      solid.parts.push_back(std::move(part));
-    }
-    if (s.volume) solid.volume = *s.volume;
-    m.solids_.push_back(std::move(solid));
-  }
-  m.finish(options);
-  if (spec.box) m.box_ = *spec.box;
-  return m;
 }
 
 Model Model::from_solids(std::vector<SolidInput> solids, const ModelOptions& options, int background) {
@@ -144,7 +137,8 @@ bool Model::surface_within(int material, Vec3 p, double eps_squared) const {
   for (const Solid& s : solids_)
     if (material == background_ || s.material == material)
       for (const SolidPart& part : s.parts)
-        if (part.surface->within(p, eps_squared)) return true;
+        if (box_distance2(part.bbox, p) <= eps_squared * (1 + 1e-9) && part.surface->within(p, eps_squared))
+          return true;
   return false;
 }
 
@@ -162,10 +156,29 @@ bool Model::surface_meets(const Box3& box) const {
 }
 
 double Model::surface_distance(Vec3 p) const {
-  double best = std::numeric_limits<double>::infinity();
+  std::vector<std::optional<Vec3>> hints;
+  return surface_distance(p, hints);
+}
+
+double Model::surface_distance(Vec3 p, std::vector<std::optional<Vec3>>& hints) const {
+  // Parts nearest by bounding box first; a part whose box is farther than the best is skipped.
+  std::vector<std::pair<double, const SolidPart*>> order;
   for (const Solid& s : solids_)
-    for (const SolidPart& part : s.parts) best = std::min(best, part.surface->distance(p));
-  return best;
+    for (const SolidPart& part : s.parts) order.emplace_back(box_distance2(part.bbox, p), &part);
+  if (hints.size() != order.size()) hints.assign(order.size(), std::nullopt);
+  std::vector<std::size_t> idx(order.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+  std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return order[a].first < order[b].first; });
+  double best2 = std::numeric_limits<double>::infinity();
+  for (std::size_t i : idx) {
+    if (order[i].first >= best2) break;
+    const SurfaceIndex& surface = *order[i].second->surface;
+    Vec3 c = hints[i] ? surface.closest_point(p, *hints[i]) : surface.closest_point(p);
+    hints[i] = c;
+    Vec3 d = c - p;
+    best2 = std::min(best2, dot(d, d));
+  }
+  return std::sqrt(best2);
 }
 
 std::map<int, double> Model::material_volumes() const {

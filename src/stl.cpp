@@ -382,6 +382,49 @@ TriangleSoup read_solid(const std::string& name, const std::vector<std::string>&
   return soup;
 }
 
+std::vector<TriangleSoup> split_by_file(const TriangleSoup& soup,
+                                        std::vector<std::vector<std::uint32_t>>* triangle_of) {
+  const std::size_t nfiles = std::max<std::size_t>(1, soup.files.size());
+  std::vector<TriangleSoup> parts(nfiles);
+  std::vector<std::vector<std::uint32_t>> remap(nfiles);
+  std::vector<std::vector<std::uint32_t>> patch_remap(nfiles);
+  if (triangle_of) triangle_of->assign(nfiles, {});
+  constexpr std::uint32_t kNone = ~0u;
+  for (std::size_t f = 0; f < nfiles; ++f) {
+    parts[f].name = soup.name;
+    if (f < soup.files.size()) parts[f].files = {soup.files[f]};
+  }
+  for (std::size_t t = 0; t < soup.triangles.size(); ++t) {
+    std::uint32_t patch = t < soup.patch.size() ? soup.patch[t] : 0;
+    std::size_t f = patch < soup.file_of_patch.size() ? soup.file_of_patch[patch] : 0;
+    if (f >= nfiles) f = 0;
+    TriangleSoup& part = parts[f];
+    auto& m = remap[f];
+    if (m.empty()) m.assign(soup.points.size(), kNone);
+    auto& pm = patch_remap[f];
+    if (pm.empty()) pm.assign(std::max<std::size_t>(1, soup.patch_names.size()), kNone);
+    if (pm[patch] == kNone) {
+      pm[patch] = static_cast<std::uint32_t>(part.patch_names.size());
+      part.patch_names.push_back(patch < soup.patch_names.size() ? soup.patch_names[patch] : soup.name);
+      part.file_of_patch.push_back(0);
+    }
+    Tri tri;
+    for (int c = 0; c < 3; ++c) {
+      std::uint32_t v = soup.triangles[t][c];
+      if (m[v] == kNone) {
+        m[v] = static_cast<std::uint32_t>(part.points.size());
+        part.points.push_back(soup.points[v]);
+      }
+      tri[c] = m[v];
+    }
+    part.triangles.push_back(tri);
+    part.patch.push_back(pm[patch]);
+    if (triangle_of) (*triangle_of)[f].push_back(static_cast<std::uint32_t>(t));
+  }
+  std::erase_if(parts, [](const TriangleSoup& p) { return p.triangles.empty(); });
+  return parts;
+}
+
 void weld_into(TriangleSoup& soup, const std::vector<Vec3>& corners) {
   Welder welder(soup.points);
   welder.reserve(soup.points.size() + corners.size() / 2 + 16);

@@ -61,11 +61,9 @@ hulk::cli::Registrar reg("classify", 20, [](CLI::App& app) {
   return [=]() {
     std::string manifest = inputs->size() == 2 ? (*inputs)[0] : "";
     std::string points_path = inputs->back();
-    hulk::ModelOptions mo;
-    mo.bsp.order = hulk::parse_bsp_order(args->bsp_order);
-    mo.build_surfaces = false;
-    mo.threads = hulk::resolve_threads(*threads);
+    hulk::ModelOptions mo = args->model_options(hulk::resolve_threads(*threads), false);
     hulk::Model model = hulk::Model::load(args->spec(manifest), mo);
+    args->print_repairs(model);
     std::vector<hulk::Vec3> pts;
     if (points_path == "-") {
       pts = read_points(std::cin, "<stdin>");

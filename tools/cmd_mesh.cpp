@@ -22,7 +22,8 @@ struct MeshArgs {
   std::string report_path;
   std::string box, grid, balance = "vertex", strategy = "paper";
   hulk::MeshOptions mesh;
-  bool drop_background = false, quiet = false, zlib = false;
+  bool drop_background = false, quiet = false, zlib = false, no_material_sidesets = false;
+  std::string format, grdecl_keyword = "SATNUM", command_line;
 };
 
 std::array<int, 3> parse_grid(const std::string& g) {
@@ -58,18 +59,22 @@ void apply_manifest_options(const nlohmann::json& o, CLI::App& app, MeshArgs& a)
 int run_mesh(CLI::App& app, MeshArgs& a) {
   hulk::ModelSpec spec = a.model.spec(a.manifest);
   apply_manifest_options(spec.options, app, a);
-  if (a.outputs.empty()) throw hulk::InputError("no output: give -o OUT.vtu (or .vtk)");
-  for (const auto& o : a.outputs) hulk::io::format_from_path(o);  // reject unknown formats before meshing
+  if (a.outputs.empty()) throw hulk::InputError("no output: give -o OUT.vtu (or another format)");
+  hulk::io::WriteOptions wo;
+  wo.compress = a.zlib;
+  wo.command_line = a.command_line;
+  wo.material_sidesets = !a.no_material_sidesets;
+  wo.grdecl_keyword = a.grdecl_keyword;
+  if (!a.format.empty()) wo.format = hulk::io::format_from_name(a.format);
+  for (const auto& o : a.outputs) hulk::io::resolve_format(o, wo);  // reject unknown formats before meshing
   if (!a.box.empty()) spec.box = hulk::parse_box(a.box);
   if (!a.grid.empty()) a.mesh.grid = parse_grid(a.grid);
   a.mesh.balance = a.balance == "face" ? hulk::Balance::Face : hulk::Balance::Vertex;
   a.mesh.strategy = a.strategy == "uniform" ? hulk::Strategy::Uniform : hulk::Strategy::Paper;
   a.mesh.threads = hulk::resolve_threads(a.mesh.threads);
 
-  hulk::ModelOptions mo;
-  mo.bsp.order = hulk::parse_bsp_order(a.model.bsp_order);
-  mo.threads = a.mesh.threads;
-  hulk::Model model = hulk::Model::load(spec, mo);
+  hulk::Model model = hulk::Model::load(spec, a.model.model_options(a.mesh.threads, true));
+  if (!a.quiet) a.model.print_repairs(model);
   if (spec.box) a.mesh.box = *spec.box;
 
   auto progress = [&](const hulk::CycleReport& r) {
@@ -85,8 +90,6 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   std::vector<hulk::Material> names;
   for (const auto& [id, name] : model.material_names()) names.push_back({id, name});
   hulk::HexMesh mesh(std::move(result.forest), result.material, keep, std::move(names));
-  hulk::io::WriteOptions wo;
-  wo.compress = a.zlib;
   wo.threads = static_cast<int>(a.mesh.threads);
   for (const auto& o : a.outputs) hulk::io::write_mesh(o, mesh, wo);
   if (!a.report_path.empty()) {
@@ -117,8 +120,14 @@ hulk::cli::Registrar reg("mesh", 10, [](CLI::App& app) {
   a->mesh.threads = 0;  // all cores unless --threads
   a->model.add_to(app);
   app.add_option("model", a->manifest, "model manifest (JSON) instead of --solid options");
-  app.add_option("-o,--output", a->outputs, "output mesh, format by extension (.vtu, .vtk); may repeat")
+  app.add_option("-o,--output", a->outputs,
+                 "output mesh, may repeat; format by extension: .vtu .vtk .exo/.e (Exodus II) .uge (PFLOTRAN) "
+                 "MESH/.tough (TOUGH) .msh (Gmsh 4.1) .mesh (MFEM) .grdecl (Eclipse)")
       ->allow_extra_args(false);
+  app.add_option("--format", a->format,
+                 "format for every -o, overriding the extension: vtu vtk exodus pflotran tough gmsh gmsh-binary mfem grdecl");
+  app.add_option("--grdecl-keyword", a->grdecl_keyword, "GRDECL keyword holding the material id (default SATNUM)");
+  app.add_flag("--no-material-sidesets", a->no_material_sidesets, "Exodus: no side sets between touching materials");
   app.add_option("--report", a->report_path, "write the per-cycle quality figures as JSON");
   app.add_option("--box", a->box, "domain box xmin,ymin,zmin,xmax,ymax,zmax (default: the solids' bounding box)");
   app.add_option("--grid", a->grid, "background grid NXxNYxNZ");
@@ -137,7 +146,10 @@ hulk::cli::Registrar reg("mesh", 10, [](CLI::App& app) {
   app.add_flag("--drop-background", a->drop_background, "leave cells of the background material out");
   app.add_flag("--zlib", a->zlib, "zlib-compress VTU data arrays");
   app.add_flag("-q,--quiet", a->quiet, "no progress lines and no final table");
-  return [a, &app]() { return run_mesh(app, *a); };
+  return [a, &app]() {
+    a->command_line = hulk::cli::command_line();
+    return run_mesh(app, *a);
+  };
 });
 
 }  // namespace

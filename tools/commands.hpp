@@ -17,6 +17,9 @@ struct Command {
 
 std::vector<Command>& registry();
 
+// The command line as typed (for provenance records in output files).
+std::string& command_line();
+
 struct Registrar {
   Registrar(const char* name, int order, Setup setup) {
     registry().push_back({name, order, std::move(setup)});

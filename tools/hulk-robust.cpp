@@ -10,10 +10,15 @@ std::vector<Command>& registry() {
   static std::vector<Command> commands;
   return commands;
 }
+std::string& command_line() {
+  static std::string line;
+  return line;
+}
 }  // namespace hulk::cli
 
 int main(int argc, char** argv) {
   using namespace hulk::cli;
+  for (int i = 0; i < argc; ++i) command_line() += (i ? " " : "") + std::string(argv[i]);
   CLI::App app{"hulk-robust: exact adaptive hexahedral meshing of geological STL models"};
   app.set_version_flag("--version", std::string("hulk-robust ") + HULK_VERSION);
   app.require_subcommand(1);

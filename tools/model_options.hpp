@@ -7,7 +7,10 @@
 #include <string>
 #include <vector>
 
+#include <iostream>
+
 #include "hulk/bsp.hpp"
+#include "hulk/model.hpp"
 #include "hulk/solid_spec.hpp"
 
 namespace hulk::cli {
@@ -17,6 +20,9 @@ struct ModelArgs {
   std::vector<int> material_ids;
   std::optional<int> background;
   std::string bsp_order = "hybrid";
+  bool no_repair = false;
+  std::optional<double> weld_tol;
+  std::size_t max_hole_edges = 32;
 
   void add_to(CLI::App& app) {
     app.add_option("--solid", solids,
@@ -27,6 +33,25 @@ struct ModelArgs {
     app.add_option("--background-material", background, "material of points in no solid (default 0)");
     app.add_option("--bsp-order", bsp_order, "BSP splitter order: hybrid, random or input (the paper's)")
         ->check(CLI::IsMember({"hybrid", "random", "input"}));
+    app.add_flag("--no-repair", no_repair, "skip the repair pre-pass (solids must then be valid as given)");
+    app.add_option("--weld-tol", weld_tol, "repair: also weld vertices closer than this distance (model units)");
+    app.add_option("--max-hole-edges", max_hole_edges, "repair: close holes with at most this many edges (default 32)");
+  }
+  // Model options from these arguments.
+  ModelOptions model_options(unsigned threads, bool surfaces) const {
+    ModelOptions mo;
+    mo.bsp.order = parse_bsp_order(bsp_order);
+    mo.build_surfaces = surfaces;
+    mo.threads = threads;
+    mo.repair = !no_repair;
+    mo.repair_options.weld_tol = weld_tol;
+    mo.repair_options.max_hole_edges = max_hole_edges;
+    return mo;
+  }
+  // One line per solid the repair changed, on standard error.
+  static void print_repairs(const Model& model) {
+    for (const Solid& s : model.solids())
+      if (s.repair && s.repair->changed()) std::cerr << "repaired " << s.repair->summary() << "\n";
   }
   ModelSpec spec(const std::string& manifest) const {
     return spec_from_command_line(manifest, solids, material_ids, background);

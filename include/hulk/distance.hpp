@@ -24,6 +24,11 @@ class SurfaceIndex {
   bool meets(const Box3& box) const;
   // Approximate (rounded) distance from p to the surface, for reports.
   double distance(Vec3 p) const;
+  // Closest surface point to p (approximate), starting the search from `hint`, a point on this
+  // surface (e.g. the previous answer for a nearby query), which skips the k-d tree search and
+  // prunes the traversal early.
+  Vec3 closest_point(Vec3 p, Vec3 hint) const;
+  Vec3 closest_point(Vec3 p) const;
 
  private:
   struct Impl;

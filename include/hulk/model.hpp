@@ -3,12 +3,14 @@
 #pragma once
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "hulk/bsp.hpp"
 #include "hulk/distance.hpp"
 #include "hulk/geometry.hpp"
+#include "hulk/repair.hpp"
 #include "hulk/solid_spec.hpp"
 #include "hulk/stl.hpp"
 
@@ -31,6 +33,7 @@ struct Solid {
   Box3 bbox;
   double volume = 0;  // stated by the manifest, else the divergence-theorem volume of the parts
   std::size_t triangles() const;
+  std::optional<RepairReport> repair;  // what the pre-pass changed (when it ran)
 };
 
 // A solid given in memory: its parts (closed surfaces) and material.
@@ -50,6 +53,11 @@ struct ModelOptions {
   BspOptions bsp;
   bool build_surfaces = true;  // AABB trees (mesher needs them, classify does not)
   unsigned threads = 1;        // solids are built in parallel
+  // The repair pre-pass (issue 6) before building: on by default. Off, the solids are still
+  // validated (closed, 2-manifold, consistently outward oriented) and refused otherwise, since
+  // a BSP tree of an open surface answers nonsense.
+  bool repair = true;
+  RepairOptions repair_options;
 };
 
 class Model {
@@ -73,6 +81,9 @@ class Model {
   bool surface_meets(const Box3& box) const;
   // Approximate distance to the nearest surface of any solid.
   double surface_distance(Vec3 p) const;
+  // The same for a sequence of nearby queries: `hints` (one per part, in solid/part order,
+  // empty on the first call) carries the previous closest points between calls.
+  double surface_distance(Vec3 p, std::vector<std::optional<Vec3>>& hints) const;
 
   const std::vector<Solid>& solids() const { return solids_; }
   const Box3& box() const { return box_; }

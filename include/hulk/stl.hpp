@@ -46,6 +46,11 @@ void append_soup(TriangleSoup& into, const TriangleSoup& part);
 // Writes to a temporary file and renames it into place.
 void write_stl(const std::string& path, const TriangleSoup& soup, StlFormat format = StlFormat::Binary);
 
+// Splits a soup read from several files into one soup per file (points renumbered, patches
+// kept); `triangle_of` (optional) receives, per part, the original index of each triangle.
+std::vector<TriangleSoup> split_by_file(const TriangleSoup& soup,
+                                        std::vector<std::vector<std::uint32_t>>* triangle_of = nullptr);
+
 // Welds an unindexed list of corner points (3 per triangle) on exact equality.
 void weld_into(TriangleSoup& soup, const std::vector<Vec3>& corners);
 

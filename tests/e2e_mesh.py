@@ -1,0 +1,136 @@
+"""End to end: `hulk-robust mesh` on the bundled and generated models, read back with meshio.
+
+Checks the cell count, total and per-material volume of the VTU/VTK files against what --report
+said and against the exact solid volumes; byte-identical output for 1 and 2 threads; no partial
+output file after a failed run.
+"""
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+import meshio
+import numpy as np
+
+ap = argparse.ArgumentParser()
+ap.add_argument("--cli", required=True)
+ap.add_argument("--source", required=True)
+ap.add_argument("--work", required=True)
+args = ap.parse_args()
+
+CLI = args.cli
+GEN = os.path.join(os.path.dirname(CLI), "hulk-gen")
+shutil.rmtree(args.work, ignore_errors=True)
+os.makedirs(args.work)
+failures = []
+
+
+def check(cond, what):
+    print(("ok   " if cond else "FAIL ") + what)
+    if not cond:
+        failures.append(what)
+
+
+def run(cmd, expect=0):
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != expect:
+        print("command:", " ".join(cmd), "\nstdout:", p.stdout, "\nstderr:", p.stderr)
+    check(p.returncode == expect, f"exit {expect}: {' '.join(os.path.basename(c) for c in cmd[:3])}")
+    return p
+
+
+def hex_volumes(mesh):
+    cells = mesh.cells_dict["hexahedron"]
+    pts = mesh.points
+    # Axis-aligned boxes: volume from the min/max corner of each hex.
+    c = pts[cells]
+    ext = c.max(axis=1) - c.min(axis=1)
+    return ext[:, 0] * ext[:, 1] * ext[:, 2]
+
+
+def read_back(path, report, manifest_volumes, label):
+    mesh = meshio.read(path)
+    check(list(mesh.cells_dict.keys()) == ["hexahedron"], f"{label}: only hexahedra")
+    last = report["cycles"][-1]
+    n = len(mesh.cells_dict["hexahedron"])
+    check(n == last["cells"], f"{label}: {n} cells == report {last['cells']}")
+    mat = np.asarray(mesh.cell_data_dict["MaterialIDs"]["hexahedron"]).ravel()
+    lev = np.asarray(mesh.cell_data_dict["level"]["hexahedron"]).ravel()
+    check(len(mat) == n and len(lev) == n, f"{label}: MaterialIDs and level per cell")
+    vol = hex_volumes(mesh)
+    box = report_box(mesh)
+    check(abs(vol.sum() - box) <= 1e-9 * box, f"{label}: cells tile the box ({vol.sum():.6g} vs {box:.6g})")
+    for m in last["materials"]:
+        got = vol[mat == m["material"]].sum()
+        check(abs(got - m["volume"]) <= 1e-9 * max(1.0, abs(m["volume"])),
+              f"{label}: material {m['material']} volume {got:.9g} == report {m['volume']:.9g}")
+        if m["material"] in manifest_volumes:
+            exact = manifest_volumes[m["material"]]
+            check(abs(m["exact_volume"] - exact) <= 1e-9 * exact, f"{label}: exact volume of {m['name']} from the manifest")
+            dev = 100 * (got - exact) / exact
+            check(abs(dev - m["deviation_percent"]) < 1e-6, f"{label}: deviation {dev:.4f}% recomputed")
+    # Hex corner order (VTK): corner 6 is opposite corner 0, positive extent on every axis.
+    cells = mesh.cells_dict["hexahedron"]
+    d = mesh.points[cells[:, 6]] - mesh.points[cells[:, 0]]
+    check(bool((d > 0).all()), f"{label}: VTK hex corner order (0 and 6 opposite)")
+    return mesh
+
+
+def report_box(mesh):
+    lo, hi = mesh.points.min(axis=0), mesh.points.max(axis=0)
+    return float(np.prod(hi - lo))
+
+
+def manifest_volumes(path):
+    with open(path) as f:
+        j = json.load(f)
+    vols = {}
+    for i, s in enumerate(j["solids"]):
+        m = s.get("material", i + 1)
+        vols[m] = vols.get(m, 0.0) + s["volume"]
+    return vols
+
+
+# 1. The bundled example models.
+for name in ["dike", "basin", "faulted"]:
+    manifest = os.path.join(args.source, "data", name, "model.json")
+    out = os.path.join(args.work, f"{name}.vtu")
+    rep = os.path.join(args.work, f"{name}.json")
+    run([CLI, "mesh", manifest, "-o", out, "-o", out[:-4] + ".vtk", "--report", rep, "--cycles", "3", "-q"])
+    with open(rep) as f:
+        report = json.load(f)
+    vols = manifest_volumes(manifest)
+    read_back(out, report, vols, f"{name}.vtu")
+    read_back(out[:-4] + ".vtk", report, vols, f"{name}.vtk")
+
+# 2. Generated models through hulk-gen, meshed from --solid options with 2 threads.
+gen_dir = os.path.join(args.work, "gen_basin")
+run([GEN, "basin", "--layers", "4", "--resolution", "24", "-o", gen_dir])
+with open(os.path.join(gen_dir, "model.json")) as f:
+    gen = json.load(f)
+solid_args = []
+for s in gen["solids"]:
+    solid_args += ["--solid", s["name"] + "=" + ",".join(os.path.join(gen_dir, p) for p in s["files"])]
+out1 = os.path.join(args.work, "gen_t1.vtu")
+out2 = os.path.join(args.work, "gen_t2.vtu")
+rep1 = os.path.join(args.work, "gen_t1.json")
+run([CLI, "mesh", *solid_args, "-o", out1, "--report", rep1, "--threads", "1", "--cells", "4096", "-q"])
+run([CLI, "mesh", *solid_args, "-o", out2, "--threads", "2", "--cells", "4096", "-q"])
+with open(out1, "rb") as a, open(out2, "rb") as b:
+    check(a.read() == b.read(), "byte-identical VTU for --threads 1 and 2")
+with open(rep1) as f:
+    read_back(out1, json.load(f), manifest_volumes(os.path.join(gen_dir, "model.json")), "generated basin")
+
+# 3. A failed run leaves no output file (and no temporary file).
+bad = os.path.join(args.work, "broken.stl")
+with open(bad, "wb") as f:
+    f.write(b"\0" * 80 + (10).to_bytes(4, "little") + b"\0" * 30)
+out_bad = os.path.join(args.work, "never.vtu")
+run([CLI, "mesh", "--solid", bad, "-o", out_bad, "-q"], expect=2)
+leftovers = [p for p in os.listdir(args.work) if p.startswith("never")]
+check(leftovers == [], f"no partial output after a failed run ({leftovers})")
+
+print(f"{len(failures)} failed" if failures else "all checks passed")
+sys.exit(1 if failures else 0)
