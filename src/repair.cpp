@@ -117,7 +117,7 @@ double signed_volume(const TriangleSoup& soup) {
 
 bool RepairReport::changed() const {
   return exact_welded || tol_welded || degenerate_dropped || collinear_dropped || caps_split ||
-         duplicates_dropped || triangles_flipped || shells_inverted || !holes_closed.empty();
+         duplicates_dropped || needles_collapsed || triangles_flipped || shells_inverted || !holes_closed.empty();
 }
 
 std::string RepairReport::summary() const {
@@ -131,6 +131,9 @@ std::string RepairReport::summary() const {
   if (caps_split) items.push_back("split " + plural(caps_split, "triangle", "triangles") + " at caps");
   if (duplicates_dropped)
     items.push_back("dropped " + plural(duplicates_dropped, "duplicate", "duplicates"));
+  if (needles_collapsed)
+    items.push_back("collapsed " + plural(needles_collapsed, "needle edge", "needle edges") +
+                    " (longest " + num(max_needle_move) + ")");
   if (triangles_flipped) items.push_back("flipped " + plural(triangles_flipped, "triangle", "triangles"));
   if (shells_inverted) items.push_back("inverted " + plural(shells_inverted, "shell", "shells"));
   if (!holes_closed.empty()) {
@@ -155,7 +158,9 @@ std::string RepairReport::to_text() const {
     o << ", " << tol_welded << " within " << num(*weld_tol) << " (largest move " << num(max_weld_move)
       << ", shortest edge " << num(shortest_edge) << ")";
   o << "\n  dropped: " << degenerate_dropped << " with a repeated vertex, " << collinear_dropped
-    << " collinear, " << duplicates_dropped << " duplicate; " << caps_split << " split at caps\n";
+    << " collinear, " << duplicates_dropped << " duplicate; " << caps_split << " split at caps";
+  if (needles_collapsed) o << "; " << needles_collapsed << " needle edges collapsed (longest " << num(max_needle_move) << ")";
+  o << "\n";
   o << "  orientation: " << triangles_flipped << " triangles flipped, " << shells_inverted << " of "
     << shells << " shells inverted";
   if (non_orientable) o << ", " << non_orientable << " non-orientable";
@@ -194,6 +199,7 @@ nlohmann::json to_json(const RepairReport& r) {
                   {"collinear", r.collinear_dropped},
                   {"duplicate", r.duplicates_dropped}};
   j["caps_split"] = r.caps_split;
+  j["needles"] = {{"collapsed", r.needles_collapsed}, {"max_move", r.max_needle_move}};
   j["orientation"] = {{"shells", r.shells},
                       {"triangles_flipped", r.triangles_flipped},
                       {"shells_inverted", r.shells_inverted},
@@ -237,6 +243,7 @@ void run_steps(Work& w, const RepairOptions& opt, const std::string& name, Repai
 
   // 2. degenerate and duplicate triangles
   drop_degenerate_and_duplicates(w, r);
+  if (opt.sliver_ratio > 0) collapse_needles(w, opt.sliver_ratio, r);
 
   // 3. consistent orientation
   orient_consistently(w, r);
@@ -309,6 +316,8 @@ void add_counts(RepairReport& into, const RepairReport& p) {
   into.collinear_dropped += p.collinear_dropped;
   into.caps_split += p.caps_split;
   into.duplicates_dropped += p.duplicates_dropped;
+  into.needles_collapsed += p.needles_collapsed;
+  into.max_needle_move = std::max(into.max_needle_move, p.max_needle_move);
   into.shells += p.shells;
   into.triangles_flipped += p.triangles_flipped;
   into.shells_inverted += p.shells_inverted;

@@ -40,6 +40,9 @@ void weld_tolerance(Work& w, double tol, RepairReport& r);
 // 2. degenerate (repeated vertex, exactly collinear) and duplicate triangles
 void drop_degenerate_and_duplicates(Work& w, RepairReport& r);
 
+// 2b. needle slivers (opt-in)
+void collapse_needles(Work& w, double ratio, RepairReport& r);
+
 // 3. consistent orientation per edge-connected component (fewest flips)
 void orient_consistently(Work& w, RepairReport& r);
 

@@ -11,6 +11,7 @@
 #include <CGAL/Surface_mesh.h>
 
 #include <fstream>
+#include <set>
 
 #include "hulk/bsp.hpp"
 #include "hulk/check.hpp"
@@ -198,6 +199,20 @@ TEST_CASE("repair: a few triangles removed leave holes that are closed", "[repai
   }
 }
 
+TEST_CASE("repair: two holes pinched at one vertex are closed separately", "[repair]") {
+  TriangleSoup clean = grid_cube(8, 8), s = clean;
+  // Triangle 0 of cell (0,0) and triangle 0 of cell (1,1) share only the grid point (1,1).
+  remove_triangles(s, {0, 2 * (8 * 1 + 1)});
+  {
+    SolidCheck c = check_solid(s);
+    REQUIRE(c.boundary_edges.count == 6);
+    REQUIRE(c.non_manifold_vertices.count == 1);
+  }
+  RepairReport r = repair_solid(s);
+  CHECK(r.holes_closed == std::vector<std::size_t>{3, 3});
+  require_same_solid(s, clean);
+}
+
 TEST_CASE("repair: zero-area triangles inserted", "[repair]") {
   TriangleSoup clean = dike(), s = clean;
   // A repeated-vertex triangle and a free-standing collinear one.
@@ -365,4 +380,71 @@ TEST_CASE("repair: repairing a repaired solid changes nothing", "[repair]") {
   CHECK(s.points == once.points);
   CHECK(second.volume_before == first.volume_after);
   require_same_solid(s, clean);
+}
+
+TEST_CASE("repair: a larger hole on the curved surface closes without self-intersection", "[repair]") {
+  TriangleSoup clean = dike(24), s = clean;
+  // All triangles around one vertex and around its neighbours: a hole of a dozen edges or more.
+  const std::uint32_t centre = clean.triangles[900][0];
+  std::set<std::uint32_t> ring{centre};
+  for (const Tri& t : clean.triangles)
+    if (std::find(t.begin(), t.end(), centre) != t.end()) ring.insert(t.begin(), t.end());
+  std::vector<std::size_t> gone;
+  for (std::size_t t = 0; t < clean.size(); ++t)
+    for (auto v : clean.triangles[t])
+      if (ring.count(v)) {
+        gone.push_back(t);
+        break;
+      }
+  remove_triangles(s, gone);
+  RepairReport r = repair_solid(s);
+  REQUIRE(r.holes_closed.size() == 1);
+  CHECK(r.holes_closed[0] >= 10);
+  CHECK(r.hole_triangles_added == r.holes_closed[0] - 2);
+  CHECK(r.float_exact);
+  SolidCheck c = check_solid(s);
+  INFO(to_text(c));
+  REQUIRE(c.valid());  // closed, oriented, no self-intersection
+  // The patch is a different surface; its volume differs from the clean one by a sliver only.
+  const double v0 = cgal_volume(clean), v1 = cgal_volume(s);
+  CHECK(std::abs(v1 - v0) < 1e-3 * v0);
+}
+
+TEST_CASE("repair: needle slivers are collapsed only when asked (--sliver-ratio)", "[repair]") {
+  TriangleSoup clean = dike(), s = clean;
+  // Split an edge (a, b) on both sides at a point a' a hair from a: the four triangles around
+  // a' include two needles (a, a', c) and (a', a, d) with a 1e-8 short edge.
+  const Tri T1 = clean.triangles[420];
+  const std::uint32_t ca = T1[0], cb = T1[1], c = T1[2];
+  std::size_t t2 = clean.size();
+  for (std::size_t t = 0; t < clean.size(); ++t)
+    for (int k = 0; k < 3; ++k)
+      if (clean.triangles[t][k] == cb && clean.triangles[t][(k + 1) % 3] == ca) t2 = t;
+  REQUIRE(t2 < clean.size());
+  const Tri T2 = clean.triangles[t2];
+  const std::uint32_t d = T2[0] + T2[1] + T2[2] - ca - cb;
+  const Vec3 pa = clean.points[ca], pb = clean.points[cb];
+  s.points.push_back(pa + 1e-8 * (pb - pa));
+  const auto m = static_cast<std::uint32_t>(s.points.size() - 1);
+  s.triangles[420] = {ca, m, c};
+  add_triangle(s, {m, cb, c});
+  s.triangles[t2] = {cb, m, d};
+  add_triangle(s, {m, ca, d});
+  REQUIRE(check_solid(s).valid());  // thin, but not a defect the check knows
+
+  TriangleSoup untouched = s;
+  RepairReport r0 = repair_solid(untouched);
+  CHECK_FALSE(r0.changed());
+
+  RepairOptions opt;
+  opt.sliver_ratio = 1e-6;
+  RepairReport r = repair_solid(s, opt);
+  CHECK(r.needles_collapsed == 1);
+  CHECK(r.max_needle_move == Approx(1e-8 * std::sqrt(dot(pb - pa, pb - pa))).epsilon(1e-6));
+  CHECK(r.triangles_out == clean.size());
+  CHECK(r.float_exact);  // the vertex kept is the input's
+  require_same_solid(s, clean);
+  // The generated model itself has no needles at that ratio.
+  TriangleSoup c2 = clean;
+  CHECK_FALSE(repair_solid(c2, opt).changed());
 }

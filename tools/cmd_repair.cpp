@@ -20,6 +20,7 @@ hulk::cli::Registrar reg("repair", 15, [](CLI::App& app) {
   auto weld_tol = std::make_shared<double>(0);
   auto max_hole = std::make_shared<std::size_t>(32);
   auto name = std::make_shared<std::string>();
+  auto sliver = std::make_shared<double>(0);
   app.add_option("inputs", *inputs, "STL files of one solid (welded together)")->required();
   app.add_option("-o,--output", *output, "repaired STL to write")->required();
   app.add_flag("--json", *json, "print the report as JSON");
@@ -28,12 +29,16 @@ hulk::cli::Registrar reg("repair", 15, [](CLI::App& app) {
                                  "also weld vertices within this absolute distance (model units)");
   app.add_option("--max-hole-edges", *max_hole, "close holes with at most this many edges")
       ->capture_default_str();
+  app.add_option("--sliver-ratio", *sliver,
+                 "collapse needle edges shorter than this times their triangle's longest edge "
+                 "(moves vertices; default off)");
   app.add_option("--name", *name, "solid name (default: the first file's name)");
   return [=]() {
     hulk::TriangleSoup solid = hulk::read_solid(*name, *inputs);
     hulk::RepairOptions opt;
     if (tol_opt->count()) opt.weld_tol = *weld_tol;
     opt.max_hole_edges = *max_hole;
+    opt.sliver_ratio = *sliver;
     hulk::RepairReport report;
     try {
       report = hulk::repair_solid(solid, opt);

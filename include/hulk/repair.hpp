@@ -7,6 +7,8 @@
 //  2. drop triangles with a repeated vertex or three exactly collinear points and exact
 //     duplicates (same vertex set); a collinear "cap" whose removal leaves a zero-area slit is
 //     closed by splitting the neighbouring triangle at the cap's middle vertex (no new points);
+//     with sliver_ratio, needles have their short edge collapsed where that keeps the surface
+//     a closed 2-manifold and turns no triangle over;
 //  3. orient every shell consistently (fewest flips), later outward (positive volume, cavities
 //     negative);
 //  4. close holes of at most max_hole_edges edges with CGAL's Liepa triangulation (minimal max
@@ -30,6 +32,8 @@ namespace hulk {
 struct RepairOptions {
   std::optional<double> weld_tol;   // absolute distance in model units; none: exact welding only
   std::size_t max_hole_edges = 32;  // larger holes are reported, not filled
+  double sliver_ratio = 0;          // > 0: collapse needles whose shortest edge is below this
+                                    // times their longest (moves a vertex; off by default)
   bool recheck = true;              // step 5 (tests may switch it off to inspect a partial repair)
   CheckOptions check;               // options of the step-5 check (threads, examples)
 };
@@ -51,6 +55,8 @@ struct RepairReport {
   std::size_t collinear_dropped = 0;  // three distinct, exactly collinear points (caps, needles)
   std::size_t caps_split = 0;         // neighbours split at a dropped cap's middle vertex
   std::size_t duplicates_dropped = 0; // same vertex set as an earlier triangle
+  std::size_t needles_collapsed = 0;  // short edges collapsed (sliver_ratio), two triangles each
+  double max_needle_move = 0;         // longest edge so collapsed
 
   // 3. orientation
   std::size_t shells = 0;             // edge-connected shells of the result
