@@ -1,7 +1,9 @@
 // repair_solid: runs the steps of repair_internal.hpp in order, counts every change, re-checks.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -371,42 +373,24 @@ std::vector<Work> repair_parts(const TriangleSoup& solid, const RepairOptions& o
 
 }  // namespace
 
-RepairReport repair_solid(TriangleSoup& solid, const RepairOptions& opt) {
-  RepairReport r;
-  r.name = solid.name;
-  r.triangles_in = solid.triangles.size();
-  {
-    std::vector<std::uint8_t> used(solid.points.size(), 0);
-    for (const Tri& t : solid.triangles)
-      for (auto v : t) used[v] = 1;
-    for (auto u : used) r.vertices_in += u;
-  }
-  r.volume_before = signed_volume(solid);
-  using Clock = std::chrono::steady_clock;
-  auto seconds = [](Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); };
-  const auto t0 = Clock::now();
+namespace {
 
-  Work w;
-  std::vector<Work> parts = repair_parts(solid, opt, r);
-  if (parts.empty()) {
-    w.points = solid.points;
-    w.tris = solid.triangles;
-    if (solid.patch.size() == solid.triangles.size()) w.patch = solid.patch;
-    run_steps(w, opt, solid.name, r);
-  } else {
-    // Parts share the input's point numbering; tolerance welds may have re-pointed indices
-    // within a part only, so concatenation keeps each part's own topology.
-    w.points = solid.points;
-    w.patch.clear();
-    for (Work& p : parts) {
-      w.tris.insert(w.tris.end(), p.tris.begin(), p.tris.end());
-      w.patch.insert(w.patch.end(), p.patch.begin(), p.patch.end());
-    }
-  }
-  std::sort(r.holes_too_large.rbegin(), r.holes_too_large.rend());
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
 
-  w.compact();
+struct Attempt {
   TriangleSoup out;
+  RepairReport report;
+  bool valid = false;
+};
+
+// Builds the output soup of a repaired Work and runs step 5 on it (no throw).
+Attempt finish(const TriangleSoup& solid, Work w, RepairReport r, const RepairOptions& opt,
+               Clock::time_point t0) {
+  std::sort(r.holes_too_large.rbegin(), r.holes_too_large.rend());
+  w.compact();
+  Attempt a;
+  TriangleSoup& out = a.out;
   out.name = solid.name;
   out.files = solid.files;
   out.patch_names = solid.patch_names;
@@ -418,27 +402,87 @@ RepairReport repair_solid(TriangleSoup& solid, const RepairOptions& opt) {
   r.vertices_out = out.points.size();
   r.volume_after = signed_volume(out);
   r.float_exact = float_exact(out.points);
-
-  r.seconds_repair = seconds(t0);
-
-  // 5. re-check
+  r.seconds_repair = seconds_since(t0);
+  a.valid = true;
   if (opt.recheck) {
     const auto t1 = Clock::now();
     SolidCheck c = check_solid(out, opt.check);
-    r.seconds_check = seconds(t1);
+    r.seconds_check = seconds_since(t1);
     r.checked = true;
-    r.ok = c.valid();
-    if (!r.ok) {
-      r.remaining = remaining_defects(c, out, r, opt.max_hole_edges);
-      const std::string sum = r.summary();
-      std::string msg = "solid '" + solid.name + "': ";
-      for (std::size_t i = 0; i < r.remaining.size(); ++i) msg += (i ? "; " : "") + r.remaining[i];
-      msg += " (after repair: " + sum.substr(sum.find("': ") + 3) + ")";
-      throw RepairError(msg, r);
+    r.ok = a.valid = c.valid();
+    if (!r.ok) r.remaining = remaining_defects(c, out, r, opt.max_hole_edges);
+  }
+  a.report = std::move(r);
+  return a;
+}
+
+// Whether every file of the solid is a closed surface as read.
+bool files_closed_as_read(const TriangleSoup& solid) {
+  if (solid.files.size() < 2 || solid.patch.size() != solid.triangles.size()) return false;
+  std::vector<Work> parts(solid.files.size());
+  for (std::size_t t = 0; t < solid.triangles.size(); ++t) {
+    const std::uint32_t p = solid.patch[t];
+    if (p >= solid.file_of_patch.size() || solid.file_of_patch[p] >= parts.size()) return false;
+    parts[solid.file_of_patch[p]].tris.push_back(solid.triangles[t]);
+  }
+  return std::all_of(parts.begin(), parts.end(), [](const Work& w) { return closed_surface(w); });
+}
+
+}  // namespace
+
+RepairReport repair_solid(TriangleSoup& solid, const RepairOptions& opt) {
+  RepairReport base;
+  base.name = solid.name;
+  base.triangles_in = solid.triangles.size();
+  {
+    std::vector<std::uint8_t> used(solid.points.size(), 0);
+    for (const Tri& t : solid.triangles)
+      for (auto v : t) used[v] = 1;
+    for (auto u : used) base.vertices_in += u;
+  }
+  base.volume_before = signed_volume(solid);
+
+  // Several files that each repair into a closed surface are tried as separate bodies first;
+  // when that does not pass the check (small patches of one surface closed up as flat
+  // pillows, say), the files are repaired as one surface.
+  std::optional<Attempt> as_parts;
+  {
+    const auto t0 = Clock::now();
+    RepairReport r = base;
+    std::vector<Work> parts = repair_parts(solid, opt, r);
+    if (!parts.empty()) {
+      Work w;
+      w.points = solid.points;  // parts share the input's numbering
+      for (Work& p : parts) {
+        w.tris.insert(w.tris.end(), p.tris.begin(), p.tris.end());
+        w.patch.insert(w.patch.end(), p.patch.begin(), p.patch.end());
+      }
+      as_parts = finish(solid, std::move(w), std::move(r), opt, t0);
+      if (as_parts->valid) {
+        solid = std::move(as_parts->out);
+        return as_parts->report;
+      }
     }
   }
-  solid = std::move(out);
-  return r;
+  const auto t0 = Clock::now();
+  RepairReport r = base;
+  Work w;
+  w.points = solid.points;
+  w.tris = solid.triangles;
+  if (solid.patch.size() == solid.triangles.size()) w.patch = solid.patch;
+  run_steps(w, opt, solid.name, r);
+  Attempt whole = finish(solid, std::move(w), std::move(r), opt, t0);
+  if (whole.valid) {
+    solid = std::move(whole.out);
+    return whole.report;
+  }
+  // Report the reading that matches the input: separate bodies when the files were closed.
+  const RepairReport& fail = as_parts && files_closed_as_read(solid) ? as_parts->report : whole.report;
+  const std::string sum = fail.summary();
+  std::string msg = "solid '" + solid.name + "': ";
+  for (std::size_t i = 0; i < fail.remaining.size(); ++i) msg += (i ? "; " : "") + fail.remaining[i];
+  msg += " (after repair: " + sum.substr(sum.find("': ") + 3) + ")";
+  throw RepairError(msg, fail);
 }
 
 }  // namespace hulk

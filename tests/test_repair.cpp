@@ -448,3 +448,25 @@ TEST_CASE("repair: needle slivers are collapsed only when asked (--sliver-ratio)
   TriangleSoup c2 = clean;
   CHECK_FALSE(repair_solid(c2, opt).changed());
 }
+
+TEST_CASE("repair: small patch files of one surface are not closed up on their own", "[repair]") {
+  // A cube written as six files, one per face (2 x 2 cells each, one face inward): each face
+  // could be "closed" by filling its 8-edge boundary, which would make six flat pillows.
+  TriangleSoup clean = grid_cube(2, 4), s = clean;
+  s.name = "faces";
+  s.files.clear();
+  s.patch_names.clear();
+  s.file_of_patch.clear();
+  for (std::uint32_t f = 0; f < 6; ++f) {
+    s.files.push_back("face" + std::to_string(f) + ".stl");
+    s.patch_names.push_back("face" + std::to_string(f));
+    s.file_of_patch.push_back(f);
+  }
+  for (std::size_t t = 0; t < s.size(); ++t) s.patch[t] = static_cast<std::uint32_t>(t / 8);
+  for (std::size_t t = 16; t < 24; ++t) flip(s, t);
+  RepairReport r = repair_solid(s);
+  CHECK(r.parts == 1);
+  CHECK(r.holes_closed.empty());
+  CHECK(r.triangles_flipped == 8);
+  require_same_solid(s, clean);
+}
