@@ -112,6 +112,16 @@ TEST_CASE("repair CLI: a hole over --max-hole-edges is refused (exit 1), nothing
   CHECK_THAT(r.err, Catch::Contains("nothing written"));
   CHECK_FALSE(fs::exists(dir / "out.stl"));
 
+  r = cli(dir, q(dir / "open.stl") + " -o " + q(dir / "out.stl") + " --json");
+  CHECK(r.code == 1);
+  {
+    auto j = nlohmann::json::parse(r.out);
+    CHECK(j["ok"] == false);
+    CHECK(j["holes"]["too_large"] == std::vector<int>{40});
+    CHECK_THAT(j["error"].get<std::string>(), Catch::Contains("exceeds --max-hole-edges 32"));
+  }
+  CHECK_FALSE(fs::exists(dir / "out.stl"));
+
   r = cli(dir, q(dir / "open.stl") + " -o " + q(dir / "out.stl") + " --max-hole-edges 40 --json");
   REQUIRE(r.code == 0);
   auto j = nlohmann::json::parse(r.out);
