@@ -21,7 +21,7 @@ enum class BspOrder { Hybrid, Random, Input };
 struct BspOptions {
   BspOrder order = BspOrder::Hybrid;
   unsigned seed = 1;
-  std::size_t free_split_threshold = 32;  // hybrid: free splits while a node holds more fragments
+  std::size_t free_split_threshold = 24;  // hybrid: free splits while a node holds more fragments
   int candidates = 8;                     // hybrid: random splitter candidates scored per node
 };
 
