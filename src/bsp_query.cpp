@@ -111,6 +111,9 @@ Side descend(const BspTree::Impl& d, Vec3 p, OnNode&& on_node) {
   for (;;) {
     while (link < kLeafOut) {
       const BspTree::Impl::QNode& n = d.qnodes[link];
+      // The next record is needed after the plane test: start both loads now.
+      if (n.w[3] < kLeafOut) __builtin_prefetch(&d.qnodes[n.w[3]]);
+      if (n.w[4] < kLeafOut) __builtin_prefetch(&d.qnodes[n.w[4]]);
       on_node();
       int s = d.node_side(n, p);
       if (s > 0) {
