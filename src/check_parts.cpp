@@ -118,6 +118,7 @@ SolidCheck check_solid(const TriangleSoup& soup, const CheckOptions& opt) {
     checks.push_back(std::move(c));
     soups.push_back(p.soup);
   }
+  if (!opt.part_overlaps) return out;
   OverlapReport r = check_overlaps(soups, checks, opt);
   out.overlapping_parts.count = r.overlaps.size();
   for (const Overlap& o : r.overlaps)

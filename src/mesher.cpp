@@ -110,7 +110,7 @@ void fill_report(CycleReport& r, const Forest& f, const std::vector<std::int32_t
   std::vector<double> dist(ids.size());
   parallel_for(ids.size(), threads, [&](std::size_t b, std::size_t e) {
     std::vector<std::optional<Vec3>> hints;  // Morton order keeps consecutive queries close
-    for (std::size_t i = b; i < e; ++i) dist[i] = model.surface_distance(f.centre(ids[i]), hints);
+    for (std::size_t i = b; i < e; ++i) dist[i] = model.surface_distance(mat[ids[i]], f.centre(ids[i]), hints);
   }, 256);
   r.interface_cells = ids.size();
   double sum = 0, mx = 0;

@@ -155,28 +155,27 @@ bool Model::surface_meets(const Box3& box) const {
   return false;
 }
 
-double Model::surface_distance(Vec3 p) const {
+double Model::surface_distance(int material, Vec3 p) const {
   std::vector<std::optional<Vec3>> hints;
-  return surface_distance(p, hints);
+  return surface_distance(material, p, hints);
 }
 
-double Model::surface_distance(Vec3 p, std::vector<std::optional<Vec3>>& hints) const {
-  // Parts nearest by bounding box first; a part whose box is farther than the best is skipped.
-  std::vector<std::pair<double, const SolidPart*>> order;
-  for (const Solid& s : solids_)
-    for (const SolidPart& part : s.parts) order.emplace_back(box_distance2(part.bbox, p), &part);
-  if (hints.size() != order.size()) hints.assign(order.size(), std::nullopt);
-  std::vector<std::size_t> idx(order.size());
-  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
-  std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return order[a].first < order[b].first; });
+double Model::surface_distance(int material, Vec3 p, std::vector<std::optional<Vec3>>& hints) const {
+  std::size_t nparts = 0;
+  for (const Solid& s : solids_) nparts += s.parts.size();
+  if (hints.size() != nparts) hints.assign(nparts, std::nullopt);
   double best2 = std::numeric_limits<double>::infinity();
-  for (std::size_t i : idx) {
-    if (order[i].first >= best2) break;
-    const SurfaceIndex& surface = *order[i].second->surface;
-    Vec3 c = hints[i] ? surface.closest_point(p, *hints[i]) : surface.closest_point(p);
-    hints[i] = c;
-    Vec3 d = c - p;
-    best2 = std::min(best2, dot(d, d));
+  std::size_t i = 0;
+  for (const Solid& s : solids_) {
+    bool wanted = material == background_ || s.material == material;
+    for (const SolidPart& part : s.parts) {
+      std::size_t h = i++;
+      if (!wanted || box_distance2(part.bbox, p) >= best2) continue;  // cannot be nearer
+      Vec3 c = hints[h] ? part.surface->closest_point(p, *hints[h]) : part.surface->closest_point(p);
+      hints[h] = c;
+      Vec3 d = c - p;
+      best2 = std::min(best2, dot(d, d));
+    }
   }
   return std::sqrt(best2);
 }

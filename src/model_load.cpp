@@ -20,6 +20,7 @@ std::string files_of(const TriangleSoup& s) {
 std::size_t validate(const TriangleSoup& soup, unsigned threads) {
   CheckOptions opt;
   opt.self_intersections = false;
+  opt.part_overlaps = false;
   opt.threads = threads;
   SolidCheck c = check_solid(soup, opt);
   std::vector<std::string> bad;
@@ -31,7 +32,6 @@ std::size_t validate(const TriangleSoup& soup, unsigned threads) {
     bad.push_back(std::to_string(c.inconsistent_edges.count) + " edges with inconsistent orientation");
   if (c.misoriented_shells.any()) bad.push_back(std::to_string(c.misoriented_shells.count) + " misoriented shells");
   if (c.volume_sign <= 0) bad.push_back("enclosed volume is not positive (inward normals?)");
-  if (c.overlapping_parts.any()) bad.push_back(std::to_string(c.overlapping_parts.count) + " overlapping part pairs");
   if (!bad.empty()) {
     std::string msg = "solid '" + soup.name + "' (" + files_of(soup) + "): ";
     for (std::size_t i = 0; i < bad.size(); ++i) msg += (i ? "; " : "") + bad[i];
@@ -49,6 +49,7 @@ Solid load_solid(const SolidSpec& spec, const ModelOptions& options, unsigned th
   if (options.repair) {
     RepairOptions ro = options.repair_options;
     ro.check.threads = threads;
+    ro.check.part_overlaps = false;
     try {
       solid.repair = repair_solid(soup, ro);
     } catch (const RepairError& e) {

@@ -1,4 +1,5 @@
 // hulk-robust mesh: solids in, adaptive hex mesh out (the paper's Algorithm 1), with its report.
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -73,14 +74,21 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   a.mesh.strategy = a.strategy == "uniform" ? hulk::Strategy::Uniform : hulk::Strategy::Paper;
   a.mesh.threads = hulk::resolve_threads(a.mesh.threads);
 
+  using Clock = std::chrono::steady_clock;
+  auto seconds = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+  auto t_load = Clock::now();
   hulk::Model model = hulk::Model::load(spec, a.model.model_options(a.mesh.threads, true));
+  double load_s = seconds(t_load);
   if (!a.quiet) a.model.print_repairs(model);
   if (spec.box) a.mesh.box = *spec.box;
 
   auto progress = [&](const hulk::CycleReport& r) {
     if (!a.quiet) std::cerr << hulk::progress_line(r) << std::endl;
   };
+  auto t_mesh = Clock::now();
   hulk::MeshResult result = hulk::run_mesher(model, a.mesh, progress);
+  double mesh_s = seconds(t_mesh);
+  auto t_write = Clock::now();
 
   std::vector<std::uint8_t> keep;
   if (a.drop_background) {
@@ -92,11 +100,22 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   hulk::HexMesh mesh(std::move(result.forest), result.material, keep, std::move(names));
   wo.threads = static_cast<int>(a.mesh.threads);
   for (const auto& o : a.outputs) hulk::io::write_mesh(o, mesh, wo);
+  double write_s = seconds(t_write);
+  std::size_t triangles = 0, bsp_nodes = 0;
+  for (const auto& s : model.solids())
+    for (const auto& p : s.parts) {
+      triangles += p.soup.size();
+      bsp_nodes += p.bsp->stats().nodes;
+    }
   if (!a.report_path.empty()) {
     nlohmann::json j = hulk::report_json(result);
     j["outputs"] = a.outputs;
     j["written_cells"] = mesh.num_cells();
     j["written_nodes"] = mesh.num_nodes();
+    j["input_triangles"] = triangles;
+    j["bsp_nodes"] = bsp_nodes;
+    j["threads"] = a.mesh.threads;
+    j["timing"] = {{"load_repair_build", load_s}, {"mesh", mesh_s}, {"write", write_s}};
     std::string tmp = a.report_path + ".tmp-hulk";
     {
       std::ofstream out(tmp);
@@ -109,7 +128,8 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
     std::cout << hulk::format_report(result);
     std::cout << "\nwrote " << mesh.num_cells() << " cells, " << mesh.num_nodes() << " nodes:";
     for (const auto& o : a.outputs) std::cout << " " << o;
-    std::cout << "\n";
+    std::printf("\n%zu input triangles, %zu BSP nodes; time: read+repair+build %.2f s, cycles %.2f s, write %.2f s\n",
+                triangles, bsp_nodes, load_s, mesh_s, write_s);
   }
   return 0;
 }

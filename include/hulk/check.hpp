@@ -24,6 +24,9 @@ struct Defect {
 struct CheckOptions {
   std::size_t examples = 5;     // offending triangle indices kept per defect kind
   bool self_intersections = true;
+  // Parts of one solid against each other. The mesher does not need it: each part has its own
+  // BSP tree and the solid is their union, overlapping or not.
+  bool part_overlaps = true;
   unsigned threads = 0;         // 0: std::thread::hardware_concurrency()
 };
 

@@ -79,11 +79,13 @@ class Model {
   bool surface_within(int material, Vec3 p, double eps_squared) const;
   // Exact: some triangle of any solid meets the closed box.
   bool surface_meets(const Box3& box) const;
-  // Approximate distance to the nearest surface of any solid.
-  double surface_distance(Vec3 p) const;
+  // Approximate distance from p to the surface of the solids of `material` (of every solid for
+  // the background). For solids that do not overlap this is the distance to the nearest surface
+  // of any solid, since a nearer one would have to cut into the cell's own solid.
+  double surface_distance(int material, Vec3 p) const;
   // The same for a sequence of nearby queries: `hints` (one per part, in solid/part order,
   // empty on the first call) carries the previous closest points between calls.
-  double surface_distance(Vec3 p, std::vector<std::optional<Vec3>>& hints) const;
+  double surface_distance(int material, Vec3 p, std::vector<std::optional<Vec3>>& hints) const;
 
   const std::vector<Solid>& solids() const { return solids_; }
   const Box3& box() const { return box_; }

@@ -1,0 +1,96 @@
+#!/usr/bin/env python3
+"""Benchmark of `hulk-robust mesh` on generated stand-ins for the paper's cases.
+
+Generates each model with hulk-gen (binary STL), runs the CLI with --report, and prints a
+Markdown table: triangles, final cells, total wall time, time per phase (read+repair+build,
+classify, flag, balance, refine, report, write), peak memory (max RSS of the child process).
+
+  bench/mesh_bench.py --build build [--cases small|paper|all] [--threads N] [--repeat R]
+"""
+import argparse
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+CASES = {
+    # name: (kind, layers, target triangles, extra mesh args)
+    "dike-0.2M": ("dike", 1, 200_000, []),
+    "basin5-1M": ("basin", 5, 1_000_000, []),
+    "faulted-1.5M": ("faulted", 5, 1_500_000, []),
+    "faulted-3M": ("faulted", 5, 3_000_000, []),
+    "faulted-6M": ("faulted", 5, 6_000_000, []),
+    "faulted-12M": ("faulted", 5, 12_000_000, []),
+}
+SETS = {
+    "small": ["dike-0.2M", "basin5-1M", "faulted-1.5M"],
+    "paper": ["dike-0.2M", "basin5-1M", "faulted-1.5M", "faulted-3M", "faulted-6M", "faulted-12M"],
+}
+
+
+def run_child(cmd):
+    t0 = time.perf_counter()
+    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    _, status, usage = os.wait4(p.pid, 0)
+    wall = time.perf_counter() - t0
+    err = p.stderr.read().decode()
+    code = os.waitstatus_to_exitcode(status)
+    if code != 0:
+        sys.exit(f"failed ({code}): {' '.join(cmd)}\n{err}")
+    return wall, usage.ru_maxrss / 1024.0  # MiB
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--build", default="build")
+    ap.add_argument("--cases", default="small", help="small, paper, or comma-separated case names")
+    ap.add_argument("--threads", type=int, default=0)
+    ap.add_argument("--repeat", type=int, default=1, help="runs per case; the median is reported")
+    ap.add_argument("--cycles", type=int, default=4)
+    ap.add_argument("--keep", help="directory to keep generated models in (default: temporary)")
+    a = ap.parse_args()
+    cli = os.path.join(a.build, "hulk-robust")
+    gen = os.path.join(a.build, "hulk-gen")
+    names = SETS.get(a.cases, a.cases.split(","))
+    work = a.keep or tempfile.mkdtemp(prefix="hulk-bench-")
+    rows = []
+    for name in names:
+        kind, layers, target, extra = CASES[name]
+        model_dir = os.path.join(work, name)
+        if not os.path.exists(os.path.join(model_dir, "model.json")):
+            subprocess.run([gen, kind, "-l", str(layers), "-t", str(target), "-o", model_dir],
+                           check=True, stdout=subprocess.DEVNULL)
+        runs = []
+        for _ in range(a.repeat):
+            rep = os.path.join(work, name + ".json")
+            out = os.path.join(work, name + ".vtu")
+            cmd = [cli, "mesh", os.path.join(model_dir, "model.json"), "-o", out, "--report", rep,
+                   "--cycles", str(a.cycles), "-q"] + extra
+            if a.threads:
+                cmd += ["--threads", str(a.threads)]
+            wall, rss = run_child(cmd)
+            with open(rep) as f:
+                j = json.load(f)
+            phases = {k: sum(c["times"][k] for c in j["cycles"]) for k in
+                      ["classify", "flag", "balance", "refine", "report"]}
+            runs.append(dict(wall=wall, rss=rss, j=j, phases=phases))
+            os.remove(out)
+        med = sorted(runs, key=lambda r: r["wall"])[len(runs) // 2]
+        j = med["j"]
+        rows.append((name, j["input_triangles"], j["cycles"][-1]["cells"], statistics.median(r["wall"] for r in runs),
+                     j["timing"]["load_repair_build"], med["phases"], j["timing"]["write"], med["rss"], j["threads"]))
+    print("| case | triangles | cells | wall s | read+repair+build | classify | flag | balance | refine | report | write | peak MiB | threads |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for name, tris, cells, wall, load, ph, write, rss, th in rows:
+        print(f"| {name} | {tris:,} | {cells:,} | {wall:.1f} | {load:.1f} | {ph['classify']:.1f} | {ph['flag']:.1f} | "
+              f"{ph['balance']:.1f} | {ph['refine']:.1f} | {ph['report']:.1f} | {write:.1f} | {rss:.0f} | {th} |")
+    if not a.keep:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
