@@ -1,0 +1,155 @@
+// Reference suite: every tests/reference/*.json names a model (generator kind or lattice-aligned
+// slabs) and mesh options, and stores the digest of the expected mesh. The mesh is rebuilt via
+// the library, digested in memory and through a VTU file, and checked against the stored digest.
+//
+// Results changed on purpose? Regenerate the stored digests (and review the git diff):
+//   HULK_UPDATE_REFERENCE=1 ./tests/test_reference      (from the build directory)
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "hulk/digest.hpp"
+#include "hulk/generate.hpp"
+#include "hulk/hexmesh.hpp"
+#include "hulk/io/vtu.hpp"
+#include "hulk/mesher.hpp"
+#include "hulk/model.hpp"
+
+using namespace hulk;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// Closed box [lo, hi] as 12 outward-oriented triangles.
+TriangleSoup box_soup(const Box3& b, const std::string& name) {
+  TriangleSoup s;
+  s.name = name;
+  for (int k = 0; k < 8; ++k) s.points.push_back({k & 1 ? b.hi.x : b.lo.x, k & 2 ? b.hi.y : b.lo.y, k & 4 ? b.hi.z : b.lo.z});
+  const std::uint32_t q[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+  for (auto& f : q) {
+    s.triangles.push_back({f[0], f[1], f[2]});
+    s.triangles.push_back({f[0], f[2], f[3]});
+  }
+  s.patch.assign(s.triangles.size(), 0);
+  s.patch_names = {name};
+  return s;
+}
+
+Box3 box_of(const json& a) { return Box3{{a[0], a[1], a[2]}, {a[3], a[4], a[5]}}; }
+
+// Horizontal slabs tiling the box, cut at the given depths (material 1 at the bottom).
+Model slabs(const Box3& box, const std::vector<double>& cuts) {
+  std::vector<SolidInput> solids;
+  std::vector<double> z{box.lo.z};
+  z.insert(z.end(), cuts.begin(), cuts.end());
+  z.push_back(box.hi.z);
+  for (std::size_t i = 0; i + 1 < z.size(); ++i) {
+    const std::string name = "slab" + std::to_string(i + 1);
+    solids.push_back({name, int(i + 1), {box_soup(Box3{{box.lo.x, box.lo.y, z[i]}, {box.hi.x, box.hi.y, z[i + 1]}}, name)}});
+  }
+  Model m = Model::from_solids(std::move(solids), {}, 0);
+  m.set_box(box);
+  return m;
+}
+
+Model build_model(const json& spec) {
+  const std::string kind = spec.at("kind");
+  if (kind == "slabs") return slabs(box_of(spec.at("box")), spec.at("cuts").get<std::vector<double>>());
+  GeneratedModel g = make_model(kind, spec.value("layers", 1), spec.at("resolution").get<int>());
+  std::vector<SolidInput> solids;
+  for (const auto& s : g.solids) {
+    SolidInput in{s.name, s.material, {}};
+    for (const auto& p : s.parts) in.parts.push_back(p.soup);
+    solids.push_back(std::move(in));
+  }
+  Model m = Model::from_solids(std::move(solids), {}, g.background_material);
+  m.set_box(g.box);
+  return m;
+}
+
+HexMesh build_mesh(const Model& model, const json& o) {
+  MeshOptions opt;
+  opt.cells = o.value("cells", std::size_t(32768));
+  opt.initial_refinement = o.value("initial_refinement", 2);
+  opt.cycles = o.value("cycles", 4);
+  opt.eps_factor = o.value("eps_factor", 0.005);
+  opt.max_level = o.value("max_level", -1);
+  opt.balance = o.value("balance", std::string("vertex")) == "face" ? Balance::Face : Balance::Vertex;
+  opt.strategy = o.value("strategy", std::string("paper")) == "uniform" ? Strategy::Uniform : Strategy::Paper;
+  opt.threads = 2;
+  MeshResult r = run_mesher(model, opt);
+  std::vector<std::uint8_t> keep;
+  if (o.value("drop_background", false)) {
+    keep.resize(r.material.size());
+    for (std::size_t n = 0; n < keep.size(); ++n) keep[n] = r.material[n] != model.background();
+  }
+  std::vector<Material> names;
+  for (const auto& [id, name] : model.material_names()) names.push_back({id, name});
+  return HexMesh(std::move(r.forest), r.material, keep, std::move(names));
+}
+
+std::vector<fs::path> reference_files() {
+  std::vector<fs::path> v;
+  for (auto& e : fs::directory_iterator(fs::path(HULK_SOURCE_DIR) / "tests" / "reference"))
+    if (e.path().extension() == ".json") v.push_back(e.path());
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("reference suite: meshes match their stored digests") {
+  const char* env = std::getenv("HULK_UPDATE_REFERENCE");
+  const bool update = env && std::string(env) == "1";
+  const auto files = reference_files();
+  REQUIRE(files.size() >= 4);
+  std::vector<std::string> hashes;
+  for (const fs::path& file : files) {
+    INFO(file.filename().string());
+    {
+      json ref;
+      {
+        std::ifstream in(file);
+        ref = json::parse(in);
+      }
+      const Model model = build_model(ref.at("model"));
+      const HexMesh mesh = build_mesh(model, ref.at("mesh"));
+      const json digest = mesh_digest(mesh);
+      // The same digest through a file, as a user would compute it from another program's output.
+      const fs::path vtu = fs::path(HULK_BINARY_DIR) / ("reference_" + file.stem().string() + ".vtu");
+      io::write_vtu(vtu.string(), mesh);
+      CHECK(file_digest(vtu.string()) == digest);
+      CHECK(digest["key"] == "lattice");
+      CHECK(std::find(hashes.begin(), hashes.end(), digest["hash"]) == hashes.end());
+      hashes.push_back(digest["hash"]);
+      if (update) {
+        ref["digest"] = digest;
+        std::ofstream(file) << ref.dump(2) << "\n";
+        WARN("updated " << file.string());
+      } else {
+        REQUIRE(ref.contains("digest"));
+        const auto diffs = digest_differences(ref["digest"], digest);
+        for (const auto& d : diffs) UNSCOPED_INFO(d);
+        CHECK(diffs.empty());
+      }
+      // Slabs: an independent oracle for centres exactly on interfaces (closed solids, first
+      // in order wins, so a centre on a cut belongs to the slab below).
+      if (ref["model"]["kind"] == "slabs") {
+        const auto cuts = ref["model"]["cuts"].get<std::vector<double>>();
+        std::size_t on_cut = 0, wrong = 0;
+        for (std::size_t c = 0; c < mesh.num_cells(); ++c) {
+          const double z = mesh.cell_centre(c).z;
+          int want = 1;
+          while (want <= int(cuts.size()) && z > cuts[want - 1]) ++want;
+          for (double k : cuts) on_cut += z == k;
+          wrong += mesh.material()[c] != want;
+        }
+        CHECK(on_cut > 0);
+        CHECK(wrong == 0);
+      }
+    }
+  }
+}
