@@ -164,7 +164,6 @@ class Builder {
       case BspOrder::Hybrid:
         break;
     }
-    // Scoring costs k passes over the node; below 8 fragments it buys nothing measurable.
     if (m < kScoreMin || opt.candidates <= 1) return it.buf[offsets_[rng.below(m)]];
     std::uint32_t best = kNone;
     double best_score = 0;
