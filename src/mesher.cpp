@@ -93,7 +93,8 @@ void fill_report(CycleReport& r, const Forest& f, const std::vector<std::int32_t
     return fig;
   };
   for (auto& [m, v] : exact) figures(m);
-  figures(model.background());
+  // The background only when it exists: solids that tile the box leave none.
+  if (!box_holds_solids || box_volume - solids_volume > 1e-9 * box_volume) figures(model.background());
   for (auto& [m, u] : units) {
     MaterialFigures& fig = figures(m);
     fig.cells = cells[m];

@@ -123,7 +123,44 @@ with open(out1, "rb") as a, open(out2, "rb") as b:
 with open(rep1) as f:
     read_back(out1, json.load(f), manifest_volumes(os.path.join(gen_dir, "model.json")), "generated basin")
 
-# 3. A failed run leaves no output file (and no temporary file).
+# 3. Every simulator format from one run (the cycles run once), read back independently.
+multi = os.path.join(args.work, "multi")
+os.makedirs(multi)
+outs = {ext: os.path.join(multi, "dike" + ext) for ext in [".vtu", ".exo", ".uge", ".msh", ".mesh"]}
+outs["tough"] = os.path.join(multi, "MESH")
+rep = os.path.join(multi, "report.json")
+cmd = [CLI, "mesh", os.path.join(args.source, "data", "dike", "model.json"), "--cycles", "2", "--report", rep, "-q"]
+for o in outs.values():
+    cmd += ["-o", o]
+run(cmd)
+with open(rep) as f:
+    cells = json.load(f)["cycles"][-1]["cells"]
+exo = meshio.read(outs[".exo"])
+check(sum(len(c.data) for c in exo.cells) == cells, f"Exodus via meshio: {cells} hexes")
+msh = meshio.read(outs[".msh"])
+check(len(msh.cells_dict["hexahedron"]) == cells, "Gmsh 4.1 via meshio: all hexes")
+with open(outs[".uge"]) as f:
+    head = f.readline().split()
+check(head[0] == "CELLS" and int(head[1]) == cells, "PFLOTRAN .uge CELLS count")
+with open(outs["tough"]) as f:
+    eleme = [l for l in f.read().split("CONNE")[0].splitlines()[1:] if l.strip()]
+check(len(eleme) == cells, "TOUGH MESH: one ELEME record per cell")
+with open(outs[".mesh"]) as f:
+    text = f.read()
+check(text.startswith("MFEM mesh v1.1") and "vertex_parents" in text, "MFEM v1.1 with vertex_parents")
+# GRDECL needs a plain structured grid: uniform strategy with zero cycles.
+grd = os.path.join(multi, "basin.grdecl")
+run([CLI, "mesh", os.path.join(args.source, "data", "basin", "model.json"), "--strategy", "uniform",
+     "--cycles", "0", "--grid", "16x12x8", "--initial-refinement", "0", "-o", grd, "-q"])
+with open(grd) as f:
+    g = f.read()
+check("SPECGRID" in g and "16 12 8" in g and "SATNUM" in g, "GRDECL with SPECGRID 16 12 8 and SATNUM")
+# An adaptive mesh cannot be GRDECL: clear refusal, exit 1, nothing written.
+bad_grd = os.path.join(multi, "adaptive.grdecl")
+p = run([CLI, "mesh", os.path.join(args.source, "data", "basin", "model.json"), "--cycles", "1", "-o", bad_grd, "-q"], expect=1)
+check(not os.path.exists(bad_grd), "no GRDECL file for an adaptive mesh")
+
+# 4. A failed run leaves no output file (and no temporary file).
 bad = os.path.join(args.work, "broken.stl")
 with open(bad, "wb") as f:
     f.write(b"\0" * 80 + (10).to_bytes(4, "little") + b"\0" * 30)
