@@ -389,19 +389,24 @@ ReadMesh read_vtu(const std::string& path, const ReadMeshOptions& opts) {
       if (pts->get("type") == "Float32") L.float32_points = true;
       std::vector<double> xyz;
       values(f, *pts, 3 * p.points, xyz);
-      for (std::size_t i = 0; i < p.points; ++i)
-        L.points.push_back({xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]});
+      L.points.resize(point_base + p.points);
+      static_assert(sizeof(Vec3) == 3 * sizeof(double));
+      std::memcpy(static_cast<void*>(L.points.data() + point_base), xyz.data(), xyz.size() * sizeof(double));
     }
     if (p.cells) {
       std::vector<std::int64_t> o, c, t;
       values(f, *offs, p.cells, o);
       values(f, *types, p.cells, t);
       values(f, *conn, kAll, c);
-      for (auto& v : c) v += point_base;
-      for (auto& v : o) v += conn_base;
-      L.conn.insert(L.conn.end(), c.begin(), c.end());
-      L.offsets.insert(L.offsets.end(), o.begin(), o.end());
-      L.types.insert(L.types.end(), t.begin(), t.end());
+      if (L.types.empty()) {  // first piece: no copies of the big arrays
+        L.conn = std::move(c), L.offsets = std::move(o), L.types = std::move(t);
+      } else {
+        for (auto& v : c) v += point_base;
+        for (auto& v : o) v += conn_base;
+        L.conn.insert(L.conn.end(), c.begin(), c.end());
+        L.offsets.insert(L.offsets.end(), o.begin(), o.end());
+        L.types.insert(L.types.end(), t.begin(), t.end());
+      }
     }
     for (const DataArrayRef& a : p.arrays)
       if (a.section == "CellData") cell_arrays[a.e.get("Name")].push_back(&a.e);
