@@ -6,6 +6,7 @@
 #include <thread>
 #include <tuple>
 
+#include "disjoint_sets.hpp"
 #include "check_internal.hpp"
 
 namespace hulk {
@@ -13,19 +14,6 @@ namespace {
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 
-struct Dsu {
-  std::vector<std::uint32_t> p;
-  explicit Dsu(std::size_t n) : p(n) { std::iota(p.begin(), p.end(), 0u); }
-  std::uint32_t find(std::uint32_t x) {
-    while (p[x] != x) x = p[x] = p[p[x]];
-    return x;
-  }
-  void unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) p[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 bool less_point(const Vec3& a, const Vec3& b) {
   return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z);
@@ -133,7 +121,7 @@ void analyze_topology(const TriangleSoup& soup, const CheckOptions& opt, Prepare
   }
   std::sort(edges.begin(), edges.end());
 
-  Dsu tri_dsu(nt), corner_dsu(3 * nt), vert_dsu(prep.points.size());
+  DisjointSets tri_dsu(nt), corner_dsu(3 * nt), vert_dsu(prep.points.size());
   std::vector<std::uint8_t> on_boundary(prep.points.size(), 0);
   auto start_of = [&](std::uint32_t corner) { return prep.tris[corner / 3][corner % 3]; };
   for (std::size_t i = 0; i < edges.size();) {

@@ -8,6 +8,7 @@
 #include <tuple>
 #include <unordered_map>
 
+#include "disjoint_sets.hpp"
 #include "repair_internal.hpp"
 
 namespace hulk::repair_detail {
@@ -16,20 +17,6 @@ namespace {
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 K::Point_3 p3(const Vec3& v) { return {v.x, v.y, v.z}; }
 
-struct Dsu {
-  std::vector<std::uint32_t> p;
-  explicit Dsu(std::size_t n) : p(n) { std::iota(p.begin(), p.end(), 0u); }
-  std::uint32_t find(std::uint32_t x) {
-    while (p[x] != x) x = p[x] = p[p[x]];
-    return x;
-  }
-  // The smaller index stays the root: the first point in input order represents a cluster.
-  void unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) p[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 void remap(Work& w, const std::vector<std::uint32_t>& to) {
   for (Tri& t : w.tris)
@@ -132,7 +119,7 @@ void weld_tolerance(Work& w, double tol, RepairReport& r) {
   };
   for (std::uint32_t i = 0; i < w.points.size(); ++i)
     if (used[i]) grid[cell(w.points[i])].push_back(i);
-  Dsu dsu(w.points.size());
+  DisjointSets dsu(w.points.size());
   const double tol2 = tol * tol;
   for (std::uint32_t i = 0; i < w.points.size(); ++i) {
     if (!used[i]) continue;

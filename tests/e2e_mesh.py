@@ -123,6 +123,18 @@ with open(out1, "rb") as a, open(out2, "rb") as b:
 with open(rep1) as f:
     read_back(out1, json.load(f), manifest_volumes(os.path.join(gen_dir, "model.json")), "generated basin")
 
+# 2b. `mesh --digest` equals `digest` of the written file, and `compare` finds them identical.
+dig1 = os.path.join(args.work, "gen_t1.digest.json")
+run([CLI, "mesh", *solid_args, "-o", out1, "--digest", dig1, "--threads", "1", "--cells", "4096", "-q"])
+p = run([CLI, "digest", out1])
+with open(dig1) as f:
+    d_mesh = json.load(f)
+d_file = json.loads(p.stdout)
+check(d_mesh.get("hash") == d_file.get("hash") and d_mesh.get("cells") == d_file.get("cells"),
+      "mesh --digest == digest of the written VTU")
+run([CLI, "compare", out1, out2])
+run([CLI, "compare", dig1, out2])
+
 # 3. Every simulator format from one run (the cycles run once), read back independently.
 multi = os.path.join(args.work, "multi")
 os.makedirs(multi)

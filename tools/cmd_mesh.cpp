@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "hulk/digest.hpp"
 #include "hulk/error.hpp"
 #include "hulk/hexmesh.hpp"
 #include "hulk/io/writer.hpp"
@@ -20,7 +21,7 @@ struct MeshArgs {
   hulk::cli::ModelArgs model;
   std::string manifest;
   std::vector<std::string> outputs;
-  std::string report_path;
+  std::string report_path, digest_path;
   std::string box, grid, balance = "vertex", strategy = "paper";
   hulk::MeshOptions mesh;
   bool drop_background = false, quiet = false, zlib = false, no_material_sidesets = false;
@@ -55,6 +56,17 @@ void apply_manifest_options(const nlohmann::json& o, CLI::App& app, MeshArgs& a)
   }
   if (a.balance != "vertex" && a.balance != "face") throw hulk::InputError("balance must be vertex or face");
   if (a.strategy != "paper" && a.strategy != "uniform") throw hulk::InputError("strategy must be paper or uniform");
+}
+
+// Temporary file + rename, like the meshes: a failed run leaves no half-written JSON.
+void write_json(const std::string& path, const nlohmann::json& j) {
+  std::string tmp = path + ".tmp-hulk";
+  {
+    std::ofstream out(tmp);
+    out << j.dump(2) << "\n";
+    if (!out) throw hulk::InputError(path + ": cannot write");
+  }
+  std::rename(tmp.c_str(), path.c_str());
 }
 
 int run_mesh(CLI::App& app, MeshArgs& a) {
@@ -107,6 +119,7 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
       triangles += p.soup.size();
       bsp_nodes += p.bsp->stats().nodes;
     }
+  if (!a.digest_path.empty()) write_json(a.digest_path, hulk::mesh_digest(mesh));
   if (!a.report_path.empty()) {
     nlohmann::json j = hulk::report_json(result);
     j["outputs"] = a.outputs;
@@ -116,13 +129,7 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
     j["bsp_nodes"] = bsp_nodes;
     j["threads"] = a.mesh.threads;
     j["timing"] = {{"load_repair_build", load_s}, {"mesh", mesh_s}, {"write", write_s}};
-    std::string tmp = a.report_path + ".tmp-hulk";
-    {
-      std::ofstream out(tmp);
-      out << j.dump(2) << "\n";
-      if (!out) throw hulk::InputError(a.report_path + ": cannot write report");
-    }
-    std::rename(tmp.c_str(), a.report_path.c_str());
+    write_json(a.report_path, j);
   }
   if (!a.quiet) {
     std::cout << hulk::format_report(result);
@@ -149,6 +156,8 @@ hulk::cli::Registrar reg("mesh", 10, [](CLI::App& app) {
   app.add_option("--grdecl-keyword", a->grdecl_keyword, "GRDECL keyword holding the material id (default SATNUM)");
   app.add_flag("--no-material-sidesets", a->no_material_sidesets, "Exodus: no side sets between touching materials");
   app.add_option("--report", a->report_path, "write the per-cycle quality figures as JSON");
+  app.add_option("--digest", a->digest_path,
+                 "write the mesh digest (JSON, as `hulk-robust digest` gives for the written mesh)");
   app.add_option("--box", a->box, "domain box xmin,ymin,zmin,xmax,ymax,zmax (default: the solids' bounding box)");
   app.add_option("--grid", a->grid, "background grid NXxNYxNZ");
   app.add_option("--cells", a->mesh.cells, "background cell count when no --grid (default 32768)");
