@@ -172,6 +172,46 @@ bad_grd = os.path.join(multi, "adaptive.grdecl")
 p = run([CLI, "mesh", os.path.join(args.source, "data", "basin", "model.json"), "--cycles", "1", "-o", bad_grd, "-q"], expect=1)
 check(not os.path.exists(bad_grd), "no GRDECL file for an adaptive mesh")
 
+# 3b. The repair pre-pass: an inverted dike with a small hole is repaired (one summary line)
+# and meshes exactly like the clean one; a large hole is refused with exit 1 and no output.
+import struct
+with open(os.path.join(args.source, "data", "dike", "dike.stl"), "rb") as f:
+    raw = f.read()
+n = struct.unpack("<I", raw[80:84])[0]
+recs = [raw[84 + 50 * i: 134 + 50 * i] for i in range(n)]
+
+def write_variant(path, drop, invert):
+    out = []
+    for i, r in enumerate(recs):
+        if i in drop:
+            continue
+        v = struct.unpack("<12f", r[:48])
+        if invert:
+            v = v[:6] + v[9:12] + v[6:9]
+        out.append(struct.pack("<12f", *v) + b"\0\0")
+    with open(path, "wb") as f:
+        f.write(b"\0" * 80 + struct.pack("<I", len(out)) + b"".join(out))
+
+inverted = os.path.join(args.work, "dike_inverted.stl")
+write_variant(inverted, {100}, True)
+clean_vtu = os.path.join(args.work, "dike_clean.vtu")
+fixed_vtu = os.path.join(args.work, "dike_fixed.vtu")
+run([CLI, "mesh", "--solid", "dike=" + os.path.join(args.source, "data", "dike", "dike.stl"),
+     "--box", "0,0,-4000,4000,4000,0", "--cycles", "2", "-o", clean_vtu, "-q"])
+p = run([CLI, "mesh", "--solid", "dike=" + inverted, "--box", "0,0,-4000,4000,4000,0", "--cycles", "2",
+         "-o", fixed_vtu])
+check("repaired solid 'dike'" in p.stderr and "inverted 1 shell" in p.stderr and "closed 1 hole" in p.stderr,
+      "mesh prints the repair summary line")
+run([CLI, "compare", clean_vtu, fixed_vtu])  # exit 0: identical meshes
+holed = os.path.join(args.work, "dike_holed.stl")
+write_variant(holed, set(range(0, 400)), False)
+never = os.path.join(args.work, "never_holed.vtu")
+p = run([CLI, "mesh", "--solid", "dike=" + holed, "-o", never, "-q"], expect=1)
+check("dike" in p.stderr and "hole" in p.stderr and not os.path.exists(never),
+      "a solid that cannot be closed is refused, named, and nothing is written")
+p = run([CLI, "mesh", "--solid", "dike=" + inverted, "--no-repair", "-o", never, "-q"], expect=1)
+check("boundary edges" in p.stderr and not os.path.exists(never), "--no-repair refuses an open solid")
+
 # 4. A failed run leaves no output file (and no temporary file).
 bad = os.path.join(args.work, "broken.stl")
 with open(bad, "wb") as f:
