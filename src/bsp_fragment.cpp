@@ -1,4 +1,6 @@
 // Fragments with implicit vertices: exact classification against a splitting plane and cutting.
+// A kernel translation unit: compiled with HULK_INEXACT (hulk-fast), made vertices are rounded
+// points classified by the plain-double predicate.
 #include "bsp_fragment.hpp"
 
 #include <algorithm>
@@ -166,6 +168,8 @@ int FragmentStore::vside(std::uint32_t v) {
   int s;
   if (v < nP_) {
     s = side_of_point(H_, D.points[v], fallbacks);
+  } else if (!kExactKernel) {
+    s = side_of_point(H_, approx_[v - nP_], fallbacks);  // the rounded vertex, as is
   } else {
     const SplitVertex x = sv_[v - nP_];
     if (x.kind == 0) {
@@ -218,48 +222,19 @@ std::uint32_t FragmentStore::new_vertex(std::uint32_t t, std::uint32_t support) 
   SplitVertex x{};
   x.t = t;
   x.h = hid_;
-  Vec3 ap;  // approximate position, for splitter heuristics only
+  // Rounded position: splitter heuristics only in the exact kernel; the point itself in the
+  // inexact one.
+  Vec3 ap;
   if (support & kEdgeBit) {
     x.kind = 0;
     x.k = static_cast<std::uint8_t>(support & 3u);
-    Vec3 a = D.points[D.tris[t][x.k]], b = D.points[D.tris[t][(x.k + 1) % 3]];
-    double da, db;
-    if (H_.axis >= 0) {
-      da = H_.sgn * (a[H_.axis] - H_.value);
-      db = H_.sgn * (b[H_.axis] - H_.value);
-    } else {
-      Vec3 n = cross(H_.b - H_.a, H_.c - H_.a);
-      da = dot(n, a - H_.a);
-      db = dot(n, b - H_.a);
-    }
-    double u = da - db != 0 ? da / (da - db) : 0.5;
-    u = std::clamp(u, 0.0, 1.0);
-    ap = a + u * (b - a);
+    ap = edge_plane_point(D.points[D.tris[t][x.k]], D.points[D.tris[t][(x.k + 1) % 3]], H_);
   } else {
     x.kind = 1;
     x.r = support;
-    // Rough position: solve the 3x3 system in doubles; fall back to the centroid of t.
-    PlaneD p[3] = {plane(t), plane(support), H_};
-    Vec3 n[3];
-    double d[3];
-    for (int i = 0; i < 3; ++i) {
-      if (p[i].axis >= 0) {
-        n[i] = Vec3{};
-        n[i][p[i].axis] = 1;
-        d[i] = p[i].value;
-      } else {
-        n[i] = cross(p[i].b - p[i].a, p[i].c - p[i].a);
-        d[i] = dot(n[i], p[i].a);
-      }
-    }
-    Vec3 c12 = cross(n[1], n[2]), c20 = cross(n[2], n[0]), c01 = cross(n[0], n[1]);
-    double det = dot(n[0], c12);
     const Tri& tr = D.tris[t];
-    ap = (1.0 / 3.0) * (D.points[tr[0]] + D.points[tr[1]] + D.points[tr[2]]);
-    if (det != 0 && std::isfinite(det)) {
-      Vec3 q = (1.0 / det) * (d[0] * c12 + d[1] * c20 + d[2] * c01);
-      if (std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z)) ap = q;
-    }
+    Vec3 centre = (1.0 / 3.0) * (D.points[tr[0]] + D.points[tr[1]] + D.points[tr[2]]);
+    ap = three_plane_point(plane(t), plane(support), H_, centre);
   }
   sv_.push_back(x);
   approx_.push_back(ap);

@@ -31,7 +31,7 @@ int orient3d_exact(Vec3 a, Vec3 b, Vec3 c, Vec3 p);
 
 // The same sign, first from Shewchuk's orient3d with its static error bound (inline: it is the
 // inner loop of queries); *fallbacks counts the cases it leaves to the exact evaluation.
-inline int orient3d(Vec3 a, Vec3 b, Vec3 c, Vec3 p, std::size_t& fallbacks) {
+inline int orient3d_filtered(Vec3 a, Vec3 b, Vec3 c, Vec3 p, std::size_t& fallbacks) {
   double adx = a.x - p.x, bdx = b.x - p.x, cdx = c.x - p.x;
   double ady = a.y - p.y, bdy = b.y - p.y, cdy = c.y - p.y;
   double adz = a.z - p.z, bdz = b.z - p.z, cdz = c.z - p.z;
@@ -52,12 +52,48 @@ inline int orient3d(Vec3 a, Vec3 b, Vec3 c, Vec3 p, std::size_t& fallbacks) {
   ++fallbacks;
   return orient3d_exact(a, b, c, p);
 }
+
+// The same determinant in plain doubles, its rounded sign taken as the answer: what a
+// floating-point build does, and what the reference build exists to check.
+inline int orient3d_double(Vec3 a, Vec3 b, Vec3 c, Vec3 p) {
+  double adx = a.x - p.x, bdx = b.x - p.x, cdx = c.x - p.x;
+  double ady = a.y - p.y, bdy = b.y - p.y, cdy = c.y - p.y;
+  double adz = a.z - p.z, bdz = b.z - p.z, cdz = c.z - p.z;
+  double det = adz * (bdx * cdy - cdx * bdy) + bdz * (cdx * ady - adx * cdy) +
+               cdz * (adx * bdy - bdx * ady);
+  return det < 0 ? 1 : (det > 0 ? -1 : 0);
+}
+
+// The kernel switch. HULK_INEXACT (hulk-fast) is set only on the kernel translation units
+// (bsp_predicates, bsp_fragment, bsp_query, distance); the inline namespace gives the two
+// variants different symbols, so a common object can never silently pick up the other one.
+#ifdef HULK_INEXACT
+inline namespace inexact_kernel {
+constexpr bool kExactKernel = false;
+inline int orient3d(Vec3 a, Vec3 b, Vec3 c, Vec3 p, std::size_t&) { return orient3d_double(a, b, c, p); }
+}  // namespace inexact_kernel
+#else
+inline namespace exact_kernel {
+constexpr bool kExactKernel = true;
+inline int orient3d(Vec3 a, Vec3 b, Vec3 c, Vec3 p, std::size_t& fallbacks) {
+  return orient3d_filtered(a, b, c, p, fallbacks);
+}
+}  // namespace exact_kernel
+#endif
+
 // Sign of the 2D orientation of (a,b,c) projected by dropping `axis`, oriented so that it is the
 // `axis` component of (b-a)x(c-a).
 int orient2d_axis(Vec3 a, Vec3 b, Vec3 c, int axis);
 
 // Builds the predicate form of a triangle's plane (detects axis-aligned planes).
 PlaneD triangle_plane(Vec3 a, Vec3 b, Vec3 c);
+
+// Rounded constructions of the implicit points, in plain doubles. The exact kernel uses them
+// for splitter heuristics only; the inexact kernel classifies them as if they were the points.
+// Where input line (a,b) meets plane p (clamped to the segment; the midpoint if parallel).
+Vec3 edge_plane_point(Vec3 a, Vec3 b, const PlaneD& p);
+// The common point of three planes by Cramer's rule; `fallback` if singular or not finite.
+Vec3 three_plane_point(const PlaneD& f, const PlaneD& p1, const PlaneD& p2, Vec3 fallback);
 
 }  // namespace hulk::bspi
 

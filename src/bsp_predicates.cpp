@@ -1,15 +1,25 @@
-// Exact predicates of the BSP module. Implicit points (edge x plane, three planes) are never
+// Predicates of the BSP module, in two kernels chosen at compile time.
+//
+// Exact (default, hulk-robust): implicit points (edge x plane, three planes) are never
 // constructed: their side of a plane is the sign of a polynomial in the input doubles, which is
 // evaluated first in floating point with a running error bound and, only when the bound does not
 // decide it, again with CGAL's exact Mpzf numbers.
+//
+// HULK_INEXACT (hulk-fast): the same entry points in plain doubles. A point's side is the sign
+// of the rounded determinant (no filter, no fallback); implicit points are rounded to doubles and
+// then classified like input points. Nothing else differs, so the builds differ by rounding only.
+#ifndef HULK_INEXACT
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Mpzf.h>
+#endif
 
+#include <algorithm>
 #include <cmath>
 
 #include "bsp_internal.hpp"
 #include "hulk/bsp.hpp"
 
+#ifndef HULK_INEXACT
 namespace hulk::bspi {
 namespace {
 
@@ -132,6 +142,48 @@ int orient2d_axis(Vec3 a, Vec3 b, Vec3 c, int axis) {
   return s != 2 ? s : eval(CGAL::Mpzf(0));
 }
 
+int side_of_edge_point(Vec3 a, Vec3 b, const PlaneD& p, const PlaneD& q, std::size_t& fallbacks) {
+  int s = edge_sign<FD>(a, b, p, q);
+  if (s != 2) return s;
+  ++fallbacks;
+  return edge_sign<CGAL::Mpzf>(a, b, p, q);
+}
+
+int side_of_three_point(const PlaneD& f, const PlaneD& p1, const PlaneD& p2, const PlaneD& q,
+                        std::size_t& fallbacks) {
+  int s = three_sign<FD>(f, p1, p2, q);
+  if (s != 2) return s;
+  ++fallbacks;
+  return three_sign<CGAL::Mpzf>(f, p1, p2, q);
+}
+
+}  // namespace hulk::bspi
+
+#else  // HULK_INEXACT
+
+namespace hulk::bspi {
+
+int orient2d_axis(Vec3 a, Vec3 b, Vec3 c, int axis) {
+  int i = (axis + 1) % 3, j = (axis + 2) % 3;
+  double d = (b[i] - a[i]) * (c[j] - a[j]) - (b[j] - a[j]) * (c[i] - a[i]);
+  return d > 0 ? 1 : (d < 0 ? -1 : 0);
+}
+
+int side_of_edge_point(Vec3 a, Vec3 b, const PlaneD& p, const PlaneD& q, std::size_t& fallbacks) {
+  return side_of_point(q, edge_plane_point(a, b, p), fallbacks);
+}
+
+int side_of_three_point(const PlaneD& f, const PlaneD& p1, const PlaneD& p2, const PlaneD& q,
+                        std::size_t& fallbacks) {
+  return side_of_point(q, three_plane_point(f, p1, p2, f.a), fallbacks);
+}
+
+}  // namespace hulk::bspi
+
+#endif  // HULK_INEXACT
+
+namespace hulk::bspi {
+
 PlaneD triangle_plane(Vec3 a, Vec3 b, Vec3 c) {
   PlaneD p;
   p.a = a;
@@ -156,19 +208,48 @@ int side_of_point(const PlaneD& q, Vec3 p, std::size_t& fallbacks) {
   return orient3d(q.a, q.b, q.c, p, fallbacks);
 }
 
-int side_of_edge_point(Vec3 a, Vec3 b, const PlaneD& p, const PlaneD& q, std::size_t& fallbacks) {
-  int s = edge_sign<FD>(a, b, p, q);
-  if (s != 2) return s;
-  ++fallbacks;
-  return edge_sign<CGAL::Mpzf>(a, b, p, q);
+namespace {
+// Plane as n . x = d in doubles.
+void plane_nd(const PlaneD& p, Vec3& n, double& d) {
+  if (p.axis >= 0) {
+    n = Vec3{};
+    n[p.axis] = p.sgn;
+    d = p.sgn * p.value;
+  } else {
+    n = cross(p.b - p.a, p.c - p.a);
+    d = dot(n, p.a);
+  }
+}
+}  // namespace
+
+Vec3 edge_plane_point(Vec3 a, Vec3 b, const PlaneD& p) {
+  double da, db;
+  if (p.axis >= 0) {
+    da = p.sgn * (a[p.axis] - p.value);
+    db = p.sgn * (b[p.axis] - p.value);
+  } else {
+    Vec3 n = cross(p.b - p.a, p.c - p.a);
+    da = dot(n, a - p.a);
+    db = dot(n, b - p.a);
+  }
+  double u = da - db != 0 ? da / (da - db) : 0.5;
+  u = std::clamp(u, 0.0, 1.0);
+  return a + u * (b - a);
 }
 
-int side_of_three_point(const PlaneD& f, const PlaneD& p1, const PlaneD& p2, const PlaneD& q,
-                        std::size_t& fallbacks) {
-  int s = three_sign<FD>(f, p1, p2, q);
-  if (s != 2) return s;
-  ++fallbacks;
-  return three_sign<CGAL::Mpzf>(f, p1, p2, q);
+Vec3 three_plane_point(const PlaneD& f, const PlaneD& p1, const PlaneD& p2, Vec3 fallback) {
+  Vec3 n[3];
+  double d[3];
+  plane_nd(f, n[0], d[0]);
+  plane_nd(p1, n[1], d[1]);
+  plane_nd(p2, n[2], d[2]);
+  Vec3 c12 = cross(n[1], n[2]), c20 = cross(n[2], n[0]), c01 = cross(n[0], n[1]);
+  double det = dot(n[0], c12);
+  if (det != 0 && std::isfinite(det)) {
+    Vec3 q = (1.0 / det) * (d[0] * c12 + d[1] * c20 + d[2] * c01);
+    if (std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z)) return q;
+  }
+  return fallback;
 }
 
 }  // namespace hulk::bspi

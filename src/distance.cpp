@@ -4,14 +4,25 @@
 
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
+#ifdef HULK_INEXACT
+#include <CGAL/Simple_cartesian.h>
+#else
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#endif
 
 #include <cmath>
 
 namespace hulk {
 namespace {
 
+// A kernel translation unit. Exact (hulk-robust): Epick, whose predicates (sphere and box
+// against triangle) are filtered and exact. HULK_INEXACT (hulk-fast): the same tests evaluated
+// in plain doubles (rounded squared distance <= eps^2, rounded box-triangle separation tests).
+#ifdef HULK_INEXACT
+using K = CGAL::Simple_cartesian<double>;
+#else
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+#endif
 
 struct IdIterator;
 
