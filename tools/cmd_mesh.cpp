@@ -129,6 +129,19 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
     j["bsp_nodes"] = bsp_nodes;
     j["threads"] = a.mesh.threads;
     j["timing"] = {{"load_repair_build", load_s}, {"mesh", mesh_s}, {"write", write_s}};
+    j["solids"] = nlohmann::json::array();
+    for (const auto& s : model.solids()) {
+      double bsp_s = 0;
+      for (const auto& p : s.parts) bsp_s += p.bsp->stats().build_seconds;
+      nlohmann::json js = {{"name", s.name}, {"material", s.material}, {"parts", s.parts.size()},
+                           {"triangles", s.triangles()}, {"bsp_build_seconds", bsp_s}};
+      if (s.repair) {
+        js["repair_seconds"] = s.repair->seconds_repair;
+        js["check_seconds"] = s.repair->seconds_check;
+        js["repair_changed"] = s.repair->changed();
+      }
+      j["solids"].push_back(js);
+    }
     write_json(a.report_path, j);
   }
   if (!a.quiet) {
