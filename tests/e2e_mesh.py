@@ -135,6 +135,26 @@ check(d_mesh.get("hash") == d_file.get("hash") and d_mesh.get("cells") == d_file
 run([CLI, "compare", out1, out2])
 run([CLI, "compare", dig1, out2])
 
+# 2c. --drop-background keeps only the solids' cells; --max-cells stops before the budget.
+dike = os.path.join(args.source, "data", "dike", "model.json")
+full_rep = os.path.join(args.work, "dike_full.json")
+drop_vtu = os.path.join(args.work, "dike_drop.vtu")
+run([CLI, "mesh", dike, "--cycles", "2", "--report", full_rep, "-o", os.path.join(args.work, "dike_full.vtu"), "-q"])
+run([CLI, "mesh", dike, "--cycles", "2", "--drop-background", "-o", drop_vtu, "-q"])
+with open(full_rep) as f:
+    full = json.load(f)
+dike_cells = [m for m in full["cycles"][-1]["materials"] if m["material"] == 1][0]["cells"]
+dm = meshio.read(drop_vtu)
+dmat = np.asarray(dm.cell_data_dict["MaterialIDs"]["hexahedron"]).ravel()
+check(len(dmat) == dike_cells and bool((dmat == 1).all()), f"--drop-background: {dike_cells} dike cells only")
+budget = full["cycles"][1]["cells"] + 1
+cap_rep = os.path.join(args.work, "dike_cap.json")
+run([CLI, "mesh", dike, "--cycles", "4", "--max-cells", str(budget), "--report", cap_rep,
+     "-o", os.path.join(args.work, "dike_cap.vtu"), "-q"])
+with open(cap_rep) as f:
+    cap = json.load(f)
+check(cap["stop_reason"] == "max-cells" and cap["written_cells"] <= budget, "--max-cells stops within the budget")
+
 # 3. Every simulator format from one run (the cycles run once), read back independently.
 multi = os.path.join(args.work, "multi")
 os.makedirs(multi)
