@@ -254,6 +254,10 @@ Vec3 three_plane_point(const PlaneD& f, const PlaneD& p1, const PlaneD& p2, Vec3
 
 }  // namespace hulk::bspi
 
+namespace hulk {
+const char* kernel_name() { return bspi::kExactKernel ? "exact" : "inexact"; }
+}  // namespace hulk
+
 namespace hulk::bsp_detail {
 namespace {
 bspi::PlaneD general(const Plane3& p) {

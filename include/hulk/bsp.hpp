@@ -1,5 +1,7 @@
 // Exact auto-partition BSP tree of one closed, outward-oriented solid: side(point) is decided by
 // exact predicates on the input doubles only (split vertices stay implicit, never rounded).
+// The hulk_fast library (hulk-fast) builds the same code with the inexact kernel instead:
+// rounded predicates and split vertices, so its answers may differ near the surface.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -66,6 +68,10 @@ class BspTree {
  private:
   std::unique_ptr<Impl> impl_;
 };
+
+// The predicate kernel this library was built with: "exact" (hulk, hulk-robust) or "inexact"
+// (hulk_fast, hulk-fast: plain double predicates and rounded split vertices, for comparison).
+const char* kernel_name();
 
 // "hybrid" | "random" | "input"; throws InputError otherwise.
 BspOrder parse_bsp_order(const std::string& name);
