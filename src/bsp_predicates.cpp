@@ -18,6 +18,7 @@
 
 #include "bsp_internal.hpp"
 #include "hulk/bsp.hpp"
+#include "running_error.hpp"
 
 #ifndef HULK_INEXACT
 namespace hulk::bspi {
@@ -25,37 +26,9 @@ namespace {
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 
-// A double with a bound on its distance to the exact value of the expression it approximates.
-// Every operation adds its own rounding error (2^-52 relative, generous) plus a tiny absolute
-// term that keeps the bound valid through underflow.
-struct FD {
-  double v = 0, e = 0;
-  FD() = default;
-  explicit FD(double d) : v(d), e(0) {}
-  FD(double v_, double e_) : v(v_), e(e_) {}
-};
-constexpr double kU = 0x1p-52;
-constexpr double kTiny = 0x1p-1000;
-inline FD operator+(FD x, FD y) {
-  double v = x.v + y.v;
-  return {v, x.e + y.e + kU * std::fabs(v) + kTiny};
-}
-inline FD operator-(FD x, FD y) {
-  double v = x.v - y.v;
-  return {v, x.e + y.e + kU * std::fabs(v) + kTiny};
-}
-inline FD operator*(FD x, FD y) {
-  double v = x.v * y.v;
-  return {v, std::fabs(x.v) * y.e + std::fabs(y.v) * x.e + x.e * y.e + kU * std::fabs(v) + kTiny};
-}
-// 2 = undecided. The bound itself was computed with rounding: inflate it slightly. NaN and
-// infinities compare false and so fall to the exact path.
-inline int sign_of(const FD& x) {
-  double e = x.e * (1.0 + 1e-10);
-  if (x.v > e) return 1;
-  if (-x.v > e) return -1;
-  return 2;
-}
+// Filter stage: doubles with a running error bound (running_error.hpp).
+using detail::FD;
+using detail::sign_of;
 inline int sign_of(const CGAL::Mpzf& x) { return static_cast<int>(x.sign()); }
 
 template <class T>
