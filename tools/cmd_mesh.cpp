@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "hulk/bsp.hpp"
 #include "hulk/digest.hpp"
 #include "hulk/error.hpp"
 #include "hulk/hexmesh.hpp"
@@ -128,6 +129,7 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
     j["input_triangles"] = triangles;
     j["bsp_nodes"] = bsp_nodes;
     j["threads"] = a.mesh.threads;
+    j["kernel"] = hulk::kernel_name();
     j["timing"] = {{"load_repair_build", load_s}, {"mesh", mesh_s}, {"write", write_s}};
     j["solids"] = nlohmann::json::array();
     for (const auto& s : model.solids()) {

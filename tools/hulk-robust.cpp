@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "hulk/bsp.hpp"
 #include "hulk/error.hpp"
 
 namespace hulk::cli {
@@ -20,7 +21,7 @@ int main(int argc, char** argv) {
   using namespace hulk::cli;
   for (int i = 0; i < argc; ++i) command_line() += (i ? " " : "") + std::string(argv[i]);
   CLI::App app{"hulk-robust: exact adaptive hexahedral meshing of geological STL models"};
-  app.set_version_flag("--version", std::string("hulk-robust ") + HULK_VERSION);
+  app.set_version_flag("--version", std::string("hulk-robust ") + HULK_VERSION + " (kernel: " + hulk::kernel_name() + ")");
   app.require_subcommand(1);
   auto& commands = registry();
   std::sort(commands.begin(), commands.end(),
