@@ -6,41 +6,17 @@ One cell's material changed by numpy: exit 1, exactly that cell and volume. Unre
 The stored reference digest tests/reference/basin3.json is reproduced through the CLI
 (hulk-gen + mesh + compare against the digest), as a user checking another build would.
 """
-import argparse
 import json
 import os
-import shutil
-import subprocess
-import sys
 
+from hulk_e2e import check, finish, run, setup
 import meshio
 import numpy as np
 
-ap = argparse.ArgumentParser()
-ap.add_argument("--cli", required=True)
-ap.add_argument("--source", required=True)
-ap.add_argument("--work", required=True)
-args = ap.parse_args()
+args = setup()
 CLI = args.cli
 GEN = os.path.join(os.path.dirname(CLI), "hulk-gen")
 W = args.work
-shutil.rmtree(W, ignore_errors=True)
-os.makedirs(W)
-failures = []
-
-
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what)
-    if not cond:
-        failures.append(what)
-
-
-def run(cmd, expect=0):
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != expect:
-        print("command:", " ".join(cmd), "\nstdout:", p.stdout[-3000:], "\nstderr:", p.stderr[-3000:])
-    check(p.returncode == expect, f"exit {expect}: {' '.join(os.path.basename(c) for c in cmd[:4])}")
-    return p
 
 
 def path(name):
@@ -128,5 +104,4 @@ run([CLI, "compare", path("junk.vtu"), path("a.vtu")], expect=2)
 run([CLI, "compare", path("a.vtu"), path("missing.vtk")], expect=2)
 run([CLI, "digest", path("junk.vtu")], expect=2)
 
-print(f"{len(failures)} failures")
-sys.exit(1 if failures else 0)
+finish()

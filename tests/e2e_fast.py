@@ -14,48 +14,25 @@ first, so a centre on the fault is footwall; evaluated in exact rationals. Check
 The STL solids are checked closed, consistently oriented and of the analytic volume first.
 Without HULK_FAST_CLI in the environment (HULK_BUILD_FAST=OFF) the test is skipped.
 """
-import argparse
 import json
 import os
 import random
-import shutil
 import struct
-import subprocess
 import sys
 from collections import Counter
 from fractions import Fraction
 
+from hulk_e2e import check, finish, run, setup
 import meshio
 import numpy as np
 
-ap = argparse.ArgumentParser()
-ap.add_argument("--cli", required=True)
-ap.add_argument("--source", required=True)
-ap.add_argument("--work", required=True)
-args = ap.parse_args()
+args = setup()
 CLI = args.cli
 FAST = os.environ.get("HULK_FAST_CLI", "")
 if not FAST:
     print("SKIP: no HULK_FAST_CLI (configure with -DHULK_BUILD_FAST=ON)")
     sys.exit(0)
 W = args.work
-shutil.rmtree(W, ignore_errors=True)
-os.makedirs(W)
-failures = []
-
-
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what)
-    if not cond:
-        failures.append(what)
-
-
-def run(cmd, expect=0):
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != expect:
-        print("command:", " ".join(cmd), "\nstdout:", p.stdout[-3000:], "\nstderr:", p.stderr[-3000:])
-    check(p.returncode == expect, f"exit {expect}: {os.path.basename(cmd[0])} {' '.join(cmd[1:3])}")
-    return p
 
 
 # ---- model -------------------------------------------------------------------------------------
@@ -231,7 +208,4 @@ def scenario(name, c, mesh_args, min_on_plane):
 scenario("adaptive", 210.0, ["--grid", "8x8x8", "--cycles", "4"], min_on_plane=200)
 scenario("uniform", 208.0, ["--grid", "16x16x16", "--cycles", "0"], min_on_plane=100)
 
-if failures:
-    print(f"{len(failures)} failure(s)")
-    sys.exit(1)
-print("all passed")
+finish()

@@ -4,41 +4,16 @@ Checks the cell count, total and per-material volume of the VTU/VTK files agains
 said and against the exact solid volumes; byte-identical output for 1 and 2 threads; no partial
 output file after a failed run.
 """
-import argparse
 import json
 import os
-import shutil
-import subprocess
-import sys
 
+from hulk_e2e import check, finish, run, setup
 import meshio
 import numpy as np
 
-ap = argparse.ArgumentParser()
-ap.add_argument("--cli", required=True)
-ap.add_argument("--source", required=True)
-ap.add_argument("--work", required=True)
-args = ap.parse_args()
-
+args = setup()
 CLI = args.cli
 GEN = os.path.join(os.path.dirname(CLI), "hulk-gen")
-shutil.rmtree(args.work, ignore_errors=True)
-os.makedirs(args.work)
-failures = []
-
-
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what)
-    if not cond:
-        failures.append(what)
-
-
-def run(cmd, expect=0):
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != expect:
-        print("command:", " ".join(cmd), "\nstdout:", p.stdout, "\nstderr:", p.stderr)
-    check(p.returncode == expect, f"exit {expect}: {' '.join(os.path.basename(c) for c in cmd[:3])}")
-    return p
 
 
 def hex_volumes(mesh):
@@ -241,5 +216,4 @@ run([CLI, "mesh", "--solid", bad, "-o", out_bad, "-q"], expect=2)
 leftovers = [p for p in os.listdir(args.work) if p.startswith("never")]
 check(leftovers == [], f"no partial output after a failed run ({leftovers})")
 
-print(f"{len(failures)} failed" if failures else "all checks passed")
-sys.exit(1 if failures else 0)
+finish()
