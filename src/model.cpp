@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "hulk/error.hpp"
+#include "hulk/generate.hpp"
 
 namespace hulk {
 namespace {
@@ -178,6 +179,18 @@ double Model::surface_distance(int material, Vec3 p, std::vector<std::optional<V
     }
   }
   return std::sqrt(best2);
+}
+
+Model model_of(const GeneratedModel& g, const ModelOptions& options) {
+  std::vector<SolidInput> solids;
+  for (const auto& s : g.solids) {
+    SolidInput in{s.name, s.material, {}};
+    for (const auto& p : s.parts) in.parts.push_back(p.soup);
+    solids.push_back(std::move(in));
+  }
+  Model m = Model::from_solids(std::move(solids), options, g.background_material);
+  m.set_box(g.box);
+  return m;
 }
 
 std::map<int, double> Model::material_volumes() const {

@@ -13,18 +13,6 @@ using namespace hulk;
 
 namespace {
 
-Model model_of(const GeneratedModel& g) {
-  std::vector<SolidInput> solids;
-  for (const auto& s : g.solids) {
-    SolidInput in{s.name, s.material, {}};
-    for (const auto& p : s.parts) in.parts.push_back(p.soup);
-    solids.push_back(std::move(in));
-  }
-  Model m = Model::from_solids(std::move(solids), {}, g.background_material);
-  m.set_box(g.box);
-  return m;
-}
-
 // Every cycle's forest is checked by re-running the mesher with cycles = 0..n: the forest after
 // k cycles must tile the box, be sorted and balanced, and every leaf's material must equal a
 // direct query of its centre (so inheritance never guessed wrong).

@@ -58,16 +58,7 @@ Model slabs(const Box3& box, const std::vector<double>& cuts) {
 Model build_model(const json& spec) {
   const std::string kind = spec.at("kind");
   if (kind == "slabs") return slabs(box_of(spec.at("box")), spec.at("cuts").get<std::vector<double>>());
-  GeneratedModel g = make_model(kind, spec.value("layers", 1), spec.at("resolution").get<int>());
-  std::vector<SolidInput> solids;
-  for (const auto& s : g.solids) {
-    SolidInput in{s.name, s.material, {}};
-    for (const auto& p : s.parts) in.parts.push_back(p.soup);
-    solids.push_back(std::move(in));
-  }
-  Model m = Model::from_solids(std::move(solids), {}, g.background_material);
-  m.set_box(g.box);
-  return m;
+  return model_of(make_model(kind, spec.value("layers", 1), spec.at("resolution").get<int>()));
 }
 
 HexMesh build_mesh(const Model& model, const json& o) {

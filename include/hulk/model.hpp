@@ -104,6 +104,10 @@ class Model {
   std::map<int, std::string> names_;
 };
 
+struct GeneratedModel;
+// A generated model (tests, benchmarks) as a Model: its solids, parts, materials and box.
+Model model_of(const GeneratedModel& g, const ModelOptions& options = {});
+
 // Divergence-theorem volume of a closed, oriented soup (compensated summation, centred).
 double soup_volume(const TriangleSoup& soup);
 
