@@ -20,7 +20,7 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from mesh_bench import CASES, SETS  # noqa: E402
+from mesh_bench import SETS, ensure_model  # noqa: E402
 
 
 def run_child(cmd):
@@ -52,11 +52,7 @@ def main():
     work = a.keep or tempfile.mkdtemp(prefix="hulk-fast-bench-")
     rows = []
     for name in names:
-        kind, layers, target, extra = CASES[name]
-        model_dir = os.path.join(work, name)
-        if not os.path.exists(os.path.join(model_dir, "model.json")):
-            subprocess.run([gen, kind, "-l", str(layers), "-t", str(target), "-o", model_dir],
-                           check=True, stdout=subprocess.DEVNULL)
+        model_dir, extra = ensure_model(gen, name, work)
         runs = {k: [] for k in clis}
         out = {k: os.path.join(work, f"{name}-{k}.vtu") for k in clis}
         for _ in range(a.repeat):

@@ -32,6 +32,16 @@ SETS = {
 }
 
 
+def ensure_model(gen, name, work):
+    """Generates case `name` into work/name once; returns its directory and extra mesh args."""
+    kind, layers, target, extra = CASES[name]
+    model_dir = os.path.join(work, name)
+    if not os.path.exists(os.path.join(model_dir, "model.json")):
+        subprocess.run([gen, kind, "-l", str(layers), "-t", str(target), "-o", model_dir],
+                       check=True, stdout=subprocess.DEVNULL)
+    return model_dir, extra
+
+
 def run_child(cmd):
     t0 = time.perf_counter()
     p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
@@ -59,11 +69,7 @@ def main():
     work = a.keep or tempfile.mkdtemp(prefix="hulk-bench-")
     rows = []
     for name in names:
-        kind, layers, target, extra = CASES[name]
-        model_dir = os.path.join(work, name)
-        if not os.path.exists(os.path.join(model_dir, "model.json")):
-            subprocess.run([gen, kind, "-l", str(layers), "-t", str(target), "-o", model_dir],
-                           check=True, stdout=subprocess.DEVNULL)
+        model_dir, extra = ensure_model(gen, name, work)
         runs = []
         for _ in range(a.repeat):
             rep = os.path.join(work, name + ".json")
