@@ -35,7 +35,8 @@ if(NOT EXODUS_INCLUDE_DIR OR NOT EXODUS_LIBRARY OR NOT NETCDF_LIBRARY)
 endif()
 
 # The library: everything but the command-line front ends.
-file(GLOB HULK_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp ${CMAKE_SOURCE_DIR}/src/io/*.cpp)
+# One folder per module under src/ (public headers under include/hulk/<module>/).
+file(GLOB_RECURSE HULK_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
 # Development aid for parallel work: -DHULK_DEV_FILTER=regex keeps only matching sources,
 # commands, tests and benchmarks, so a half-written module elsewhere does not block a build.
 set(HULK_DEV_FILTER "" CACHE STRING "regex of source names to build (development only)")
@@ -49,7 +50,7 @@ hulk_filter(HULK_SOURCES)
 # these. `hulk` compiles them with the exact kernel; `hulk_fast` compiles them again with
 # HULK_INEXACT (plain double predicates, rounded split vertices). All other sources are compiled
 # once (hulk_common) and shared, so the two builds differ by rounding only.
-set(HULK_KERNEL_REGEX "/src/(bsp_predicates|bsp_fragment|bsp_query|distance)\\.cpp$")
+set(HULK_KERNEL_REGEX "/src/(bsp/bsp_predicates|bsp/bsp_fragment|bsp/bsp_query|distance/distance)\\.cpp$")
 set(HULK_KERNEL_SOURCES ${HULK_SOURCES})
 list(FILTER HULK_KERNEL_SOURCES INCLUDE REGEX "${HULK_KERNEL_REGEX}")
 set(HULK_COMMON_SOURCES ${HULK_SOURCES})
@@ -59,7 +60,8 @@ option(HULK_BUILD_FAST "also build hulk-fast: the same CLI with the inexact floa
 function(hulk_library_setup target)
   target_include_directories(${target} PUBLIC ${CMAKE_SOURCE_DIR}/include)
   target_link_libraries(${target} PUBLIC CGAL::CGAL Threads::Threads ZLIB::ZLIB nlohmann_json::nlohmann_json)
-  target_include_directories(${target} PRIVATE ${EXODUS_INCLUDE_DIR})
+  # src/ for module-private headers shared across modules (src/common/).
+  target_include_directories(${target} PRIVATE ${EXODUS_INCLUDE_DIR} ${CMAKE_SOURCE_DIR}/src)
   target_compile_options(${target} PRIVATE -Wall -Wextra)
   target_compile_definitions(${target} PUBLIC HULK_VERSION="${PROJECT_VERSION}")
 endfunction()

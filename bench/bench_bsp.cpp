@@ -17,9 +17,9 @@
 #include <string>
 #include <vector>
 
-#include "hulk/bsp.hpp"
-#include "hulk/generate.hpp"
-#include "hulk/stl.hpp"
+#include "hulk/bsp/bsp.hpp"
+#include "hulk/generate/generate.hpp"
+#include "hulk/stl/stl.hpp"
 
 using namespace hulk;
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;

@@ -6,9 +6,9 @@
 #include <cstdio>
 #include <random>
 
-#include "hulk/compare.hpp"
-#include "hulk/digest.hpp"
-#include "hulk/hexmesh.hpp"
+#include "hulk/compare/compare.hpp"
+#include "hulk/compare/digest.hpp"
+#include "hulk/hexmesh/hexmesh.hpp"
 #include "hulk/io/vtu.hpp"
 
 using namespace hulk;

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "hulk/stl.hpp"
+#include "hulk/stl/stl.hpp"
 
 using namespace hulk;
 using Clock = std::chrono::steady_clock;

@@ -10,7 +10,7 @@
 #include <sstream>
 #include <string>
 
-#include "hulk/hexmesh.hpp"
+#include "hulk/hexmesh/hexmesh.hpp"
 
 namespace iotest {
 

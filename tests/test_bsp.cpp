@@ -4,7 +4,7 @@
 
 #include <map>
 
-#include "hulk/error.hpp"
+#include "hulk/common/error.hpp"
 #include "test_bsp_common.hpp"
 
 using namespace bsptest;

@@ -9,8 +9,8 @@
 #include <random>
 #include <vector>
 
-#include "hulk/bsp.hpp"
-#include "hulk/stl.hpp"
+#include "hulk/bsp/bsp.hpp"
+#include "hulk/stl/stl.hpp"
 
 namespace bsptest {
 

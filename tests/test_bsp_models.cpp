@@ -3,7 +3,7 @@
 // exactly in the horizontal top/bottom planes and the vertical box walls.
 #include <catch2/catch.hpp>
 
-#include "hulk/generate.hpp"
+#include "hulk/generate/generate.hpp"
 #include "test_bsp_common.hpp"
 
 using namespace bsptest;

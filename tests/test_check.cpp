@@ -18,9 +18,9 @@
 #include <set>
 #include <sys/wait.h>
 
-#include "hulk/check.hpp"
-#include "hulk/generate.hpp"
-#include "hulk/stl.hpp"
+#include "hulk/check/check.hpp"
+#include "hulk/generate/generate.hpp"
+#include "hulk/stl/stl.hpp"
 
 using namespace hulk;
 namespace fs = std::filesystem;

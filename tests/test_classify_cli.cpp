@@ -13,7 +13,7 @@
 #include <random>
 #include <sstream>
 
-#include "hulk/generate.hpp"
+#include "hulk/generate/generate.hpp"
 
 using namespace hulk;
 namespace fs = std::filesystem;

@@ -9,10 +9,10 @@
 #include <map>
 #include <random>
 
-#include "../src/compare_internal.hpp"
-#include "hulk/compare.hpp"
-#include "hulk/digest.hpp"
-#include "hulk/error.hpp"
+#include "../src/compare/compare_internal.hpp"
+#include "hulk/compare/compare.hpp"
+#include "hulk/compare/digest.hpp"
+#include "hulk/common/error.hpp"
 #include "hulk/io/vtk.hpp"
 #include "hulk/io/vtu.hpp"
 #include "io_test_common.hpp"

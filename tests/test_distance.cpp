@@ -10,7 +10,7 @@
 #include <iomanip>
 #include <random>
 
-#include "hulk/distance.hpp"
+#include "hulk/distance/distance.hpp"
 
 using K = CGAL::Simple_cartesian<CGAL::Gmpq>;
 using hulk::Tri;

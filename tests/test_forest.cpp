@@ -5,7 +5,7 @@
 #include <set>
 #include <utility>
 
-#include "hulk/forest.hpp"
+#include "hulk/forest/forest.hpp"
 
 using namespace hulk;
 

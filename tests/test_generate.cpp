@@ -20,8 +20,8 @@
 #include <set>
 #include <sys/wait.h>
 
-#include "hulk/error.hpp"
-#include "hulk/generate.hpp"
+#include "hulk/common/error.hpp"
+#include "hulk/generate/generate.hpp"
 
 namespace PMP = CGAL::Polygon_mesh_processing;
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;

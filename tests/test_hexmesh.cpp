@@ -4,7 +4,7 @@
 #include <random>
 #include <set>
 
-#include "hulk/hexmesh.hpp"
+#include "hulk/hexmesh/hexmesh.hpp"
 
 using namespace hulk;
 

@@ -5,7 +5,7 @@
 #include <map>
 #include <set>
 
-#include "hulk/error.hpp"
+#include "hulk/common/error.hpp"
 #include "hulk/io/exodus.hpp"
 #include "hulk/io/writer.hpp"
 #include "io_test_common.hpp"

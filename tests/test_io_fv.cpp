@@ -6,7 +6,7 @@
 #include <map>
 #include <set>
 
-#include "hulk/error.hpp"
+#include "hulk/common/error.hpp"
 #include "hulk/io/pflotran.hpp"
 #include "hulk/io/tough.hpp"
 #include "hulk/io/writer.hpp"

@@ -5,7 +5,7 @@
 #include <map>
 #include <set>
 
-#include "hulk/error.hpp"
+#include "hulk/common/error.hpp"
 #include "hulk/io/grdecl.hpp"
 #include "hulk/io/mfem.hpp"
 #include "hulk/io/writer.hpp"

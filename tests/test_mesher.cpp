@@ -5,9 +5,9 @@
 
 #include <cmath>
 
-#include "hulk/generate.hpp"
-#include "hulk/mesher.hpp"
-#include "hulk/model.hpp"
+#include "hulk/generate/generate.hpp"
+#include "hulk/mesh/mesher.hpp"
+#include "hulk/model/model.hpp"
 
 using namespace hulk;
 

@@ -6,8 +6,8 @@
 #include <map>
 #include <tuple>
 
-#include "hulk/compare.hpp"
-#include "hulk/error.hpp"
+#include "hulk/compare/compare.hpp"
+#include "hulk/common/error.hpp"
 #include "hulk/io/read_mesh.hpp"
 #include "hulk/io/vtk.hpp"
 #include "hulk/io/vtu.hpp"

@@ -10,12 +10,12 @@
 #include <filesystem>
 #include <fstream>
 
-#include "hulk/digest.hpp"
-#include "hulk/generate.hpp"
-#include "hulk/hexmesh.hpp"
+#include "hulk/compare/digest.hpp"
+#include "hulk/generate/generate.hpp"
+#include "hulk/hexmesh/hexmesh.hpp"
 #include "hulk/io/vtu.hpp"
-#include "hulk/mesher.hpp"
-#include "hulk/model.hpp"
+#include "hulk/mesh/mesher.hpp"
+#include "hulk/model/model.hpp"
 
 using namespace hulk;
 namespace fs = std::filesystem;

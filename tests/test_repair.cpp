@@ -13,10 +13,10 @@
 #include <fstream>
 #include <set>
 
-#include "hulk/bsp.hpp"
-#include "hulk/check.hpp"
-#include "hulk/error.hpp"
-#include "hulk/repair.hpp"
+#include "hulk/bsp/bsp.hpp"
+#include "hulk/check/check.hpp"
+#include "hulk/common/error.hpp"
+#include "hulk/repair/repair.hpp"
 #include "test_repair_common.hpp"
 
 using namespace hulk;

@@ -8,8 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "hulk/check.hpp"
-#include "hulk/repair.hpp"
+#include "hulk/check/check.hpp"
+#include "hulk/repair/repair.hpp"
 #include "test_repair_common.hpp"
 
 using namespace hulk;

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "hulk/generate.hpp"
-#include "hulk/stl.hpp"
+#include "hulk/generate/generate.hpp"
+#include "hulk/stl/stl.hpp"
 
 namespace repair_test {
 

@@ -7,8 +7,8 @@
 #include <fstream>
 #include <limits>
 
-#include "hulk/error.hpp"
-#include "hulk/stl.hpp"
+#include "hulk/common/error.hpp"
+#include "hulk/stl/stl.hpp"
 
 using namespace hulk;
 namespace fs = std::filesystem;

@@ -8,8 +8,8 @@
 #include <random>
 #include <sstream>
 
-#include "hulk/error.hpp"
-#include "hulk/hexmesh.hpp"
+#include "hulk/common/error.hpp"
+#include "hulk/hexmesh/hexmesh.hpp"
 #include "hulk/io/vtk.hpp"
 #include "hulk/io/vtu.hpp"
 #include "hulk/io/writer.hpp"

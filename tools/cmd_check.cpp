@@ -5,10 +5,10 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "hulk/check.hpp"
-#include "hulk/error.hpp"
-#include "hulk/solid_spec.hpp"
-#include "hulk/stl.hpp"
+#include "hulk/check/check.hpp"
+#include "hulk/common/error.hpp"
+#include "hulk/model/solid_spec.hpp"
+#include "hulk/stl/stl.hpp"
 
 namespace {
 

@@ -6,9 +6,9 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "hulk/error.hpp"
-#include "hulk/model.hpp"
-#include "hulk/parallel.hpp"
+#include "hulk/common/error.hpp"
+#include "hulk/model/model.hpp"
+#include "hulk/common/parallel.hpp"
 #include "model_options.hpp"
 
 namespace {

@@ -4,9 +4,9 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "hulk/compare.hpp"
-#include "hulk/digest.hpp"
-#include "hulk/error.hpp"
+#include "hulk/compare/compare.hpp"
+#include "hulk/compare/digest.hpp"
+#include "hulk/common/error.hpp"
 
 namespace {
 

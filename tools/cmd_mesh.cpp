@@ -5,15 +5,15 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "hulk/bsp.hpp"
-#include "hulk/digest.hpp"
-#include "hulk/error.hpp"
-#include "hulk/hexmesh.hpp"
+#include "hulk/bsp/bsp.hpp"
+#include "hulk/compare/digest.hpp"
+#include "hulk/common/error.hpp"
+#include "hulk/hexmesh/hexmesh.hpp"
 #include "hulk/io/writer.hpp"
-#include "hulk/mesher.hpp"
-#include "hulk/model.hpp"
-#include "hulk/parallel.hpp"
-#include "hulk/report.hpp"
+#include "hulk/mesh/mesher.hpp"
+#include "hulk/model/model.hpp"
+#include "hulk/common/parallel.hpp"
+#include "hulk/mesh/report.hpp"
 #include "model_options.hpp"
 
 namespace {

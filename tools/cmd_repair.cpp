@@ -4,8 +4,8 @@
 #include <optional>
 
 #include "commands.hpp"
-#include "hulk/error.hpp"
-#include "hulk/repair.hpp"
+#include "hulk/common/error.hpp"
+#include "hulk/repair/repair.hpp"
 
 namespace {
 

@@ -5,8 +5,8 @@
 #include <iostream>
 #include <optional>
 
-#include "hulk/error.hpp"
-#include "hulk/generate.hpp"
+#include "hulk/common/error.hpp"
+#include "hulk/generate/generate.hpp"
 
 namespace {
 

@@ -3,8 +3,8 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "hulk/bsp.hpp"
-#include "hulk/error.hpp"
+#include "hulk/bsp/bsp.hpp"
+#include "hulk/common/error.hpp"
 
 namespace hulk::cli {
 std::vector<Command>& registry() {

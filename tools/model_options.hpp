@@ -9,9 +9,9 @@
 
 #include <iostream>
 
-#include "hulk/bsp.hpp"
-#include "hulk/model.hpp"
-#include "hulk/solid_spec.hpp"
+#include "hulk/bsp/bsp.hpp"
+#include "hulk/model/model.hpp"
+#include "hulk/model/solid_spec.hpp"
 
 namespace hulk::cli {
 

@@ -11,8 +11,8 @@
 #include <map>
 #include <stdexcept>
 
-#include "hulk/error.hpp"
-#include "hulk/hexmesh.hpp"
+#include "hulk/common/error.hpp"
+#include "hulk/hexmesh/hexmesh.hpp"
 #include "mesh_common.hpp"
 
 namespace hulk::io {

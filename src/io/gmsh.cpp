@@ -6,7 +6,7 @@
 #include <cstring>
 #include <map>
 
-#include "hulk/hexmesh.hpp"
+#include "hulk/hexmesh/hexmesh.hpp"
 #include "mesh_common.hpp"
 
 namespace hulk::io {

@@ -3,8 +3,8 @@
 
 #include <cctype>
 
-#include "hulk/error.hpp"
-#include "hulk/hexmesh.hpp"
+#include "hulk/common/error.hpp"
+#include "hulk/hexmesh/hexmesh.hpp"
 #include "mesh_common.hpp"
 
 namespace hulk::io {

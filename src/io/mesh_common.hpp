@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "hulk/hexmesh.hpp"
+#include "hulk/hexmesh/hexmesh.hpp"
 
 namespace hulk::io::detail {
 

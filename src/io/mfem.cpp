@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <unordered_map>
 
-#include "hulk/error.hpp"
-#include "hulk/hexmesh.hpp"
+#include "hulk/common/error.hpp"
+#include "hulk/hexmesh/hexmesh.hpp"
 #include "mesh_common.hpp"
 
 namespace hulk::io {

@@ -1,8 +1,8 @@
 // PFLOTRAN explicit unstructured grid writer (see pflotran.hpp).
 #include "hulk/io/pflotran.hpp"
 
-#include "hulk/error.hpp"
-#include "hulk/hexmesh.hpp"
+#include "hulk/common/error.hpp"
+#include "hulk/hexmesh/hexmesh.hpp"
 #include "mesh_common.hpp"
 
 namespace hulk::io {

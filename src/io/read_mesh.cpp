@@ -10,7 +10,7 @@
 #include <cstring>
 #include <fstream>
 
-#include "hulk/error.hpp"
+#include "hulk/common/error.hpp"
 #include "read_mesh_common.hpp"
 
 namespace hulk::io {

@@ -6,7 +6,7 @@
 #include <map>
 #include <sstream>
 
-#include "hulk/error.hpp"
+#include "hulk/common/error.hpp"
 #include "hulk/io/read_mesh.hpp"
 #include "read_mesh_common.hpp"
 

@@ -10,7 +10,7 @@
 #include <cstring>
 #include <map>
 
-#include "hulk/error.hpp"
+#include "hulk/common/error.hpp"
 #include "hulk/io/read_mesh.hpp"
 #include "read_mesh_common.hpp"
 

@@ -6,8 +6,8 @@
 #include <map>
 #include <set>
 
-#include "hulk/error.hpp"
-#include "hulk/hexmesh.hpp"
+#include "hulk/common/error.hpp"
+#include "hulk/hexmesh/hexmesh.hpp"
 
 namespace hulk::io {
 

@@ -6,7 +6,7 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "hulk/hexmesh.hpp"
+#include "hulk/hexmesh/hexmesh.hpp"
 
 namespace hulk::io {
 

@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "hulk/hexmesh.hpp"
+#include "hulk/hexmesh/hexmesh.hpp"
 
 namespace hulk::io {
 

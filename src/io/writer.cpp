@@ -10,7 +10,7 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "hulk/error.hpp"
+#include "hulk/common/error.hpp"
 #include "hulk/io/exodus.hpp"
 #include "hulk/io/gmsh.hpp"
 #include "hulk/io/grdecl.hpp"

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "hulk/geometry.hpp"
+#include "hulk/common/geometry.hpp"
 
 namespace hulk::io {
 

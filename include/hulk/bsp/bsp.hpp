@@ -1,0 +1,96 @@
+// Exact auto-partition BSP tree of one closed, outward-oriented solid: side(point) is decided by
+// exact predicates on the input doubles only (split vertices stay implicit, never rounded).
+// The hulk_fast library (hulk-fast) builds the same code with the inexact kernel instead:
+// rounded predicates and split vertices, so its answers may differ near the surface.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "hulk/common/geometry.hpp"
+#include "hulk/stl/stl.hpp"
+
+namespace hulk {
+
+enum class Side { Outside, Inside, OnBoundary };
+
+// Hybrid: free axis-aligned median splits while a node holds many fragments, then best-of-k
+// auto-partition. Input: the paper's procedure (splitters in input order). Random: random order.
+// All orders give identical side() answers; they differ in build time and query cost.
+enum class BspOrder { Hybrid, Random, Input };
+
+struct BspOptions {
+  BspOrder order = BspOrder::Hybrid;
+  unsigned seed = 1;
+  std::size_t free_split_threshold = 24;  // hybrid: free splits while a node holds more fragments
+  int candidates = 8;                     // hybrid: random splitter candidates scored per node
+};
+
+struct BspStats {
+  std::size_t triangles = 0;        // non-degenerate input triangles used
+  std::size_t dropped_degenerate = 0;
+  std::size_t plane_classes = 0;    // groups of edge-adjacent, exactly coplanar triangles
+  std::size_t nodes = 0;            // inner nodes (triangle and free splits)
+  std::size_t leaves = 0;
+  std::size_t free_splits = 0;      // inner nodes with an axis-aligned plane
+  std::size_t split_fragments = 0;  // fragments cut in two by a plane
+  std::size_t split_vertices = 0;   // implicit vertices created by cuts
+  std::size_t max_depth = 0;
+  double mean_leaf_depth = 0;
+  std::size_t exact_fallbacks = 0;  // build-time predicates the floating-point filter could not decide
+  double build_seconds = 0;
+  std::size_t memory_bytes = 0;     // retained by the tree (20-byte nodes + the points they use)
+  std::size_t peak_transient_bytes = 0;  // build high-water mark beyond the input soup
+};
+
+class BspTree {
+ public:
+  BspTree();
+  ~BspTree();
+  BspTree(BspTree&&) noexcept;
+  BspTree& operator=(BspTree&&) noexcept;
+
+  // `solid` must be closed and outward oriented (repair first). Degenerate (zero-area)
+  // triangles are ignored. The tree keeps its own copy of the geometry.
+  static BspTree build(const TriangleSoup& solid, const BspOptions& options = {});
+
+  // Exact. Thread-safe (no mutable state).
+  Side side(Vec3 p) const;
+  const BspStats& stats() const;
+  // Bounding box of the triangles; side() is Outside for every point not in it (closed box).
+  const Box3& bounds() const;
+  // Number of tree nodes side(p) evaluates (for benchmarks).
+  std::size_t query_nodes_visited(Vec3 p) const;
+
+ struct Impl;  // defined inside the module only
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+// The predicate kernel this library was built with: "exact" (hulk, hulk-robust) or "inexact"
+// (hulk_fast, hulk-fast: plain double predicates and rounded split vertices, for comparison).
+const char* kernel_name();
+
+// "hybrid" | "random" | "input"; throws InputError otherwise.
+BspOrder parse_bsp_order(const std::string& name);
+const char* to_string(BspOrder order);
+const char* to_string(Side side);
+
+// Exact predicates on implicit points, exposed for tests. Signs follow CGAL::orientation:
+// +1 when the point lies on the positive side of plane (q0,q1,q2) (where (q1-q0)x(q2-q0) points).
+namespace bsp_detail {
+struct Plane3 {
+  Vec3 a, b, c;
+};
+// Sign of the point where line (a,b) meets plane p (a, b strictly on opposite sides of p).
+int side_of_edge_plane_point(Vec3 a, Vec3 b, const Plane3& p, const Plane3& q);
+// Sign of the common point of three planes f, p1, p2 (independent) w.r.t. plane q.
+int side_of_three_plane_point(const Plane3& f, const Plane3& p1, const Plane3& p2,
+                              const Plane3& q);
+// Exact orientation of an input point.
+int orientation(Vec3 a, Vec3 b, Vec3 c, Vec3 p);
+}  // namespace bsp_detail
+
+}  // namespace hulk

@@ -1,0 +1,114 @@
+// The model: solids in priority order with material ids and names, the domain box, and the
+// material lookup (first containing solid wins; solids are closed sets).
+#pragma once
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hulk/bsp/bsp.hpp"
+#include "hulk/distance/distance.hpp"
+#include "hulk/common/geometry.hpp"
+#include "hulk/repair/repair.hpp"
+#include "hulk/model/solid_spec.hpp"
+#include "hulk/stl/stl.hpp"
+
+namespace hulk {
+
+// One closed surface of a solid (one file): its own BSP tree, because the parts of one formation
+// may touch (blocks across a fault whose throw is less than the layer thickness), and a BSP over
+// touching shells would take IN/OUT from faces that are interior to the union.
+struct SolidPart {
+  TriangleSoup soup;
+  Box3 bbox;
+  std::unique_ptr<BspTree> bsp;
+  std::unique_ptr<SurfaceIndex> surface;
+};
+
+struct Solid {
+  std::string name;
+  int material = 0;
+  std::vector<SolidPart> parts;
+  Box3 bbox;
+  double volume = 0;  // stated by the manifest, else the divergence-theorem volume of the parts
+  std::size_t triangles() const;
+  std::optional<RepairReport> repair;  // what the pre-pass changed (when it ran)
+};
+
+// A solid given in memory: its parts (closed surfaces) and material.
+struct SolidInput {
+  std::string name;
+  int material = -1;  // -1: position 1..n
+  std::vector<TriangleSoup> parts;
+};
+
+struct Classification {
+  int material = 0;    // background material when no solid contains the point
+  int solid = -1;      // index of the winning solid, -1 for none
+  Side where = Side::Outside;  // Inside or OnBoundary of the winning solid
+};
+
+struct ModelOptions {
+  BspOptions bsp;
+  bool build_surfaces = true;  // AABB trees (mesher needs them, classify does not)
+  unsigned threads = 1;        // solids are built in parallel
+  // The repair pre-pass (issue 6) before building: on by default. Off, the solids are still
+  // validated (closed, 2-manifold, consistently outward oriented) and refused otherwise, since
+  // a BSP tree of an open surface answers nonsense.
+  bool repair = true;
+  RepairOptions repair_options;
+};
+
+class Model {
+ public:
+  // Reads every solid's files (one part per file), builds the BSP (and AABB) trees. Parts must
+  // be closed.
+  static Model load(const ModelSpec& spec, const ModelOptions& options = {});
+  // Takes solids already in memory (tests, repair pass).
+  static Model from_solids(std::vector<SolidInput> solids, const ModelOptions& options = {}, int background = 0);
+  // One part per solid, materials by position unless given.
+  static Model from_soups(std::vector<TriangleSoup> soups, std::vector<int> materials = {},
+                          const ModelOptions& options = {}, int background = 0);
+
+  Classification classify(Vec3 p) const;
+  int material_at(Vec3 p) const { return classify(p).material; }
+
+  // Exact: some triangle of a solid with this material (any solid for the background) lies
+  // within sqrt(eps_squared) of p.
+  bool surface_within(int material, Vec3 p, double eps_squared) const;
+  // Exact: some triangle of any solid meets the closed box.
+  bool surface_meets(const Box3& box) const;
+  // Approximate distance from p to the surface of the solids of `material` (of every solid for
+  // the background). For solids that do not overlap this is the distance to the nearest surface
+  // of any solid, since a nearer one would have to cut into the cell's own solid.
+  double surface_distance(int material, Vec3 p) const;
+  // The same for a sequence of nearby queries: `hints` (one per part, in solid/part order,
+  // empty on the first call) carries the previous closest points between calls.
+  double surface_distance(int material, Vec3 p, std::vector<std::optional<Vec3>>& hints) const;
+
+  const std::vector<Solid>& solids() const { return solids_; }
+  const Box3& box() const { return box_; }
+  void set_box(const Box3& b) { box_ = b; }
+  int background() const { return background_; }
+  // Material ids in ascending order with their names (first solid of that id; "background").
+  const std::map<int, std::string>& material_names() const { return names_; }
+  // Exact volume per material (sum over its solids).
+  std::map<int, double> material_volumes() const;
+
+ private:
+  void finish(const ModelOptions& options);
+  std::vector<Solid> solids_;
+  Box3 box_;
+  int background_ = 0;
+  std::map<int, std::string> names_;
+};
+
+struct GeneratedModel;
+// A generated model (tests, benchmarks) as a Model: its solids, parts, materials and box.
+Model model_of(const GeneratedModel& g, const ModelOptions& options = {});
+
+// Divergence-theorem volume of a closed, oriented soup (compensated summation, centred).
+double soup_volume(const TriangleSoup& soup);
+
+}  // namespace hulk

@@ -1,0 +1,171 @@
+// BSP queries: exact side of a point, with both-sides descent for points in a node's plane.
+#include <cstring>
+#include <string>
+
+#include "bsp_internal.hpp"
+#include "hulk/common/error.hpp"
+
+namespace hulk {
+using namespace bspi;
+
+BspTree::BspTree() : impl_(std::make_unique<Impl>()) {}
+BspTree::~BspTree() = default;
+BspTree::BspTree(BspTree&&) noexcept = default;
+BspTree& BspTree::operator=(BspTree&&) noexcept = default;
+
+const BspStats& BspTree::stats() const { return impl_->stats; }
+const Box3& BspTree::bounds() const { return impl_->box; }
+
+void BspTree::Impl::finalize() {
+  std::vector<std::uint32_t> remap(points.size(), kLeafIn);
+  qnodes.resize(nodes.size());
+  qpoints.clear();
+  auto axis_node = [](QNode& q, int axis, bool neg, double value) {
+    q.w[0] = kAxisTag | static_cast<std::uint32_t>(axis) | (neg ? 4u : 0u);
+    std::memcpy(&q.w[1], &value, sizeof value);
+  };
+  box = Box3{};
+  for (const Tri& t : tris)
+    for (auto v : t) box.add(points[v]);
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const Node& n = nodes[i];
+    QNode& q = qnodes[i];
+    q.w[3] = n.front;
+    q.w[4] = n.back;
+    if (n.plane & kFreeBit) {
+      const FreePlane& f = free_planes[n.plane & ~kFreeBit];
+      axis_node(q, f.axis, false, f.value);
+      continue;
+    }
+    const Tri& t = tris[n.plane];
+    std::int8_t code = shape[n.plane];
+    if (code >= 0) {
+      axis_node(q, code & 3, (code & 4) != 0, points[t[0]][code & 3]);
+      continue;
+    }
+    for (int k = 0; k < 3; ++k) {
+      std::uint32_t& r = remap[t[k]];
+      if (r == kLeafIn) {
+        r = static_cast<std::uint32_t>(qpoints.size());
+        qpoints.push_back(points[t[k]]);
+      }
+      q.w[k] = r;
+    }
+  }
+  std::vector<Vec3>().swap(points);
+  std::vector<Tri>().swap(tris);
+  std::vector<std::int8_t>().swap(shape);
+  std::vector<Node>().swap(nodes);
+  std::vector<FreePlane>().swap(free_planes);
+  qpoints.shrink_to_fit();
+  stats.memory_bytes = qnodes.size() * sizeof(QNode) + qpoints.size() * sizeof(Vec3);
+}
+
+int BspTree::Impl::node_side(const QNode& n, Vec3 p) const {
+  if (n.w[0] & kAxisTag) {
+    double c;
+    std::memcpy(&c, &n.w[1], sizeof c);
+    double v = p[static_cast<int>(n.w[0] & 3u)];
+    int s = v > c ? 1 : (v < c ? -1 : 0);
+    return (n.w[0] & 4u) ? -s : s;
+  }
+  std::size_t fb = 0;
+  return orient3d(qpoints[n.w[0]], qpoints[n.w[1]], qpoints[n.w[2]], p, fb);
+}
+
+namespace {
+// Pending back links of nodes whose plane holds the query point.
+class LinkStack {
+ public:
+  void push(std::uint32_t v) {
+    if (n_ < kSmall)
+      small_[n_++] = v;
+    else
+      big_.push_back(v);
+  }
+  bool pop(std::uint32_t& v) {
+    if (!big_.empty()) {
+      v = big_.back();
+      big_.pop_back();
+      return true;
+    }
+    if (n_ == 0) return false;
+    v = small_[--n_];
+    return true;
+  }
+
+ private:
+  static constexpr int kSmall = 64;
+  std::uint32_t small_[kSmall];
+  int n_ = 0;
+  std::vector<std::uint32_t> big_;
+};
+
+// Visits every leaf whose closed cell holds p; the answer is the union of their labels.
+template <class OnNode>
+Side descend(const BspTree::Impl& d, Vec3 p, OnNode&& on_node) {
+  LinkStack stack;
+  bool in = false, out = false;
+  if (!d.box.contains(p)) return Side::Outside;
+  std::uint32_t link = d.root;
+  for (;;) {
+    while (link < kLeafOut) {
+      const BspTree::Impl::QNode& n = d.qnodes[link];
+      // The next record is needed after the plane test: start both loads now.
+      if (n.w[3] < kLeafOut) __builtin_prefetch(&d.qnodes[n.w[3]]);
+      if (n.w[4] < kLeafOut) __builtin_prefetch(&d.qnodes[n.w[4]]);
+      on_node();
+      int s = d.node_side(n, p);
+      if (s > 0) {
+        link = n.w[3];
+      } else if (s < 0) {
+        link = n.w[4];
+      } else {
+        stack.push(n.w[4]);
+        link = n.w[3];
+      }
+    }
+    (link == kLeafIn ? in : out) = true;
+    if (in && out) return Side::OnBoundary;
+    if (!stack.pop(link)) break;
+  }
+  return in ? Side::Inside : Side::Outside;
+}
+}  // namespace
+
+Side BspTree::side(Vec3 p) const {
+  return descend(*impl_, p, [] {});
+}
+
+std::size_t BspTree::query_nodes_visited(Vec3 p) const {
+  std::size_t n = 0;
+  descend(*impl_, p, [&] { ++n; });
+  return n;
+}
+
+BspOrder parse_bsp_order(const std::string& name) {
+  if (name == "hybrid") return BspOrder::Hybrid;
+  if (name == "random") return BspOrder::Random;
+  if (name == "input") return BspOrder::Input;
+  throw InputError("unknown BSP order '" + name + "' (expected hybrid, random or input)");
+}
+
+const char* to_string(BspOrder order) {
+  switch (order) {
+    case BspOrder::Hybrid: return "hybrid";
+    case BspOrder::Random: return "random";
+    case BspOrder::Input: return "input";
+  }
+  return "?";
+}
+
+const char* to_string(Side side) {
+  switch (side) {
+    case Side::Outside: return "outside";
+    case Side::Inside: return "inside";
+    case Side::OnBoundary: return "boundary";
+  }
+  return "?";
+}
+
+}  // namespace hulk

@@ -1,0 +1,91 @@
+// Internal pieces of the check module shared by src/check_*.cpp (plain types only, no CGAL).
+#pragma once
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "hulk/check/check.hpp"
+
+namespace hulk::detail {
+
+constexpr std::uint32_t kNone = 0xffffffffu;
+
+// A soup re-indexed on exact coordinates, with per-triangle flags the later stages need.
+struct Prepared {
+  std::vector<Vec3> points;              // distinct points, sorted by (x, y, z)
+  std::vector<Tri> tris;                 // indices into points, same order as the input
+  std::vector<std::uint8_t> degenerate;  // repeated vertex or collinear
+  std::vector<std::uint8_t> skip;        // degenerate or a later duplicate: not intersected
+  std::vector<std::uint32_t> shell;      // shell id, kNone for triangles with a repeated vertex
+  std::size_t shells = 0;
+};
+
+// Welds, finds degenerate/duplicate triangles and the edge/vertex topology, fills `out`.
+void analyze_topology(const TriangleSoup& soup, const CheckOptions& opt, Prepared& prep,
+                      SolidCheck& out);
+
+// check_solid on one surface (no splitting into parts).
+SolidCheck check_part(const TriangleSoup& soup, const CheckOptions& opt);
+
+// The files of a multi-file solid as separate parts, when each file is a closed surface on its
+// own; empty otherwise (one file, or files that are patches of one surface).
+struct Part {
+  TriangleSoup soup;               // re-indexed on the points it uses
+  std::vector<std::uint32_t> tri;  // index in the whole soup of each part triangle
+};
+std::vector<Part> split_parts(const TriangleSoup& soup);
+
+// Pairs of non-skipped triangles that intersect beyond the vertices/edge they share.
+struct PairList {
+  std::size_t count = 0;
+  std::vector<std::array<std::size_t, 2>> smallest;  // ascending (i < j)
+};
+PairList find_self_intersections(const Prepared& prep, std::size_t examples, unsigned threads);
+
+// Calls f(thread, i, j), i < j, once for every pair of boxes that meet (closed boxes); with a
+// non-empty `group`, only for pairs in different groups. f runs on up to `threads` threads.
+void for_box_pairs(const std::vector<Box3>& boxes, const std::vector<std::uint8_t>& group,
+                   unsigned threads, const std::function<void(unsigned, std::uint32_t, std::uint32_t)>& f);
+
+// Signed volume of every shell and of the whole soup (divergence theorem); signs are exact.
+struct Volumes {
+  double total = 0;
+  int total_sign = 0;
+  std::vector<double> shell;
+  std::vector<int> shell_sign;
+};
+Volumes exact_volumes(const Prepared& prep);
+
+// Exact point-in-closed-surface test on a subset of a soup's triangles (all if empty).
+class InsideTester {
+ public:
+  InsideTester(const std::vector<Vec3>& points, const std::vector<Tri>& tris,
+               const std::vector<std::uint32_t>& subset);
+  ~InsideTester();
+  InsideTester(const InsideTester&) = delete;
+  InsideTester& operator=(const InsideTester&) = delete;
+  bool ok() const;       // the triangles formed a polygon mesh the test accepts
+  int side(Vec3 p) const;  // +1 strictly inside, 0 on the surface, -1 strictly outside
+  const Box3& bbox() const { return box_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  Box3 box_;
+};
+
+// Keeps the k smallest values seen (deterministic examples whatever the enumeration order).
+template <class T>
+void keep_smallest(std::vector<T>& v, const T& x, std::size_t k) {
+  if (k == 0) return;
+  if (v.size() == k && !(x < v.back())) return;
+  auto it = std::lower_bound(v.begin(), v.end(), x);
+  if (it != v.end() && *it == x) return;
+  v.insert(it, x);
+  if (v.size() > k) v.pop_back();
+}
+
+}  // namespace hulk::detail

@@ -1,0 +1,68 @@
+// Internals shared by compare and digest: cells as integer lattice boxes, Morton keys, sorting.
+#pragma once
+#include <algorithm>
+#include <cstdint>
+#include <thread>
+#include <vector>
+
+#include "hulk/compare/compare.hpp"
+
+namespace hulk::detail {
+
+struct LatticeCell {
+  std::uint32_t x = 0, y = 0, z = 0;     // low corner in lattice units
+  std::uint32_t sx = 0, sy = 0, sz = 0;  // size in lattice units
+  std::int32_t material = 0;
+  std::uint32_t index = 0;               // position in the source CellBoxes
+};
+
+// Lattice coordinates of every cell (L must fit the cells: find_lattice(...).ok).
+std::vector<LatticeCell> lattice_cells(const CellBoxes& s, const Lattice& L, unsigned threads);
+
+using u128 = unsigned __int128;
+
+// Morton code of a lattice point: bit i of x, y, z at bits 3i, 3i+1, 3i+2 (z most significant,
+// the forest's order).
+inline std::uint64_t spread3(std::uint32_t v) {
+  // 21 bits -> every third bit of 63.
+  std::uint64_t x = v & 0x1fffff;
+  x = (x | x << 32) & 0x1f00000000ffffULL;
+  x = (x | x << 16) & 0x1f0000ff0000ffULL;
+  x = (x | x << 8) & 0x100f00f00f00f00fULL;
+  x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+  x = (x | x << 2) & 0x1249249249249249ULL;
+  return x;
+}
+inline u128 morton(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+  const u128 lo = spread3(x) | spread3(y) << 1 | spread3(z) << 2;
+  const u128 hi = spread3(x >> 21) | spread3(y >> 21) << 1 | spread3(z >> 21) << 2;
+  return lo | hi << 63;
+}
+
+// Sort with two threads (halves sorted apart, then merged): std::sort is the bottleneck on
+// shuffled 10-million-cell inputs.
+template <class T, class Less>
+void parallel_sort(std::vector<T>& v, unsigned threads, Less less) {
+  if (std::is_sorted(v.begin(), v.end(), less)) return;
+  if (threads < 2 || v.size() < 100000) {
+    std::sort(v.begin(), v.end(), less);
+    return;
+  }
+  auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::thread t([&] { std::sort(v.begin(), mid, less); });
+  std::sort(mid, v.end(), less);
+  t.join();
+  std::inplace_merge(v.begin(), mid, v.end(), less);
+}
+
+// Lexicographic order of (lo corner, size): the canonical cell order of digests.
+inline bool corner_less(const LatticeCell& a, const LatticeCell& b) {
+  if (a.x != b.x) return a.x < b.x;
+  if (a.y != b.y) return a.y < b.y;
+  if (a.z != b.z) return a.z < b.z;
+  if (a.sx != b.sx) return a.sx < b.sx;
+  if (a.sy != b.sy) return a.sy < b.sy;
+  return a.sz < b.sz;
+}
+
+}  // namespace hulk::detail

@@ -1,0 +1,254 @@
+// AABB tree over a solid's triangles, storing only triangle indices (4 bytes a primitive) and
+// building Triangle_3 on demand, so a 12-million-triangle model does not hold a second copy.
+#include "hulk/distance/distance.hpp"
+
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#ifdef HULK_INEXACT
+#include <CGAL/Simple_cartesian.h>
+#else
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Mpzf.h>
+#endif
+
+#include <cmath>
+
+#include "common/running_error.hpp"
+
+namespace hulk {
+namespace {
+
+// A kernel translation unit. Exact (hulk-robust): Epick, whose predicates (sphere and box
+// against triangle) are filtered and exact. HULK_INEXACT (hulk-fast): the same tests evaluated
+// in plain doubles (rounded squared distance <= eps^2, rounded box-triangle separation tests).
+// The eps test is ours (triangle_within below) in both kernels.
+#ifdef HULK_INEXACT
+using K = CGAL::Simple_cartesian<double>;
+#else
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+#endif
+
+struct IdIterator;
+
+struct TrianglePrimitive {
+  using Id = std::uint32_t;
+  using Point = K::Point_3;
+  using Datum = K::Triangle_3;
+  using Shared_data = const TriangleSoup*;
+
+  Id index = 0;
+  TrianglePrimitive() = default;
+  TrianglePrimitive(IdIterator it, Shared_data);
+  Id id() const { return index; }
+  static Point point(const TriangleSoup* s, std::uint32_t v) {
+    const Vec3& p = s->points[v];
+    return {p.x, p.y, p.z};
+  }
+  Datum datum(Shared_data s) const {
+    const Tri& t = s->triangles[index];
+    return {point(s, t[0]), point(s, t[1]), point(s, t[2])};
+  }
+  Point reference_point(Shared_data s) const { return point(s, s->triangles[index][0]); }
+  static Shared_data construct_shared_data(const TriangleSoup* s) { return s; }
+};
+
+using Traits = CGAL::AABB_traits<K, TrianglePrimitive>;
+using Tree = CGAL::AABB_tree<Traits>;
+
+struct IdIterator {
+  using iterator_category = std::forward_iterator_tag;
+  using value_type = std::uint32_t;
+  using difference_type = std::ptrdiff_t;
+  using pointer = const std::uint32_t*;
+  using reference = std::uint32_t;
+  std::uint32_t i;
+  std::uint32_t operator*() const { return i; }
+  IdIterator& operator++() {
+    ++i;
+    return *this;
+  }
+  IdIterator operator++(int) { return {i++}; }
+  bool operator==(const IdIterator& o) const { return i == o.i; }
+  bool operator!=(const IdIterator& o) const { return i != o.i; }
+};
+
+TrianglePrimitive::TrianglePrimitive(IdIterator it, Shared_data) : index(*it) {}
+
+// "Triangle abc has a point within sqrt(r2) of p" (closed ball). The closest point of the
+// triangle is a vertex, a point inside an edge or a point inside the face, so the answer is the
+// disjunction of
+//   (i)   r2 - |p - v|^2 >= 0 for a vertex v;
+//   (ii)  for an edge x->y (e = y - x != 0, w = p - x): w.e >= 0, e.e - w.e >= 0 and
+//         r2 (e.e) - ((w.w)(e.e) - (w.e)^2) >= 0   (p's foot on the segment, near enough);
+//   (iii) n = (b - a) x (c - a) != 0, for every edge x->y: -((y - x) x n) . (p - x) >= 0 (the
+//         foot inside the face) and r2 (n.n) - (n . (p - a))^2 >= 0:
+// polynomials in the input doubles, no division. The last condition of (iii) is necessary for
+// all three (the plane is nearer than any point of the triangle), so it goes first, as a quick
+// rejection. Evaluated with running error bounds (FD:
+// 1 yes, 0 no, 2 undecided), and where those leave it open, exactly with Mpzf.
+// (CGAL's do_intersect(Sphere_3, Triangle_3) is not this test: it asks whether the triangle
+// meets the sphere's surface, and is false for a triangle strictly inside the ball.)
+#ifndef HULK_INEXACT
+template <class T>
+struct TV {
+  T x, y, z;
+};
+template <class T>
+TV<T> tsub(Vec3 p, Vec3 q) {
+  return {T(p.x) - T(q.x), T(p.y) - T(q.y), T(p.z) - T(q.z)};
+}
+template <class T>
+TV<T> tsub(const TV<T>& u, const TV<T>& v) {
+  return {u.x - v.x, u.y - v.y, u.z - v.z};
+}
+template <class T>
+T tdot(const TV<T>& u, const TV<T>& v) {
+  return u.x * v.x + u.y * v.y + u.z * v.z;
+}
+template <class T>
+TV<T> tcross(const TV<T>& u, const TV<T>& v) {
+  return {u.y * v.z - u.z * v.y, u.z * v.x - u.x * v.z, u.x * v.y - u.y * v.x};
+}
+// "x >= 0": 1 true, 0 false, 2 undecided.
+inline int nonneg(const detail::FD& x) {
+  int s = detail::sign_of(x);
+  return s == 2 ? 2 : (s > 0 ? 1 : 0);
+}
+inline int nonneg(const CGAL::Mpzf& x) { return x.sign() >= 0 ? 1 : 0; }
+// "x > 0".
+inline int positive(const detail::FD& x) {
+  int s = detail::sign_of(x);
+  return s == 2 ? 2 : (s > 0 ? 1 : 0);
+}
+inline int positive(const CGAL::Mpzf& x) { return x.sign() > 0 ? 1 : 0; }
+
+// Three-valued conjunction.
+struct All {
+  int state = 1;  // 1 all true so far, 0 some false, 2 none false but some undecided
+  void add(int c) {
+    if (state == 0) return;
+    if (c == 0) state = 0;
+    else if (c == 2) state = 2;
+  }
+};
+
+template <class T>
+int within_eval(Vec3 p, double r2, Vec3 a, Vec3 b, Vec3 c) {
+  const T R(r2);
+  const TV<T> w[3] = {tsub<T>(p, a), tsub<T>(p, b), tsub<T>(p, c)};
+  const TV<T> e[3] = {tsub<T>(b, a), tsub<T>(c, b), tsub<T>(a, c)};
+  const TV<T> n = tcross(e[0], tsub<T>(c, a));
+  const T h = tdot(n, w[0]);
+  const T plane = R * tdot(n, n) - h * h;  // >= 0: the plane is within reach
+  const int plane_near = nonneg(plane);
+  if (plane_near == 0) return 0;  // the most common answer for the tree's candidates
+  bool open = false;
+  for (const TV<T>& v : w) {  // (i)
+    int k = nonneg(R - tdot(v, v));
+    if (k == 1) return 1;
+    open |= k == 2;
+  }
+  for (int k = 0; k < 3; ++k) {  // (ii)
+    T t = tdot(w[k], e[k]), ee = tdot(e[k], e[k]);
+    All all;
+    all.add(positive(ee));  // a zero-length edge is a vertex: (i) said it
+    all.add(nonneg(t));
+    all.add(nonneg(ee - t));
+    if (all.state != 0) all.add(nonneg(R * ee - (tdot(w[k], w[k]) * ee - t * t)));
+    if (all.state == 1) return 1;
+    open |= all.state == 2;
+  }
+  {  // (iii)
+    All all;
+    all.add(plane_near);
+    all.add(positive(tdot(n, n)));  // a degenerate triangle has no face: (i), (ii) said it all
+    for (int k = 0; k < 3 && all.state != 0; ++k) all.add(nonneg(T(0.0) - tdot(tcross(e[k], n), w[k])));
+    if (all.state == 1) return 1;
+    open |= all.state == 2;
+  }
+  return open ? 2 : 0;
+}
+
+bool triangle_within(Vec3 p, double r2, Vec3 a, Vec3 b, Vec3 c) {
+  int s = within_eval<detail::FD>(p, r2, a, b, c);
+  if (s == 2) s = within_eval<CGAL::Mpzf>(p, r2, a, b, c);
+  return s == 1;
+}
+#else
+// Plain doubles: the rounded squared distance against eps^2.
+bool triangle_within(Vec3 p, double r2, Vec3 a, Vec3 b, Vec3 c) {
+  K::Triangle_3 t(K::Point_3(a.x, a.y, a.z), K::Point_3(b.x, b.y, b.z), K::Point_3(c.x, c.y, c.z));
+  return CGAL::squared_distance(K::Point_3(p.x, p.y, p.z), t) <= r2;
+}
+#endif
+
+// AABB traversal for within(): CGAL's node test (the closed ball against the node's box), then
+// triangle_within on the primitives, until one answers yes.
+class WithinTraversal {
+ public:
+  using Node = CGAL::AABB_node<Traits>;
+  WithinTraversal(const Traits& traits, const TriangleSoup* soup) : traits_(traits), soup_(soup) {}
+  bool go_further() const { return !found_; }
+  void intersection(const K::Sphere_3& q, const TrianglePrimitive& prim) {
+    const Tri& t = soup_->triangles[prim.index];
+    const K::Point_3& c = q.center();
+    if (triangle_within({c.x(), c.y(), c.z()}, q.squared_radius(), soup_->points[t[0]],
+                        soup_->points[t[1]], soup_->points[t[2]]))
+      found_ = true;
+  }
+  bool do_intersect(const K::Sphere_3& q, const Node& node) const {
+    return traits_.do_intersect_object()(q, node.bbox());
+  }
+  bool found() const { return found_; }
+
+ private:
+  const Traits& traits_;
+  const TriangleSoup* soup_;
+  bool found_ = false;
+};
+
+}  // namespace
+
+struct SurfaceIndex::Impl {
+  Tree tree;
+  const TriangleSoup* soup = nullptr;
+};
+
+SurfaceIndex::SurfaceIndex(const TriangleSoup& solid) : impl_(std::make_unique<Impl>()) {
+  auto n = static_cast<std::uint32_t>(solid.triangles.size());
+  impl_->soup = &solid;
+  impl_->tree.insert(IdIterator{0}, IdIterator{n}, &solid);
+  impl_->tree.build();
+  impl_->tree.accelerate_distance_queries();
+}
+
+SurfaceIndex::~SurfaceIndex() = default;
+SurfaceIndex::SurfaceIndex(SurfaceIndex&&) noexcept = default;
+SurfaceIndex& SurfaceIndex::operator=(SurfaceIndex&&) noexcept = default;
+
+bool SurfaceIndex::within(Vec3 p, double eps_squared) const {
+  if (!(eps_squared >= 0)) return false;
+  WithinTraversal traversal(impl_->tree.traits(), impl_->soup);
+  impl_->tree.traversal(K::Sphere_3(K::Point_3(p.x, p.y, p.z), eps_squared), traversal);
+  return traversal.found();
+}
+
+bool SurfaceIndex::meets(const Box3& b) const {
+  return impl_->tree.do_intersect(K::Iso_cuboid_3(b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z));
+}
+
+double SurfaceIndex::distance(Vec3 p) const {
+  return std::sqrt(CGAL::to_double(impl_->tree.squared_distance(K::Point_3(p.x, p.y, p.z))));
+}
+
+Vec3 SurfaceIndex::closest_point(Vec3 p, Vec3 hint) const {
+  K::Point_3 c = impl_->tree.closest_point(K::Point_3(p.x, p.y, p.z), K::Point_3(hint.x, hint.y, hint.z));
+  return {c.x(), c.y(), c.z()};
+}
+
+Vec3 SurfaceIndex::closest_point(Vec3 p) const {
+  K::Point_3 c = impl_->tree.closest_point(K::Point_3(p.x, p.y, p.z));
+  return {c.x(), c.y(), c.z()};
+}
+
+}  // namespace hulk

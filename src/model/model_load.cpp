@@ -1,0 +1,111 @@
+// Reading a model: each solid's files, the repair pre-pass (or validation), and the split into
+// parts when every file is a closed surface by itself.
+#include <atomic>
+#include <thread>
+
+#include "hulk/common/error.hpp"
+#include "hulk/model/model.hpp"
+
+namespace hulk {
+namespace {
+
+std::string files_of(const TriangleSoup& s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.files.size(); ++i) out += (i ? ", " : "") + s.files[i];
+  return out;
+}
+
+// Without repair, refuse what the BSP cannot take; the check decides part by part for solids
+// whose files are each closed, exactly as it does for `hulk-robust check`.
+std::size_t validate(const TriangleSoup& soup, unsigned threads) {
+  CheckOptions opt;
+  opt.self_intersections = false;
+  opt.part_overlaps = false;
+  opt.threads = threads;
+  SolidCheck c = check_solid(soup, opt);
+  std::vector<std::string> bad;
+  if (c.boundary_edges.any()) bad.push_back(std::to_string(c.boundary_edges.count) + " boundary edges (not closed)");
+  if (c.non_manifold_edges.any()) bad.push_back(std::to_string(c.non_manifold_edges.count) + " non-manifold edges");
+  if (c.non_manifold_vertices.any())
+    bad.push_back(std::to_string(c.non_manifold_vertices.count) + " non-manifold vertices");
+  if (c.inconsistent_edges.any())
+    bad.push_back(std::to_string(c.inconsistent_edges.count) + " edges with inconsistent orientation");
+  if (c.misoriented_shells.any()) bad.push_back(std::to_string(c.misoriented_shells.count) + " misoriented shells");
+  if (c.volume_sign <= 0) bad.push_back("enclosed volume is not positive (inward normals?)");
+  if (!bad.empty()) {
+    std::string msg = "solid '" + soup.name + "' (" + files_of(soup) + "): ";
+    for (std::size_t i = 0; i < bad.size(); ++i) msg += (i ? "; " : "") + bad[i];
+    throw ModelError(msg + " (run without --no-repair, or fix it with 'hulk-robust repair')");
+  }
+  return c.parts;
+}
+
+Solid load_solid(const SolidSpec& spec, const ModelOptions& options, unsigned threads) {
+  TriangleSoup soup = read_solid(spec.name, spec.files);
+  Solid solid;
+  solid.name = spec.name;
+  solid.material = spec.material;
+  std::size_t parts = 1;
+  if (options.repair) {
+    RepairOptions ro = options.repair_options;
+    ro.check.threads = threads;
+    ro.check.part_overlaps = false;
+    try {
+      solid.repair = repair_solid(soup, ro);
+    } catch (const RepairError& e) {
+      throw ModelError(std::string(e.what()) + " [" + files_of(soup) + "]; not meshed");
+    }
+    parts = solid.repair->parts;
+  } else {
+    parts = validate(soup, threads);
+  }
+  std::vector<TriangleSoup> pieces;
+  if (parts > 1) {
+    pieces = split_by_file(soup);
+  } else {
+    pieces.push_back(std::move(soup));
+  }
+  for (auto& piece : pieces) {
+    SolidPart part;
+    part.soup = std::move(piece);
+    solid.volume += soup_volume(part.soup);
+    solid.parts.push_back(std::move(part));
+  }
+  if (spec.volume) solid.volume = *spec.volume;
+  return solid;
+}
+
+}  // namespace
+
+Model Model::load(const ModelSpec& spec_in, const ModelOptions& options) {
+  ModelSpec spec = spec_in;
+  assign_materials(spec);
+  Model m;
+  m.background_ = spec.background_material;
+  // Solids load (and repair) independently: spread them over the workers, keep their order.
+  std::vector<Solid> solids(spec.solids.size());
+  std::vector<std::exception_ptr> errors(spec.solids.size());
+  unsigned workers = std::max(1u, std::min<unsigned>(options.threads, spec.solids.size()));
+  unsigned inner = std::max(1u, options.threads / workers);
+  std::atomic<std::size_t> next{0};
+  std::vector<std::thread> pool;
+  for (unsigned w = 0; w < workers; ++w)
+    pool.emplace_back([&] {
+      for (std::size_t i; (i = next++) < solids.size();) {
+        try {
+          solids[i] = load_solid(spec.solids[i], options, inner);
+        } catch (...) {
+          errors[i] = std::current_exception();
+        }
+      }
+    });
+  for (auto& t : pool) t.join();
+  for (auto& e : errors)  // the first failing solid in user order reports
+    if (e) std::rethrow_exception(e);
+  m.solids_ = std::move(solids);
+  m.finish(options);
+  if (spec.box) m.box_ = *spec.box;
+  return m;
+}
+
+}  // namespace hulk
