@@ -17,6 +17,9 @@ const char* kDescription =
     "  dike     one intrusion (lens with a narrow steep spike) in a box of host rock\n"
     "  basin    LAYERS folded formations tiling the box, shared interface vertices\n"
     "  faulted  the basin cut by an inclined normal fault; every formation has two parts\n"
+    "  thin     UTM coordinates, 40 x 16 x 4 km, formations 40-500 m thick (default 9)\n"
+    "  pinchout like thin, one formation thinning to zero mid-model (default 7)\n"
+    "  wedge    like thin, faulted, a growth wedge only in the hanging wall (default 9)\n"
     "Triangles vs resolution r (L layers, ny = round(3r/4)):\n"
     "  dike     4r^2 + 8r (r rounded up to even)   r=64: 16,896       r=1732: 12,013,152\n"
     "  basin    L(4 r ny + 4r + 4ny)               L=5 r=32: 16,480   r=893: 11,997,460\n"
@@ -28,25 +31,29 @@ const char* kDescription =
 int main(int argc, char** argv) {
   CLI::App app{kDescription, "hulk-gen"};
   std::string kind, dir;
-  int resolution = 0, layers = 5;
+  int resolution = 0, layers = 0;
   std::size_t target = 0;
   bool ascii = false, count_only = false;
-  app.add_option("kind", kind, "dike | basin | faulted")
+  app.add_option("kind", kind, "dike | basin | faulted | thin | pinchout | wedge")
       ->required()
-      ->check(CLI::IsMember({"dike", "basin", "faulted"}));
+      ->check(CLI::IsMember({"dike", "basin", "faulted", "thin", "pinchout", "wedge"}));
   app.add_option("-r,--resolution", resolution, "grid intervals along x (default: dike 64, basin 40, faulted 40)");
-  app.add_option("-l,--layers", layers, "formations of basin/faulted")->capture_default_str();
+  auto* layers_opt =
+      app.add_option("-l,--layers", layers, "formations (default: basin/faulted 5, thin/wedge 9, pinchout 7)");
   app.add_option("-t,--target-triangles", target, "choose the resolution nearest to this many triangles");
   app.add_flag("--ascii", ascii, "write ASCII STL (default binary)");
   app.add_flag("--count", count_only, "only print the resolution and its triangle count, write nothing");
   app.add_option("-o,--output", dir, "output directory (created)");
   CLI11_PARSE(app, argc, argv);
   try {
+    // 0 means "the kind's default" inside the library; a user who writes it gets the range.
+    if (layers_opt->count() > 0 && layers < 1)
+      throw hulk::InputError("layers " + std::to_string(layers) + " out of range 1..40");
     if (target > 0) {
       if (resolution > 0) throw hulk::InputError("give --resolution or --target-triangles, not both");
       resolution = hulk::resolution_for_triangles(kind, layers, target);
     }
-    if (resolution == 0) resolution = kind == "dike" ? 64 : 40;
+    if (resolution == 0) resolution = kind == "dike" ? 64 : hulk::is_geology_kind(kind) ? 48 : 40;
     std::size_t expected = hulk::generated_triangle_count(kind, layers, resolution);
     if (count_only) {
       std::printf("%s layers=%d resolution=%d triangles=%zu\n", kind.c_str(), layers, resolution, expected);

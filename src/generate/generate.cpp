@@ -14,7 +14,8 @@
 namespace hulk {
 namespace gen {
 
-TriangleSoup make_shell(const std::string& name, const Grid& bot, const Grid& top, Diagonal diag) {
+TriangleSoup make_shell(const std::string& name, const Grid& bot, const Grid& top, Diagonal diag,
+                        Pinch pinch) {
   if (bot.nc != top.nc || bot.nr != top.nr || bot.nc < 2 || bot.nr < 2)
     throw std::logic_error("make_shell: grids differ in shape");
   const int nc = bot.nc, nr = bot.nr;
@@ -27,7 +28,8 @@ TriangleSoup make_shell(const std::string& name, const Grid& bot, const Grid& to
   auto& tris = soup.triangles;
   tris.reserve(shell_triangles(nc, nr));
   auto B = [&](int i, int j) { return std::uint32_t(j) * nc + i; };
-  auto T = [&](int i, int j) { return np + std::uint32_t(j) * nc + i; };
+  const int pinched = pinch == Pinch::First ? 0 : pinch == Pinch::Last ? nc - 1 : -1;
+  auto T = [&](int i, int j) { return i == pinched ? B(i, j) : np + std::uint32_t(j) * nc + i; };
   // Union jack: quads in the (+,+) and (-,-) quadrants split towards those corners, the others
   // along the anti-diagonal, so no triangle straddles the grid's two diagonals.
   auto main_diag = [&](int i, int j) {
@@ -59,6 +61,7 @@ TriangleSoup make_shell(const std::string& name, const Grid& bot, const Grid& to
   cap(T, true);
   // A ladder between the bottom and top chains of one boundary side; counter-clockwise in
   // (along, up) unless flipped.
+  // On a pinched column b(k) == t(k): the quad's triangle with that repeated vertex is dropped.
   auto ladder = [&](auto b, auto t, int n, bool flip) {
     for (int k = 0; k + 1 < n; ++k) {
       Tri t1{b(k), b(k + 1), t(k + 1)}, t2{b(k), t(k + 1), t(k)};
@@ -66,14 +69,30 @@ TriangleSoup make_shell(const std::string& name, const Grid& bot, const Grid& to
         std::swap(t1[1], t1[2]);
         std::swap(t2[1], t2[2]);
       }
-      tris.push_back(t1);
-      tris.push_back(t2);
+      if (b(k + 1) != t(k + 1)) tris.push_back(t1);
+      if (b(k) != t(k)) tris.push_back(t2);
     }
   };
   ladder([&](int k) { return B(k, 0); }, [&](int k) { return T(k, 0); }, nc, false);
   ladder([&](int k) { return B(k, nr - 1); }, [&](int k) { return T(k, nr - 1); }, nc, true);
-  ladder([&](int k) { return B(0, k); }, [&](int k) { return T(0, k); }, nr, true);
-  ladder([&](int k) { return B(nc - 1, k); }, [&](int k) { return T(nc - 1, k); }, nr, false);
+  if (pinch != Pinch::First) ladder([&](int k) { return B(0, k); }, [&](int k) { return T(0, k); }, nr, true);
+  if (pinch != Pinch::Last)
+    ladder([&](int k) { return B(nc - 1, k); }, [&](int k) { return T(nc - 1, k); }, nr, false);
+  if (pinched >= 0) {  // drop the top points of the pinched column: no triangle uses them
+    std::vector<std::uint32_t> index(soup.points.size(), 0);
+    std::vector<Vec3> kept;
+    kept.reserve(soup.points.size() - nr);
+    for (std::uint32_t v = 0; v < soup.points.size(); ++v) {
+      bool unused = v >= np && (v - np) % std::uint32_t(nc) == std::uint32_t(pinched);
+      if (!unused) {
+        index[v] = static_cast<std::uint32_t>(kept.size());
+        kept.push_back(soup.points[v]);
+      }
+    }
+    for (Tri& t : tris)
+      for (auto& v : t) v = index[v];
+    soup.points = std::move(kept);
+  }
   soup.patch_names = {name};
   soup.file_of_patch = {0};
   soup.files = {name + ".stl"};
@@ -103,11 +122,14 @@ void check_stacked(const Grid& lower, const Grid& upper, const char* what) {
       throw std::logic_error(std::string("generator: surfaces touch in ") + what);
 }
 
-__int128 six_volume_units(const TriangleSoup& soup) {
-  // |coordinates| < 2^22 units: 32-bit lattice integers.
+__int128 six_volume_units(const TriangleSoup& soup, const Lattice& lat) {
+  // Lattice coordinates relative to the origin (a closed surface's volume does not depend on
+  // it): |units| < 2^24, so each 2x2 minor fits in 64 bits and the triple product in 128.
+  const double unit[3] = {lat.ux, lat.uy, lat.uz};
   std::vector<std::array<std::int32_t, 3>> p(soup.points.size());
   for (std::size_t i = 0; i < p.size(); ++i)
-    for (int c = 0; c < 3; ++c) p[i][c] = static_cast<std::int32_t>(std::lround(soup.points[i][c] * kUnitsPerMetre));
+    for (int c = 0; c < 3; ++c)
+      p[i][c] = static_cast<std::int32_t>(std::lround((soup.points[i][c] - lat.origin[c]) * unit[c]));
   __int128 sum = 0;
   for (const Tri& t : soup.triangles) {
     const auto& ai = p[t[0]];
@@ -123,7 +145,7 @@ __int128 six_volume_units(const TriangleSoup& soup) {
   return sum;
 }
 
-double volume_from_six_units(__int128 six) {
+double volume_from_six_units(__int128 six, const Lattice& lat) {
   bool neg = six < 0;
   unsigned __int128 mag = neg ? -static_cast<unsigned __int128>(six) : static_cast<unsigned __int128>(six);
   std::uint64_t words[2] = {std::uint64_t(mag), std::uint64_t(mag >> 64)};
@@ -136,7 +158,8 @@ double volume_from_six_units(__int128 six) {
   mpfr_init2(r, 53);
   mpfr_set_z(exact, z, MPFR_RNDN);      // exact: 128 bits fit in 160
   mpfr_div_ui(r, exact, 6, MPFR_RNDN);  // one correctly rounded operation
-  mpfr_mul_2si(r, r, -30, MPFR_RNDN);   // exact: units^3 -> m^3
+  long shift = std::lround(std::log2(lat.ux) + std::log2(lat.uy) + std::log2(lat.uz));
+  mpfr_mul_2si(r, r, -shift, MPFR_RNDN);  // exact: lattice units^3 -> m^3
   double v = mpfr_get_d(r, MPFR_RNDN);
   mpfr_clear(exact);
   mpfr_clear(r);
@@ -144,12 +167,13 @@ double volume_from_six_units(__int128 six) {
   return v;
 }
 
-void check_lattice_soup(const TriangleSoup& soup) {
+void check_lattice_soup(const TriangleSoup& soup, const Lattice& lat) {
+  const double unit[3] = {lat.ux, lat.uy, lat.uz};
   for (const Vec3& p : soup.points)
     for (int c = 0; c < 3; ++c) {
       double v = p[c];
-      double scaled = v * (c == 2 ? 512.0 : 1024.0);
-      if (!(std::abs(v) < kMaxAbsCoord) || scaled != std::nearbyint(scaled) ||
+      double scaled = (v - lat.origin[c]) * unit[c];
+      if (!(std::abs(v - lat.origin[c]) < lat.limit) || scaled != std::nearbyint(scaled) ||
           static_cast<double>(static_cast<float>(v)) != v)
         throw std::logic_error("generator: point off the float lattice in " + soup.name);
     }
@@ -160,17 +184,17 @@ void check_lattice_soup(const TriangleSoup& soup) {
   }
 }
 
-void finish_solid(GeneratedSolid& solid) {
+void finish_solid(GeneratedSolid& solid, const Lattice& lattice) {
   __int128 total = 0;
   solid.part_volumes.clear();
   for (const auto& part : solid.parts) {
-    check_lattice_soup(part.soup);
-    __int128 six = six_volume_units(part.soup);
+    check_lattice_soup(part.soup, lattice);
+    __int128 six = six_volume_units(part.soup, lattice);
     if (six <= 0) throw std::logic_error("generator: part not outward oriented: " + part.file);
-    solid.part_volumes.push_back(volume_from_six_units(six));
+    solid.part_volumes.push_back(volume_from_six_units(six, lattice));
     total += six;
   }
-  solid.volume = volume_from_six_units(total);
+  solid.volume = volume_from_six_units(total, lattice);
 }
 
 }  // namespace gen
@@ -183,10 +207,12 @@ std::size_t GeneratedModel::triangle_count() const {
 }
 
 GeneratedModel make_model(const std::string& kind, int layers, int resolution) {
+  if (is_geology_kind(kind)) return make_geology(kind, layers, resolution);
+  if (layers == 0) layers = 5;
   if (kind == "dike") return make_dike(resolution);
   if (kind == "basin") return make_basin(layers, resolution);
   if (kind == "faulted") return make_faulted(layers, resolution);
-  throw InputError("unknown model kind '" + kind + "' (dike, basin, faulted)");
+  throw InputError("unknown model kind '" + kind + "' (" + kModelKinds + ")");
 }
 
 namespace gen {
@@ -199,11 +225,13 @@ void check_arguments(int layers, int resolution) {
 }  // namespace gen
 
 std::size_t generated_triangle_count(const std::string& kind, int layers, int resolution) {
+  if (is_geology_kind(kind)) return gen::geology_triangles(kind, layers, resolution);
+  if (layers == 0) layers = 5;
   gen::check_arguments(layers, resolution);
   if (kind == "dike") return gen::dike_triangles(resolution);
   if (kind == "basin") return gen::layered_triangles(false, layers, resolution);
   if (kind == "faulted") return gen::layered_triangles(true, layers, resolution);
-  throw InputError("unknown model kind '" + kind + "' (dike, basin, faulted)");
+  throw InputError("unknown model kind '" + kind + "' (" + kModelKinds + ")");
 }
 
 int resolution_for_triangles(const std::string& kind, int layers, std::size_t target) {

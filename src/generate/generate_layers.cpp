@@ -1,4 +1,4 @@
-// Layered models: the folded basin and the basin cut by an inclined normal fault.
+// Layered models from a LayeredSpec: the sampling engine behind basin, faulted and the geology kinds.
 //
 // A block is a set of plan columns; every interface of the block is sampled at the same columns
 // and rows, so the formation between interfaces k and k+1 is one shell made by make_shell.
@@ -6,108 +6,77 @@
 // along y: vertical for the regular part, and near the fault a fan of lines through a pivot
 // outside the box whose last member is the fault plane itself. Fan columns never meet inside
 // the box, so each row stays strictly monotone in x for every interface (plan grids never fold),
-// and the fault column's points are exact on the lattice: z on 2^-9, x = px + (z - pz)/2.
+// and the fault column's points are exact on the lattice: x = px + (z - pz)/2 with z on the fan lattice.
 #include <cmath>
 #include <stdexcept>
 
 #include "generate_detail.hpp"
 
 namespace hulk {
+namespace gen {
+
+double LayeredSpec::west_pivot_z() const { return zmin - fan_depth; }
+double LayeredSpec::west_pivot_x() const { return fx + dip * (west_pivot_z() - fz); }
+double LayeredSpec::east_pivot_z() const { return zmax + fan_depth; }
+double LayeredSpec::east_pivot_x() const { return fx + dip * (east_pivot_z() - fz); }
+
 namespace {
 
-using gen::Grid;
-
-constexpr double kLx = 4000, kLy = 3000, kZmin = -2000, kZmax = 0, kH = kZmax - kZmin;
-constexpr double kPi = 3.14159265358979323846;
-// Fault: x = kFx + kDip * (z - kFz); the fans pivot kFanDepth below / above the box.
-constexpr double kFx = 2000, kFz = -1000, kDip = 0.5, kFanDepth = kH;
-constexpr double kWestPivotZ = kZmin - kFanDepth;                      // -4000
-constexpr double kWestPivotX = kFx + kDip * (kWestPivotZ - kFz);       // 500
-constexpr double kEastPivotZ = kZmax + kFanDepth;                      // 2000
-constexpr double kEastPivotX = kFx + kDip * (kEastPivotZ - kFz);       // 3500
-
 struct Column {
-  double px, pz, slope;  // x(z) = px + slope * (z - pz)
+  double px, pz, slope;  // x(z) = px + slope * (z - pz), local coordinates
   double x(double z) const { return px + slope * (z - pz); }
 };
 
-// The shared fold: a rotated dome (anticline) plus two wave trains, |F| <= 1.
-double fold(double x, double y) {
-  const double c = std::cos(0.44), s = std::sin(0.44);
-  double a = (x - 2300) * c + (y - 1400) * s, b = -(x - 2300) * s + (y - 1400) * c;
-  double dome = 2 * std::exp(-(a * a / (1400.0 * 1400.0) + b * b / (800.0 * 800.0))) - 1;
-  double waves = std::sin(2 * kPi * x / 1700 + 0.6) * std::cos(2 * kPi * y / 2300 - 0.4);
-  double third = std::sin(2 * kPi * (x + 1.6 * y) / 2900 + 1.1);
-  return 0.55 * dome + 0.30 * waves + 0.15 * third;
-}
-
-// Interface k (0 = bottom plane, layers = top plane). The reference stratigraphy has interface
-// k at depth k * dz plus a fold whose amplitude 0.15 H sin^2(pi k dz / H) vanishes at both box
-// planes; between neighbours it changes by at most 0.15 pi dz, the individual term by 0.08 dz, so
-// every reference formation keeps >= 0.45 of its nominal thickness. A block slipped `throw_`
-// down-dip is the reference translated by (-dip * throw_, 0, -throw_) (a rigid slip along the
-// fault); with throw_ = dz / 2 its thinned bottom formation keeps >= 0.1 dz (checked below).
-struct Stratigraphy {
-  int layers;
-  double throw_;
-  double reference(int k, double x, double y) const {
-    const double dz = kH / layers, amp = 0.15 * kH;
-    double s = std::sin(kPi * k / layers);
-    double own = 0.04 * dz * std::sin(2 * kPi * x / 1300 + 1.7 * k) * std::sin(2 * kPi * y / 900 + 0.9 * k);
-    return kZmin + k * dz + amp * s * s * fold(x, y) + own;
-  }
-  double z(int k, double x, double y) const {
-    if (k == 0) return kZmin;
-    if (k == layers) return kZmax;
-    return reference(k, x + kDip * throw_, y) - throw_;
-  }
-};
-
 struct Block {
-  std::string suffix;  // "" for the basin, "_west" / "_east"
+  int index;           // 0 = unfaulted or west (hanging wall), 1 = east
+  std::string suffix;  // "" for an unfaulted model, "_west" / "_east"
   std::vector<Column> cols;
-  Stratigraphy strat;
 };
 
-int rows_for(int resolution) { return std::max(2, static_cast<int>(std::lround(0.75 * resolution))); }
+int rows_for(const LayeredSpec& spec, int resolution) {
+  return std::max(2, static_cast<int>(std::lround(spec.rows_per_column * resolution)));
+}
 
 // Intervals of the regular and fan parts of the faulted blocks for a given resolution.
 struct FaultSplit {
   int regular, fan;
 };
-FaultSplit fault_split(int resolution) {
-  double h = kLx / resolution;
-  // The west fan spans kWestPivotX..fault, at most kDip * (kZmax - kWestPivotZ) wide (at z=0).
-  int fan = std::max(2, static_cast<int>(std::lround(kDip * (kZmax - kWestPivotZ) / h)));
-  int regular = std::max(1, static_cast<int>(std::lround(kWestPivotX / h)));
+FaultSplit fault_split(const LayeredSpec& spec, int resolution) {
+  double h = spec.lx / resolution;
+  // The west fan spans west_pivot_x..fault, at most dip * (zmax - west_pivot_z) wide (at zmax).
+  int fan = std::max(2, static_cast<int>(std::lround(spec.dip * (spec.zmax - spec.west_pivot_z()) / h)));
+  int regular = std::max(1, static_cast<int>(std::lround(spec.west_pivot_x() / h)));
   return {regular, fan};
 }
 
-std::vector<Block> make_blocks(bool faulted, int layers, int resolution) {
+std::vector<Block> make_blocks(const LayeredSpec& spec, int resolution) {
+  const Lattice& lat = spec.lattice;
   std::vector<Block> blocks;
-  if (!faulted) {
-    Block b{"", {}, {layers, 0.0}};
-    for (int i = 0; i <= resolution; ++i) b.cols.push_back({gen::snap_xy(kLx * i / resolution), 0, 0});
+  if (!spec.faulted) {
+    Block b{0, "", {}};
+    for (int i = 0; i <= resolution; ++i) b.cols.push_back({lat.snap_x(spec.lx * i / resolution), 0, 0});
     blocks.push_back(std::move(b));
     return blocks;
   }
-  auto [nreg, nfan] = fault_split(resolution);
-  const double throw_ = 0.5 * kH / layers;
-  Block w{"_west", {}, {layers, throw_}};
-  for (int i = 0; i < nreg; ++i) w.cols.push_back({gen::snap_xy(kWestPivotX * i / nreg), 0, 0});
-  for (int m = 0; m <= nfan; ++m) w.cols.push_back({kWestPivotX, kWestPivotZ, kDip * m / nfan});
-  Block e{"_east", {}, {layers, 0.0}};
-  for (int m = nfan; m >= 0; --m) e.cols.push_back({kEastPivotX, kEastPivotZ, kDip * m / nfan});
-  for (int i = 1; i <= nreg; ++i)
-    e.cols.push_back({gen::snap_xy(kEastPivotX + (kLx - kEastPivotX) * i / nreg), 0, 0});
+  auto [nreg, nfan] = fault_split(spec, resolution);
+  const double wx = spec.west_pivot_x(), wz = spec.west_pivot_z();
+  const double ex = spec.east_pivot_x(), ez = spec.east_pivot_z();
+  Block w{0, "_west", {}};
+  for (int i = 0; i < nreg; ++i) w.cols.push_back({lat.snap_x(wx * i / nreg), 0, 0});
+  for (int m = 0; m <= nfan; ++m) w.cols.push_back({wx, wz, spec.dip * m / nfan});
+  Block e{1, "_east", {}};
+  for (int m = nfan; m >= 0; --m) e.cols.push_back({ex, ez, spec.dip * m / nfan});
+  for (int i = 1; i <= nreg; ++i) e.cols.push_back({lat.snap_x(ex + (spec.lx - ex) * i / nreg), 0, 0});
   blocks.push_back(std::move(w));
   blocks.push_back(std::move(e));
   return blocks;
 }
 
-// Samples interface k of a block: on a fan column the point solves z = z_k(x(z), y) (a
-// contraction: |slope * dz/dx| <= 0.5 * ~1 < 1), then z is snapped and x recomputed from it.
-Grid sample(const Block& b, int k, const std::vector<double>& ys) {
+// Samples interface k of a block at the rows `ys` (local): on a fan column the point solves
+// z = z_k(x(z), y) (a contraction: |slope * dz/dx| <= 0.5 * ~1 < 1), then z is snapped and x
+// recomputed from it, so the fault column's points lie exactly on the fault plane.
+Grid sample(const LayeredSpec& spec, const Block& b, int k, const std::vector<double>& ys) {
+  const Lattice& lat = spec.lattice;
   Grid g;
   g.nc = static_cast<int>(b.cols.size());
   g.nr = static_cast<int>(ys.size());
@@ -117,69 +86,139 @@ Grid sample(const Block& b, int k, const std::vector<double>& ys) {
     for (int i = 0; i < g.nc; ++i) {
       const Column& c = b.cols[i];
       double z;
-      if (c.slope == 0) {
-        z = b.strat.z(k, c.px, y);
+      if (k == 0 || k == spec.formations) {
+        z = k == 0 ? spec.zmin : spec.zmax;
+      } else if (c.slope == 0) {
+        z = lat.snap_z(spec.interface_z(b.index, k, c.px, y));
       } else {
-        z = b.strat.z(k, c.x(0.5 * (kZmin + kZmax)), y);
+        z = spec.interface_z(b.index, k, c.x(0.5 * (spec.zmin + spec.zmax)), y);
         for (int it = 0; it < 100; ++it) {
-          double next = b.strat.z(k, c.x(z), y);
+          double next = spec.interface_z(b.index, k, c.x(z), y);
           bool done = std::abs(next - z) < 1e-9;
           z = next;
           if (done) break;
         }
+        z = lat.snap_fan_z(z);
       }
-      z = gen::snap_z(z);
-      g.at(i, j) = {gen::snap_xy(c.x(z)), y, z};
+      g.at(i, j) = {lat.origin.x + lat.snap_x(c.x(z)), lat.origin.y + y, lat.origin.z + z};
     }
   }
   return g;
 }
 
-GeneratedModel make_layered(bool faulted, int layers, int resolution) {
-  gen::check_arguments(layers, resolution);
-  GeneratedModel m;
-  m.kind = faulted ? "faulted" : "basin";
-  m.box.lo = {0, 0, kZmin};
-  m.box.hi = {kLx, kLy, kZmax};
-  int ny = rows_for(resolution);
-  std::vector<double> ys(ny + 1);
-  for (int j = 0; j <= ny; ++j) ys[j] = gen::snap_xy(kLy * j / ny);
-  for (int k = 1; k <= layers; ++k) {
-    GeneratedSolid s;
-    s.name = "layer" + std::to_string(k);
-    s.material = k;
-    m.solids.push_back(std::move(s));
-  }
-  for (const Block& b : make_blocks(faulted, layers, resolution)) {
-    Grid lower = sample(b, 0, ys);
-    gen::check_plan_grid(lower, gen::Diagonal::Main, "bottom plane");
-    for (int k = 1; k <= layers; ++k) {
-      Grid upper = sample(b, k, ys);
-      GeneratedSolid& s = m.solids[k - 1];
-      std::string name = s.name + b.suffix;
-      gen::check_plan_grid(upper, gen::Diagonal::Main, name.c_str());
-      gen::check_stacked(lower, upper, name.c_str());
-      GeneratedPart part{name + ".stl", gen::make_shell(name, lower, upper, gen::Diagonal::Main)};
-      s.parts.push_back(std::move(part));
-      lower = std::move(upper);
+// Where formation k of a block exists: the columns [first, last] of its shell and its pinch.
+// Interfaces may coincide only on whole columns at one end (a pinch-out), or everywhere (the
+// formation is absent from the block).
+struct Extent {
+  bool present = false;
+  int first = 0, last = 0;
+  Pinch pinch = Pinch::None;
+};
+Extent extent_of(const Grid& lower, const Grid& upper, const std::string& what) {
+  std::vector<int> state(lower.nc);  // 0 touching, 1 above, -1 mixed or below
+  for (int i = 0; i < lower.nc; ++i) {
+    int above = 0, equal = 0;
+    for (int j = 0; j < lower.nr; ++j) {
+      double d = upper.at(i, j).z - lower.at(i, j).z;
+      above += d > 0;
+      equal += d == 0;
     }
+    state[i] = above == lower.nr ? 1 : equal == lower.nr ? 0 : -1;
+    if (state[i] < 0) throw std::logic_error("generator: surfaces cross in " + what);
   }
-  for (auto& s : m.solids) gen::finish_solid(s);
-  return m;
+  int a = 0, b = lower.nc - 1;
+  while (a < lower.nc && state[a] == 0) ++a;
+  if (a == lower.nc) return {};
+  while (state[b] == 0) --b;
+  for (int i = a; i <= b; ++i)
+    if (state[i] != 1) throw std::logic_error("generator: formation pinches inside in " + what);
+  if (a > 0 && b < lower.nc - 1) throw std::logic_error("generator: formation pinched at both ends in " + what);
+  Extent e{true, a, b, Pinch::None};
+  if (a > 0) e = {true, a - 1, b, Pinch::First};
+  if (b < lower.nc - 1) e = {true, a, b + 1, Pinch::Last};
+  return e;
+}
+
+Grid columns(const Grid& g, int first, int last) {
+  Grid s;
+  s.nc = last - first + 1;
+  s.nr = g.nr;
+  s.pts.reserve(std::size_t(s.nc) * s.nr);
+  for (int j = 0; j < g.nr; ++j)
+    for (int i = first; i <= last; ++i) s.pts.push_back(g.at(i, j));
+  return s;
+}
+
+std::vector<double> rows(const LayeredSpec& spec, int resolution) {
+  int ny = rows_for(spec, resolution);
+  std::vector<double> ys(ny + 1);
+  for (int j = 0; j <= ny; ++j) ys[j] = spec.lattice.snap_y(spec.ly * j / ny);
+  return ys;
 }
 
 }  // namespace
 
-namespace gen {
-std::size_t layered_triangles(bool faulted, int layers, int resolution) {
-  std::size_t nr = rows_for(resolution) + 1;
-  if (!faulted) return std::size_t(layers) * shell_triangles(resolution + 1, nr);
-  auto [nreg, nfan] = fault_split(resolution);
-  return 2 * std::size_t(layers) * shell_triangles(nreg + nfan + 1, nr);
+std::vector<double> vertical_columns(const LayeredSpec& spec, int resolution) {
+  std::vector<double> xs;
+  const std::vector<Block> blocks = make_blocks(spec, resolution);
+  for (const Column& c : blocks.front().cols)
+    if (c.slope == 0) xs.push_back(c.px);
+  return xs;
 }
-}  // namespace gen
 
-GeneratedModel make_basin(int layers, int resolution) { return make_layered(false, layers, resolution); }
-GeneratedModel make_faulted(int layers, int resolution) { return make_layered(true, layers, resolution); }
+GeneratedModel make_layered(const LayeredSpec& spec, int resolution) {
+  GeneratedModel m;
+  m.kind = spec.kind;
+  const Vec3& o = spec.lattice.origin;
+  m.box.lo = {o.x, o.y, o.z + spec.zmin};
+  m.box.hi = {o.x + spec.lx, o.y + spec.ly, o.z + spec.zmax};
+  std::vector<double> ys = rows(spec, resolution);
+  for (int k = 1; k <= spec.formations; ++k) {
+    GeneratedSolid s;
+    s.name = spec.names.at(k - 1);
+    s.material = k;
+    m.solids.push_back(std::move(s));
+  }
+  for (const Block& b : make_blocks(spec, resolution)) {
+    Grid lower = sample(spec, b, 0, ys);
+    check_plan_grid(lower, Diagonal::Main, "bottom plane");
+    for (int k = 1; k <= spec.formations; ++k) {
+      Grid upper = sample(spec, b, k, ys);
+      GeneratedSolid& s = m.solids[k - 1];
+      std::string name = s.name + b.suffix;
+      check_plan_grid(upper, Diagonal::Main, name.c_str());
+      Extent e = extent_of(lower, upper, name);
+      if (e.present) {
+        Grid bot = columns(lower, e.first, e.last), top = columns(upper, e.first, e.last);
+        s.parts.push_back({name + ".stl", make_shell(name, bot, top, Diagonal::Main, e.pinch)});
+      }
+      lower = std::move(upper);
+    }
+  }
+  for (auto& s : m.solids) {
+    if (s.parts.empty()) throw std::logic_error("generator: formation " + s.name + " has no part");
+    finish_solid(s, spec.lattice);
+  }
+  return m;
+}
+
+std::size_t layered_spec_triangles(const LayeredSpec& spec, int resolution) {
+  // The extents depend on the columns only: sampling one row finds them.
+  std::vector<double> ys = rows(spec, resolution);
+  const std::size_t nr = ys.size();
+  std::size_t n = 0;
+  for (const Block& b : make_blocks(spec, resolution)) {
+    Grid lower = sample(spec, b, 0, {ys[0]});
+    for (int k = 1; k <= spec.formations; ++k) {
+      Grid upper = sample(spec, b, k, {ys[0]});
+      Extent e = extent_of(lower, upper, spec.names.at(k - 1) + b.suffix);
+      if (e.present) n += shell_triangles(e.last - e.first + 1, nr, e.pinch);
+      lower = std::move(upper);
+    }
+  }
+  return n;
+}
+
+}  // namespace gen
 
 }  // namespace hulk

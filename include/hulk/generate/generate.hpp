@@ -42,7 +42,7 @@ struct GeneratedSolid {
 };
 
 struct GeneratedModel {
-  std::string kind;  // "dike", "basin", "faulted"
+  std::string kind;  // one of kModelKinds
   Box3 box;          // the model box; solids tile it (basin) or sit inside it (dike)
   int background_material = 0;
   std::vector<GeneratedSolid> solids;  // in priority order, materials 1..n
@@ -54,7 +54,14 @@ struct GeneratedModel {
 GeneratedModel make_dike(int resolution);
 GeneratedModel make_basin(int layers, int resolution);
 GeneratedModel make_faulted(int layers, int resolution);
-// Dispatch by kind name ("dike" ignores `layers`).
+// UTM-coordinate models with thin formations (see generate_geology.cpp): "thin" (wide flat,
+// 9 formations 40-500 m thick by default), "pinchout" (7, one thinning to zero), "wedge" (9,
+// faulted, a growth wedge in the hanging wall). `layers` 0 = the kind's default.
+bool is_geology_kind(const std::string& kind);
+GeneratedModel make_geology(const std::string& kind, int layers, int resolution);
+
+inline constexpr const char* kModelKinds = "dike, basin, faulted, thin, pinchout, wedge";
+// Dispatch by kind name ("dike" ignores `layers`; 0 layers = the kind's default).
 GeneratedModel make_model(const std::string& kind, int layers, int resolution);
 
 // Exact triangle count of make_model(kind, layers, resolution), without building it.
