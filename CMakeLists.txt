@@ -103,6 +103,9 @@ foreach(src ${HULK_BENCH_SOURCES})
   target_link_libraries(${name} PRIVATE hulk CLI11::CLI11)
 endforeach()
 
+# Example programs for downstream libraries (each one builds only when its library is found).
+add_subdirectory(examples/dealii)
+
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()

@@ -31,9 +31,18 @@ foreach(py ${HULK_PY_TESTS})
   get_filename_component(name ${py} NAME_WE)
   add_test(NAME ${name} COMMAND /usr/bin/python3 ${py}
            --cli $<TARGET_FILE:hulk-robust> --source ${CMAKE_SOURCE_DIR} --work ${CMAKE_BINARY_DIR}/e2e/${name})
-  set_tests_properties(${name} PROPERTIES TIMEOUT 300)
+  # Exit code 77: the script skipped itself (a tool it needs was not built or installed).
+  set_tests_properties(${name} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+  set(env "")
   # The inexact-kernel build of the same CLI (HULK_BUILD_FAST), for scripts that compare the two.
   if(TARGET hulk-fast)
-    set_tests_properties(${name} PROPERTIES ENVIRONMENT "HULK_FAST_CLI=$<TARGET_FILE:hulk-fast>")
+    list(APPEND env "HULK_FAST_CLI=$<TARGET_FILE:hulk-fast>")
+  endif()
+  # The deal.II example (examples/dealii, built when deal.II 9.4 is found).
+  if(TARGET hulk_dealii_laplace)
+    list(APPEND env "HULK_DEALII_LAPLACE=$<TARGET_FILE:hulk_dealii_laplace>")
+  endif()
+  if(env)
+    set_tests_properties(${name} PROPERTIES ENVIRONMENT "${env}")
   endif()
 endforeach()

@@ -4,6 +4,7 @@
 
 #include <map>
 #include <set>
+#include <sstream>
 
 #include "hulk/common/error.hpp"
 #include "hulk/io/exodus.hpp"
@@ -201,9 +202,20 @@ void check_with_exodus_library(const fs::path& file, const HexMesh& m, const Exp
   std::vector<char*> ip;
   for (auto& b : ibuf) ip.push_back(b.data());
   REQUIRE(ex_get_info(id, ip.data()) >= 0);
+  // Records are broken at spaces: joined with spaces they give the text back, and no word of
+  // the command line (all shorter than a record) is cut.
   std::string all;
-  for (auto& b : ibuf) all += b.data();
-  REQUIRE(all.find(command) != std::string::npos);
+  std::set<std::string> words_in_records;
+  for (auto& b : ibuf) {
+    const std::string rec = b.data();
+    REQUIRE(rec.size() <= std::size_t(MAX_LINE_LENGTH));
+    all += (all.empty() ? "" : " ") + rec;
+    std::istringstream ws(rec);
+    for (std::string w; ws >> w;) words_in_records.insert(w);
+  }
+  REQUIRE(all.find("command: " + command) != std::string::npos);
+  std::istringstream cs(command);
+  for (std::string w; cs >> w;) REQUIRE(words_in_records.count(w) == 1);
   REQUIRE(all.find("hanging nodes") != std::string::npos);
   ex_close(id);
 }
@@ -244,7 +256,9 @@ TEST_CASE("Exodus: read back through the Exodus library and meshio/netCDF4", "[i
     const fs::path dir = work_dir("test_io_exodus");
     const fs::path file = dir / (drop ? "drop.exo" : "full.exo");
     io::WriteOptions o;
-    o.command_line = "hulk-robust mesh --solid 'a b.stl' -o " + file.filename().string();
+    o.command_line = "hulk-robust mesh --solid 'a b.stl' --solid west=/data/projects/basin/formations/"
+                     "upper_sandstone_west.stl --solid east=/data/projects/basin/formations/upper_sandstone_east.stl "
+                     "--cycles 4 --eps-factor 0.005 -o " + file.filename().string();
     io::write_mesh(file.string(), m, o);
     check_with_exodus_library(file, m, e, o.command_line);
 

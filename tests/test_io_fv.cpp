@@ -120,9 +120,9 @@ TEST_CASE("TOUGH MESH fixed columns parse back and balance", "[io][tough]") {
     REQUIRE(line.substr(0, 5) == "ELEME");
     std::map<std::string, std::size_t> cell_of;
     double vol = 0;
-    // Materials: names longer than 5 characters -> ROCKS sequence numbers in id order.
-    std::map<int, int> seq;
-    for (std::size_t k = 0; k < m.materials().size(); ++k) seq[m.materials()[k].id] = int(k + 1);
+    // Materials: names longer than 5 characters -> ROCKS number = material id (all >= 1 here).
+    REQUIRE(line.rfind("ELEME -- MAT = material id (ROCKS number)", 0) == 0);
+    REQUIRE(m.materials().front().id >= 1);
     while (std::getline(in, line) && !line.empty()) {
       REQUIRE(line.size() == 80);
       const std::size_t c = cell_of.size();
@@ -132,7 +132,7 @@ TEST_CASE("TOUGH MESH fixed columns parse back and balance", "[io][tough]") {
       REQUIRE(std::isdigit(static_cast<unsigned char>(name[4])));
       REQUIRE(cell_of.emplace(name, c).second);
       REQUIRE(line.substr(15, 3) == "   ");
-      REQUIRE(std::stoi(line.substr(18, 2)) == seq[m.material()[c]]);
+      REQUIRE(std::stoi(line.substr(18, 2)) == m.material()[c]);
       const std::string v = line.substr(20, 10);
       REQUIRE(v.find('.') != std::string::npos);
       const double volx = std::stod(v);

@@ -220,15 +220,19 @@ TEST_CASE("Gmsh 4.1 ASCII and binary parse back (own reader, meshio, gmsh -check
   if (!have_gmsh) WARN("gmsh not installed: gmsh -check skipped");
 }
 
-TEST_CASE("Gmsh physical tags are shifted to positive values when an id is < 1", "[io][gmsh]") {
-  Forest f(Box3{{0, 0, 0}, {2, 1, 1}}, 2, 1, 1, 2);
-  std::vector<std::int32_t> mat{0, 5};
-  HexMesh m(f, mat, {}, {{0, "background"}, {5, "ore"}});
-  REQUIRE(io::gmsh_physical_tag(m, 0) == 1);
-  REQUIRE(io::gmsh_physical_tag(m, 5) == 6);
+TEST_CASE("Gmsh physical tags are the material ids; ids < 1 get the numbers after the largest", "[io][gmsh]") {
+  Forest f(Box3{{0, 0, 0}, {3, 1, 1}}, 3, 1, 1, 2);
+  std::vector<std::int32_t> mat{0, 5, -2};
+  HexMesh m(f, mat, {}, {{0, "background"}, {5, "ore"}, {-2, "air"}});
+  REQUIRE(io::gmsh_physical_tag(m, 5) == 5);
+  REQUIRE(io::gmsh_physical_tag(m, -2) == 6);
+  REQUIRE(io::gmsh_physical_tag(m, 0) == 7);
   const fs::path file = work_dir("test_io_gmsh") / "shift.msh";
   io::write_mesh(file.string(), m);
   const Msh g = parse(file);
-  REQUIRE(g.names.at({3, 1}) == "background");
-  REQUIRE(g.names.at({3, 6}) == "ore");
+  REQUIRE(g.names.at({3, 5}) == "ore");
+  REQUIRE(g.names.at({3, 6}) == "air");
+  REQUIRE(g.names.at({3, 7}) == "background");
+  const std::string text = slurp(file);
+  REQUIRE(text.find("material -2 (air) -> 6; material 0 (background) -> 7)\n$EndComments") != std::string::npos);
 }

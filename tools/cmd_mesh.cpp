@@ -1,5 +1,6 @@
 // hulk-robust mesh: solids in, adaptive hex mesh out (the paper's Algorithm 1), with its report.
 #include <chrono>
+#include <exception>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -9,6 +10,7 @@
 #include "hulk/compare/digest.hpp"
 #include "hulk/common/error.hpp"
 #include "hulk/hexmesh/hexmesh.hpp"
+#include "hulk/io/output_check.hpp"
 #include "hulk/io/writer.hpp"
 #include "hulk/mesh/mesher.hpp"
 #include "hulk/model/model.hpp"
@@ -26,7 +28,7 @@ struct MeshArgs {
   std::string box, grid, balance = "vertex", strategy = "paper";
   hulk::MeshOptions mesh;
   bool drop_background = false, quiet = false, zlib = false, no_material_sidesets = false;
-  std::string format, grdecl_keyword = "SATNUM", command_line;
+  std::string format, grdecl_keyword = "SATNUM", command_line, vtk_legacy = "4.2";
 };
 
 std::array<int, 3> parse_grid(const std::string& g) {
@@ -59,6 +61,51 @@ void apply_manifest_options(const nlohmann::json& o, CLI::App& app, MeshArgs& a)
   if (a.strategy != "paper" && a.strategy != "uniform") throw hulk::InputError("strategy must be paper or uniform");
 }
 
+// What the options make, for the output checks: structured when no cycle adapts the grid (the
+// uniform strategy never coarsens, so a finest level at the initial refinement keeps it so).
+hulk::io::MeshKind mesh_kind(const MeshArgs& a) {
+  hulk::io::MeshKind k;
+  const int r = a.mesh.initial_refinement;
+  k.structured = a.mesh.cycles == 0 ||
+                 (a.mesh.strategy == hulk::Strategy::Uniform && a.mesh.max_level >= 0 && a.mesh.max_level <= r);
+  k.all_leaves = !a.drop_background;
+  k.balance = a.mesh.balance;
+  return k;
+}
+
+// Writes every output even when one fails. Returns null, or one error (of the first failure's
+// kind) naming each failed output and the ones written, for the caller to throw at the end.
+std::exception_ptr write_outputs(const std::vector<std::string>& outputs, const hulk::HexMesh& mesh,
+                                 const hulk::io::WriteOptions& wo, std::vector<std::string>& written) {
+  std::vector<std::string> failed;
+  std::exception_ptr first;
+  for (const auto& o : outputs) {
+    try {
+      hulk::io::write_mesh(o, mesh, wo);
+      written.push_back(o);
+    } catch (const std::exception& e) {
+      if (!first) first = std::current_exception();
+      failed.push_back(o + " (" + hulk::io::format_name(hulk::io::resolve_format(o, wo)) + "): " + e.what());
+    }
+  }
+  if (!first) return nullptr;
+  std::string msg = std::to_string(failed.size()) + " of " + std::to_string(outputs.size()) +
+                    " outputs not written:";
+  for (const auto& f : failed) msg += "\n  " + f;
+  msg += "\n  written:";
+  for (const auto& w : written) msg += " " + w;
+  if (written.empty()) msg += " none";
+  try {
+    std::rethrow_exception(first);
+  } catch (const hulk::InputError&) {
+    return std::make_exception_ptr(hulk::InputError(msg));
+  } catch (const hulk::ModelError&) {
+    return std::make_exception_ptr(hulk::ModelError(msg));
+  } catch (...) {
+    return std::make_exception_ptr(std::runtime_error(msg));
+  }
+}
+
 // Temporary file + rename, like the meshes: a failed run leaves no half-written JSON.
 void write_json(const std::string& path, const nlohmann::json& j) {
   std::string tmp = path + ".tmp-hulk";
@@ -79,12 +126,16 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   wo.command_line = a.command_line;
   wo.material_sidesets = !a.no_material_sidesets;
   wo.grdecl_keyword = a.grdecl_keyword;
+  wo.vtk_ascii_3 = a.vtk_legacy == "3.0";
   if (!a.format.empty()) wo.format = hulk::io::format_from_name(a.format);
-  for (const auto& o : a.outputs) hulk::io::resolve_format(o, wo);  // reject unknown formats before meshing
   if (!a.box.empty()) spec.box = hulk::parse_box(a.box);
   if (!a.grid.empty()) a.mesh.grid = parse_grid(a.grid);
   a.mesh.balance = a.balance == "face" ? hulk::Balance::Face : hulk::Balance::Vertex;
   a.mesh.strategy = a.strategy == "uniform" ? hulk::Strategy::Uniform : hulk::Strategy::Paper;
+  // Every output is checked before the solids are read, so a bad -o costs no meshing time.
+  hulk::io::check_outputs(a.outputs, wo, mesh_kind(a));
+  for (const std::string* p : {&a.report_path, &a.digest_path})
+    if (!p->empty()) hulk::io::check_output_file(*p);
   a.mesh.threads = hulk::resolve_threads(a.mesh.threads);
 
   using Clock = std::chrono::steady_clock;
@@ -112,7 +163,8 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   for (const auto& [id, name] : model.material_names()) names.push_back({id, name});
   hulk::HexMesh mesh(std::move(result.forest), result.material, keep, std::move(names));
   wo.threads = static_cast<int>(a.mesh.threads);
-  for (const auto& o : a.outputs) hulk::io::write_mesh(o, mesh, wo);
+  std::vector<std::string> written;
+  const std::exception_ptr write_error = write_outputs(a.outputs, mesh, wo, written);
   double write_s = seconds(t_write);
   std::size_t triangles = 0, bsp_nodes = 0;
   for (const auto& s : model.solids())
@@ -149,10 +201,11 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   if (!a.quiet) {
     std::cout << hulk::format_report(result);
     std::cout << "\nwrote " << mesh.num_cells() << " cells, " << mesh.num_nodes() << " nodes:";
-    for (const auto& o : a.outputs) std::cout << " " << o;
+    for (const auto& o : written) std::cout << " " << o;
     std::printf("\n%zu input triangles, %zu BSP nodes; time: read+repair+build %.2f s, cycles %.2f s, write %.2f s\n",
                 triangles, bsp_nodes, load_s, mesh_s, write_s);
   }
+  if (write_error) std::rethrow_exception(write_error);
   return 0;
 }
 
@@ -164,12 +217,15 @@ hulk::cli::Registrar reg("mesh", 10, [](CLI::App& app) {
   app.add_option("model", a->manifest, "model manifest (JSON) instead of --solid options");
   app.add_option("-o,--output", a->outputs,
                  "output mesh, may repeat; format by extension: .vtu .vtk .exo/.e (Exodus II) .uge (PFLOTRAN) "
-                 "MESH/.tough (TOUGH) .msh (Gmsh 4.1) .mesh (MFEM) .grdecl (Eclipse)")
+                 "MESH/.tough (TOUGH) .msh (Gmsh 4.1) .mfem/.mesh (MFEM) .grdecl (Eclipse) .dealii (deal.II hierarchy)")
       ->allow_extra_args(false);
   app.add_option("--format", a->format,
-                 "format for every -o, overriding the extension: vtu vtk exodus pflotran tough gmsh gmsh-binary mfem grdecl");
+                 "format for every -o, overriding the extension: vtu vtk exodus pflotran tough gmsh gmsh-binary mfem grdecl dealii");
   app.add_option("--grdecl-keyword", a->grdecl_keyword, "GRDECL keyword holding the material id (default SATNUM)");
   app.add_flag("--no-material-sidesets", a->no_material_sidesets, "Exodus: no side sets between touching materials");
+  app.add_option("--vtk-legacy", a->vtk_legacy,
+                 "legacy VTK variant: 4.2 (binary, default) or 3.0 (ASCII, read by deal.II's GridIn::read_vtk)")
+      ->check(CLI::IsMember({"4.2", "3.0"}));
   app.add_option("--report", a->report_path, "write the per-cycle quality figures as JSON");
   app.add_option("--digest", a->digest_path,
                  "write the mesh digest (JSON, as `hulk-robust digest` gives for the written mesh)");

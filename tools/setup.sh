@@ -7,6 +7,8 @@ packages=(
   catch2 libcli11-dev nlohmann-json3-dev libtbb-dev
   python3 python3-meshio python3-numpy python3-netcdf4
   libexodusii-dev libnetcdf-dev netcdf-bin gmsh
+  # examples/dealii (hulk_dealii_laplace) and tests/e2e_dealii.py
+  libdeal.ii-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -64,13 +64,26 @@ std::vector<char*> c_strings(std::vector<std::string>& v) {
   return p;
 }
 
-// Lines of at most `width` characters (Exodus info records are 80).
+// Lines of at most `width` characters (Exodus info records are 80), broken at spaces; a word
+// longer than a line (a long path) is the only thing ever cut, at the width.
 void wrap(std::vector<std::string>& out, const std::string& text, std::size_t width) {
-  if (text.empty()) {
-    out.push_back("");
-    return;
+  const std::size_t first = out.size();
+  std::string line;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const std::size_t end = std::min(text.find(' ', i), text.size());
+    std::string word = text.substr(i, end - i);
+    i = end + 1;
+    if (word.empty()) continue;
+    while (word.size() > width) {
+      if (!line.empty()) out.push_back(line), line.clear();
+      out.push_back(word.substr(0, width));
+      word.erase(0, width);
+    }
+    if (!line.empty() && line.size() + 1 + word.size() > width) out.push_back(line), line.clear();
+    line += (line.empty() ? "" : " ") + word;
   }
-  for (std::size_t i = 0; i < text.size(); i += width) out.push_back(text.substr(i, width));
+  if (!line.empty() || out.size() == first) out.push_back(line);
 }
 
 }  // namespace

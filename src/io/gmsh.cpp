@@ -7,6 +7,7 @@
 #include <map>
 
 #include "hulk/hexmesh/hexmesh.hpp"
+#include "hulk/io/material_numbering.hpp"
 #include "mesh_common.hpp"
 
 namespace hulk::io {
@@ -60,8 +61,7 @@ std::string quoted(const std::string& s) {
 }  // namespace
 
 int gmsh_physical_tag(const HexMesh& mesh, std::int32_t id) {
-  const std::int32_t lo = mesh.materials().empty() ? 1 : mesh.materials().front().id;
-  return lo < 1 ? int(id + (1 - lo)) : int(id);
+  return int(PositiveMaterialIds(mesh)(id));
 }
 
 void write_gmsh(const std::string& path, const HexMesh& mesh, const WriteOptions& opts, bool binary) {
@@ -88,8 +88,9 @@ void write_gmsh(const std::string& path, const HexMesh& mesh, const WriteOptions
   for (std::size_t s = 0; s < surf.size(); ++s)
     names += "2 " + std::to_string(s + 1) + " " +
              quoted(s < 6 ? kBoxSideName[s] : "dropped_boundary") + "\n";
+  const PositiveMaterialIds tag(mesh);
   for (auto& [id, cells] : blocks)
-    names += "3 " + std::to_string(gmsh_physical_tag(mesh, id)) + " " + quoted(mesh.material_name(id)) + "\n";
+    names += "3 " + std::to_string(tag(id)) + " " + quoted(mesh.material_name(id)) + "\n";
   o.text(names + "$EndPhysicalNames\n$Entities\n");
 
   // Entities: no points or curves; surfaces 1..6(7), volumes 1..k.
@@ -116,7 +117,7 @@ void write_gmsh(const std::string& path, const HexMesh& mesh, const WriteOptions
     o.num<int>(++vtag);
     for (int a = 0; a < 3; ++a) o.num<double>(b.lo[a]);
     for (int a = 0; a < 3; ++a) o.num<double>(b.hi[a]);
-    o.num<std::size_t>(1), o.num<int>(gmsh_physical_tag(mesh, id)), o.num<std::size_t>(0), o.endl();
+    o.num<std::size_t>(1), o.num<int>(int(tag(id))), o.num<std::size_t>(0), o.endl();
   }
   o.flush();
   o.text(binary ? "\n$EndEntities\n$Nodes\n" : "$EndEntities\n$Nodes\n");
@@ -161,6 +162,13 @@ void write_gmsh(const std::string& path, const HexMesh& mesh, const WriteOptions
   }
   o.flush();
   o.text(binary ? "\n$EndElements\n" : "$EndElements\n");
+  // Readers skip sections they do not know (the MSH specification's way to comment).
+  std::string comments = "$Comments\nhulk-robust " HULK_VERSION ": physical volume tag = material id";
+  const auto moved = tag.describe(mesh);
+  if (!moved.empty()) comments += " (tags are positive; moved:";
+  for (const auto& m : moved) comments += " " + m + ";";
+  if (!moved.empty()) comments.back() = ')';
+  o.text(comments + "\n$EndComments\n");
   f.commit();
 }
 

@@ -5,6 +5,7 @@
 
 #include "hulk/common/error.hpp"
 #include "hulk/hexmesh/hexmesh.hpp"
+#include "hulk/io/material_numbering.hpp"
 #include "mesh_common.hpp"
 
 namespace hulk::io {
@@ -66,8 +67,12 @@ void write_grdecl(const std::string& path, const HexMesh& mesh, const WriteOptio
   AtomicFile out(path, opts.fail_after_bytes);
   out.write("-- hulk-robust " HULK_VERSION " structured grid, depth = -z, layer 1 on top\n");
   if (!opts.command_line.empty()) out.write("-- command: " + opts.command_line + "\n");
+  // Region numbers (SATNUM, FIPNUM, ...) are >= 1: ids < 1 take the numbers after the largest.
+  const PositiveMaterialIds region(mesh);
+  out.write("-- " + kw + " = material id\n");
   for (const Material& m : mesh.materials())
-    out.write("-- " + kw + " " + std::to_string(m.id) + " = " + m.name + "\n");
+    out.write("-- " + kw + " " + std::to_string(region(m.id)) + " = material " + std::to_string(m.id) +
+              " " + m.name + "\n");
   out.write("SPECGRID\n" + std::to_string(n[0]) + " " + std::to_string(n[1]) + " " +
             std::to_string(n[2]) + " 1 F /\n\nCOORD\n");
   for (std::size_t j = 0; j <= n[1]; ++j)
@@ -88,7 +93,7 @@ void write_grdecl(const std::string& path, const HexMesh& mesh, const WriteOptio
   for (std::size_t k = 0; k < n[2]; ++k)
     for (std::size_t j = 0; j < n[1]; ++j)
       for (std::size_t i = 0; i < n[0]; ++i)
-        v.add(std::to_string(mesh.material()[at[((n[2] - 1 - k) * n[1] + j) * n[0] + i]]));
+        v.add(std::to_string(region(mesh.material()[at[((n[2] - 1 - k) * n[1] + j) * n[0] + i]])));
   v.flush();
   out.write("/\n");
   out.commit();

@@ -6,6 +6,7 @@
 
 #include "hulk/common/error.hpp"
 #include "hulk/hexmesh/hexmesh.hpp"
+#include "hulk/io/material_numbering.hpp"
 #include "mesh_common.hpp"
 
 namespace hulk::io {
@@ -84,19 +85,19 @@ void write_mfem(const std::string& path, const HexMesh& mesh, const WriteOptions
   using detail::fmt_double;
   const std::size_t nn = mesh.num_nodes(), nc = mesh.num_cells();
   const auto parents = vertex_parents(mesh, path);
-  const std::int32_t lo = mesh.materials().empty() ? 1 : mesh.materials().front().id;
-  const std::int64_t shift = lo < 1 ? 1 - std::int64_t(lo) : 0;
+  const PositiveMaterialIds attribute(mesh);
 
   AtomicFile out(path, opts.fail_after_bytes);
   std::string s = "MFEM mesh v1.1\n\n# hulk-robust " HULK_VERSION " adaptive hex mesh, non-conforming (vertex_parents)\n";
   if (!opts.command_line.empty()) s += "# command: " + opts.command_line + "\n";
+  s += "# element attribute = material id (attributes are >= 1: ids < 1 take the numbers after the largest)\n";
   for (const Material& m : mesh.materials())
-    s += "# attribute " + std::to_string(m.id + shift) + " = material " + std::to_string(m.id) + " " + m.name + "\n";
+    s += "# attribute " + std::to_string(attribute(m.id)) + " = material " + std::to_string(m.id) + " " + m.name + "\n";
   s += "# boundary attributes 1..6 = xmin xmax ymin ymax zmin zmax, 7 = faces against dropped cells\n";
   s += "\ndimension\n3\n\nelements\n" + std::to_string(nc) + "\n";
   out.write(s);
   for (std::size_t c = 0; c < nc; ++c) {
-    s = std::to_string(mesh.material()[c] + shift) + " 5";
+    s = std::to_string(attribute(mesh.material()[c])) + " 5";
     for (std::uint32_t v : mesh.hex(c)) s += " " + std::to_string(v);
     out.write(s + "\n");
   }

@@ -8,6 +8,7 @@
 
 #include "hulk/common/error.hpp"
 #include "hulk/hexmesh/hexmesh.hpp"
+#include "hulk/io/material_numbering.hpp"
 
 namespace hulk::io {
 
@@ -61,18 +62,26 @@ void write_tough(const std::string& path, const HexMesh& mesh, const WriteOption
   for (const Material& m : mats)
     by_name &= !m.name.empty() && m.name.size() <= 5 && m.name.find(' ') == std::string::npos &&
                seen.insert(m.name).second;
-  if (!by_name && mats.size() > 99)
-    throw ModelError("TOUGH output '" + path + "': more than 99 materials need names of at most 5 characters");
+  // Otherwise the ROCKS number is the material id itself (ids < 1 moved past the largest).
+  const PositiveMaterialIds number(mesh);
   std::map<std::int32_t, std::string> field;
-  for (std::size_t k = 0; k < mats.size(); ++k) {
+  for (const Material& m : mats) {
+    if (!by_name && number(m.id) > 99)
+      throw ModelError("TOUGH output '" + path + "': material '" + m.name + "' (id " +
+                       std::to_string(m.id) + ") needs ROCKS number " + std::to_string(number(m.id)) +
+                       " > 99; name the materials with at most 5 characters instead");
     char b[32];
-    std::snprintf(b, sizeof b, "   %2zu", k + 1);
-    std::string s = by_name ? mats[k].name : std::string(b);
-    field[mats[k].id] = s + std::string(5 - s.size(), ' ');
+    std::snprintf(b, sizeof b, "   %2lld", static_cast<long long>(number(m.id)));
+    std::string s = by_name ? m.name : std::string(b);
+    field[m.id] = s + std::string(5 - s.size(), ' ');
   }
 
   AtomicFile out(path, opts.fail_after_bytes);
-  out.write("ELEME----1----*----2----*----3----*----4----*----5----*----6----*----7----*----8\n");
+  // TOUGH reads only the first 5 columns of the keyword record: the rest says what MAT holds.
+  std::string head = by_name ? "ELEME -- MAT = material name" : "ELEME -- MAT = material id (ROCKS number)";
+  for (const std::string& m : number.describe(mesh))
+    if (!by_name) head += "; " + m;
+  out.write(head.substr(0, 80) + "\n");
   std::string rec;
   for (std::size_t c = 0; c < nc; ++c) {
     const Vec3 p = mesh.cell_centre(c);

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "hulk/hexmesh/hexmesh.hpp"
+#include "mesh_common.hpp"
 
 namespace hulk::io {
 
@@ -55,6 +56,47 @@ class WordWriter {
 
 }  // namespace
 
+namespace {
+
+// ASCII version 3.0, the variant deal.II's GridIn::read_vtk reads: material ids first as
+// `MaterialID` (deal.II's name, int), then `MaterialIDs` and `level`; no FIELD data (deal.II takes
+// FIELD arrays as cell data and refuses the one-value material name arrays).
+void write_vtk_ascii3(AtomicFile& out, const HexMesh& mesh, const std::string& title) {
+  using detail::fmt_double;
+  const std::size_t np = mesh.num_nodes(), nc = mesh.num_cells();
+  out.write("# vtk DataFile Version 3.0\n" + title + "\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS " +
+            std::to_string(np) + " double\n");
+  std::string s;
+  auto flush = [&](bool force) {
+    if (force || s.size() > (1u << 16)) out.write(s), s.clear();
+  };
+  for (const Vec3& p : mesh.nodes()) {
+    s += fmt_double(p.x) + " " + fmt_double(p.y) + " " + fmt_double(p.z) + "\n";
+    flush(false);
+  }
+  s += "CELLS " + std::to_string(nc) + " " + std::to_string(9 * nc) + "\n";
+  for (std::size_t c = 0; c < nc; ++c) {
+    s += "8";
+    for (auto v : mesh.hex(c)) s += " " + std::to_string(v);
+    s += "\n";
+    flush(false);
+  }
+  s += "CELL_TYPES " + std::to_string(nc) + "\n";
+  for (std::size_t c = 0; c < nc; ++c) s += "12\n", flush(false);  // VTK_HEXAHEDRON
+  s += "CELL_DATA " + std::to_string(nc) + "\n";
+  for (const char* name : {"MaterialID", "MaterialIDs", "level"}) {
+    s += std::string("SCALARS ") + name + " int 1\nLOOKUP_TABLE default\n";
+    const bool is_level = name[0] == 'l';
+    for (std::size_t c = 0; c < nc; ++c) {
+      s += std::to_string(is_level ? int(mesh.level()[c]) : mesh.material()[c]) + "\n";
+      flush(false);
+    }
+  }
+  flush(true);
+}
+
+}  // namespace
+
 void write_vtk(const std::string& path, const HexMesh& mesh, const WriteOptions& opts) {
   const std::size_t np = mesh.num_nodes(), nc = mesh.num_cells();
   if (9 * nc > 0x7fffffffu || np > 0x7fffffffu)
@@ -64,6 +106,11 @@ void write_vtk(const std::string& path, const HexMesh& mesh, const WriteOptions&
   for (char& c : title)
     if (c == '\n' || c == '\r') c = ' ';
   if (title.size() > 255) title.resize(255);
+  if (opts.vtk_ascii_3) {
+    write_vtk_ascii3(out, mesh, title);
+    out.commit();
+    return;
+  }
   out.write("# vtk DataFile Version 4.2\n" + title + "\nBINARY\nDATASET UNSTRUCTURED_GRID\n");
 
   out.write("POINTS " + std::to_string(np) + " double\n");

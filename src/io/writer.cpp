@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "hulk/common/error.hpp"
+#include "hulk/io/dealii.hpp"
 #include "hulk/io/exodus.hpp"
 #include "hulk/io/gmsh.hpp"
 #include "hulk/io/grdecl.hpp"
@@ -46,12 +47,13 @@ Format format_from_path(const std::string& path) {
   if (ext == ".exo" || ext == ".e" || ext == ".ex2") return Format::Exodus;
   if (ext == ".uge") return Format::Pflotran;
   if (ext == ".msh") return Format::Gmsh;
-  if (ext == ".mesh") return Format::Mfem;
+  if (ext == ".mesh" || ext == ".mfem") return Format::Mfem;
   if (ext == ".grdecl") return Format::Grdecl;
+  if (ext == ".dealii") return Format::Dealii;
   if (ext == ".tough" || base == "MESH") return Format::Tough;
   throw InputError("output '" + path + "': unknown extension '" + ext +
                    "' (known: .vtu VTK XML, .vtk legacy VTK, .exo/.e Exodus II, .uge PFLOTRAN, "
-                   ".msh Gmsh 4.1, .mesh MFEM, .grdecl Eclipse, MESH or .tough TOUGH; "
+                   ".msh Gmsh 4.1, .mfem/.mesh MFEM, .grdecl Eclipse, .dealii deal.II hierarchy, MESH or .tough TOUGH; "
                    "or give --format)");
 }
 
@@ -67,8 +69,9 @@ Format format_from_name(const std::string& name) {
   if (n == "gmsh-binary" || n == "msh-binary") return Format::GmshBinary;
   if (n == "mfem") return Format::Mfem;
   if (n == "grdecl" || n == "eclipse") return Format::Grdecl;
+  if (n == "dealii" || n == "deal.ii") return Format::Dealii;
   throw InputError("unknown output format '" + name +
-                   "' (known: vtu vtk exodus pflotran tough gmsh gmsh-binary mfem grdecl)");
+                   "' (known: vtu vtk exodus pflotran tough gmsh gmsh-binary mfem grdecl dealii)");
 }
 
 const char* format_name(Format f) {
@@ -82,6 +85,7 @@ const char* format_name(Format f) {
     case Format::GmshBinary: return "gmsh-binary";
     case Format::Mfem: return "mfem";
     case Format::Grdecl: return "grdecl";
+    case Format::Dealii: return "dealii";
   }
   return "?";
 }
@@ -101,6 +105,7 @@ void write_mesh(const std::string& path, const HexMesh& mesh, const WriteOptions
     case Format::GmshBinary: write_gmsh(path, mesh, opts, true); return;
     case Format::Mfem: write_mfem(path, mesh, opts); return;
     case Format::Grdecl: write_grdecl(path, mesh, opts); return;
+    case Format::Dealii: write_dealii(path, mesh, opts); return;
   }
 }
 

@@ -2,8 +2,9 @@
 // MOOSE/libMesh, meshio, DUNE and others.
 //
 // - one volume entity per material (entity tags 1..k in id order) with one physical volume
-//   group, named after the material in $PhysicalNames; physical tag = material id, or
-//   id + (1 - smallest id) when some id is < 1 (Gmsh tags are positive);
+//   group, named after the material in $PhysicalNames; physical tag = material id (tags are
+//   positive: ids < 1, the background 0, get the numbers after the largest id, see
+//   material_numbering.hpp; a $Comments section at the end says which);
 // - six surface entities 1..6 with physical surface groups 1..6 named xmin xmax ymin ymax zmin
 //   zmax holding the box faces as quads (outward, counter-clockwise); a seventh group
 //   `dropped_boundary` when cells were dropped;

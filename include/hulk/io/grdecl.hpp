@@ -1,7 +1,8 @@
 // Eclipse GRDECL corner-point grid (.grdecl) for reservoir simulators (Eclipse, OPM Flow,
 // tNavigator, ResInsight, pyvista.read_grdecl): SPECGRID, COORD, ZCORN, ACTNUM and the material
 // id as an integer keyword (WriteOptions::grdecl_keyword, default SATNUM; 1-8 characters
-// [A-Z0-9_], starting with a letter).
+// [A-Z0-9_], starting with a letter), holding the material id (region numbers are >= 1: ids < 1,
+// the background 0, take the numbers after the largest id; comment lines list them all).
 //
 // Only for a plain structured grid: every root cell refined to the same level, no cell dropped
 // (--strategy uniform with zero cycles, or --max-level 0); anything else throws ModelError.

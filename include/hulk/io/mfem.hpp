@@ -1,4 +1,7 @@
 // MFEM mesh v1.1 (.mesh): MFEM's format for a non-conforming mesh given by its leaves.
+// File name: .mfem or .mesh (MFEM's own habit). meshio takes .mesh for Medit and its reader
+// exits the interpreter on an MFEM file; .mfem is not claimed by meshio (it reports an unknown
+// format instead), so prefer it when meshio-based tools look at the folder.
 //
 // Why v1.1 and not "MFEM NC mesh v1.0": NC v1.0 stores the whole refinement tree and is meant
 // for MFEM's own save/restore; v1.1 is the plain element list (v1.0 layout) plus a
@@ -10,9 +13,9 @@
 // slave faces. The optional coarse_elements section is not written (the leaves are the roots, no
 // derefinement below them), which also keeps drop-background meshes expressible.
 //
-// Layout: elements "attr 5 v0..v7" (CUBE, same corner order as VTK), attribute = material id, or
-// id + (1 - smallest id) when an id is < 1 (MFEM attributes are >= 1; the mapping is listed in
-// comment lines); boundary "attr 3 v0..v3" (SQUARE, outward) with attributes 1..6 = xmin xmax
+// Layout: elements "attr 5 v0..v7" (CUBE, same corner order as VTK), attribute = material id
+// (MFEM attributes are >= 1: ids < 1, the background 0, take the numbers after the largest id,
+// see material_numbering.hpp; comment lines list every attribute); boundary "attr 3 v0..v3" (SQUARE, outward) with attributes 1..6 = xmin xmax
 // ymin ymax zmin zmax and 7 = faces against dropped cells; vertex_parents: every hanging vertex,
 // a mid-edge vertex under its edge's end points, a mid-face vertex under two opposite mid-edge
 // vertices (one pair only, as MFEM requires); vertices with shortest round-trip coordinates.

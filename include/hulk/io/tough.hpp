@@ -11,7 +11,10 @@
 // Names: 5 characters, [A-Z][0-9A-Z][0-9A-Z] + two digits, cell c -> name in cell order (so at
 //   most 26*36*36*100 = 3,369,600 cells; more throws ModelError).
 // Material: the material name when every material name has 1..5 characters without blanks and
-//   they are unique, else the ROCKS sequence number ("   NN", materials in id order, <= 99).
+//   they are unique, else the ROCKS sequence number "   NN" = the material id (ids < 1, the
+//   background 0, take the numbers after the largest id, see material_numbering.hpp; <= 99), so
+//   ROCKS entry k must be the rock of material k. The ELEME keyword record says which (TOUGH
+//   reads its first five columns only), e.g. "ELEME -- MAT = material id (ROCKS number)".
 // Reals are the most precise text that fits 10 columns and always carry a decimal point (an E10.4
 //   field without one would be scaled by 1e-4), so about 7 significant digits.
 #pragma once

@@ -13,7 +13,7 @@ class HexMesh;
 
 namespace hulk::io {
 
-enum class Format { Vtu, Vtk, Exodus, Pflotran, Tough, Gmsh, GmshBinary, Mfem, Grdecl };
+enum class Format { Vtu, Vtk, Exodus, Pflotran, Tough, Gmsh, GmshBinary, Mfem, Grdecl, Dealii };
 
 struct WriteOptions {
   bool compress = false;          // VTU: zlib blocks (vtkZLibDataCompressor)
@@ -25,13 +25,15 @@ struct WriteOptions {
   std::string command_line;       // Exodus QA/info records and file headers (provenance)
   bool material_sidesets = true;  // Exodus: one side set per pair of touching materials
   std::string grdecl_keyword = "SATNUM";  // GRDECL: integer keyword holding the material id
+  bool vtk_ascii_3 = false;       // legacy VTK: ASCII version 3.0 (deal.II's GridIn::read_vtk)
 };
 
-// Format from the extension (case-insensitive): .vtu .vtk .exo/.e/.ex2 .uge .msh .mesh .grdecl;
+// Format from the extension (case-insensitive): .vtu .vtk .exo/.e/.ex2 .uge .msh .mfem/.mesh
+// .grdecl .dealii;
 // a file named MESH (no extension, TOUGH's convention) or *.tough is TOUGH. Throws InputError
 // naming the known ones.
 Format format_from_path(const std::string& path);
-// Format from a --format name: vtu vtk exodus pflotran tough gmsh gmsh-binary mfem grdecl
+// Format from a --format name: vtu vtk exodus pflotran tough gmsh gmsh-binary mfem grdecl dealii
 // (plus aliases exo, msh, msh-binary, uge, eclipse). Throws InputError naming the known ones.
 Format format_from_name(const std::string& name);
 const char* format_name(Format f);
