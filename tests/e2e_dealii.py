@@ -34,7 +34,7 @@ W = args.work
 dike_dir = os.path.join(W, "gen_dike")
 run([GEN, "dike", "--resolution", "24", "-o", dike_dir])
 models = {
-    "faulted": ([os.path.join(args.source, "data", "faulted", "model.json")], ["--cells", "4096", "--cycles", "2"]),
+    "faulted": ([os.path.join(args.source, "data", "faulted", "model.json")], ["--cells", "2048", "--cycles", "2"]),
     "dike": ([os.path.join(dike_dir, "model.json")], ["--cells", "2048", "--cycles", "3"]),
 }
 

@@ -221,10 +221,15 @@ for label, path, key in [("VTU", out[".vtu"], "MaterialIDs"), ("VTK", out[".vtk"
     check("result: IDENTICAL" in p.stdout, f"meshio round trip of {label}: compare IDENTICAL")
 
 # meshio and MFEM: .mesh is Medit to meshio; .mfem is not claimed (an exception, not an exit).
-p = subprocess.run(["/usr/bin/python3", "-c", "import meshio, sys\ntry:\n  meshio.read(sys.argv[1])\n"
-                    "except Exception as e:\n  print('refused:', type(e).__name__)\n", out[".mfem"]],
-                   capture_output=True, text=True)
+PROBE = "import meshio, sys\ntry:\n  meshio.read(sys.argv[1])\nexcept Exception as e:\n  print('refused:', type(e).__name__)\n"
+p = subprocess.run(["/usr/bin/python3", "-c", PROBE, out[".mfem"]], capture_output=True, text=True)
 check(p.returncode == 0 and "refused:" in p.stdout, f"meshio refuses a .mfem file with an exception ({p.stdout.strip()})")
+as_mesh = os.path.join(W, "all", "same.mesh")
+with open(out[".mfem"]) as a, open(as_mesh, "w") as b:
+    b.write(a.read())
+p = subprocess.run(["/usr/bin/python3", "-c", PROBE, as_mesh], capture_output=True, text=True)
+check(p.returncode != 0 and "medit" in p.stderr and "refused:" not in p.stdout,
+      "the same file named .mesh: meshio's Medit reader exits the interpreter (why .mfem is preferred)")
 
 # 3. Early checks: each bad output stops the run before any cycle (no progress line), exit != 0.
 fifo = os.path.join(W, "fifo.vtu")

@@ -22,6 +22,9 @@
 // id itself (deal.II material ids are unsigned, so negative ids are refused).
 // Every leaf must be present: deal.II cannot remove a refined cell, so --drop-background is
 // refused (drop cells by material id in the program instead).
+// deal.II's 3D triangulation keeps at most one level across faces and edges: a vertex-balanced
+// file rebuilds to exactly these leaves; in a face-balanced one deal.II refines the leaves that
+// have an edge neighbour two levels finer (examples/dealii reports how many).
 #pragma once
 #include <string>
 
