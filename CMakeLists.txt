@@ -82,6 +82,7 @@ file(GLOB HULK_CMD_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/cmd_*.cpp
 hulk_filter(HULK_CMD_SOURCES)
 add_library(hulk_cli_objects OBJECT tools/hulk-robust.cpp ${HULK_CMD_SOURCES})
 target_link_libraries(hulk_cli_objects PUBLIC hulk CLI11::CLI11)
+target_compile_options(hulk_cli_objects PRIVATE -Wall -Wextra)
 add_executable(hulk-robust $<TARGET_OBJECTS:hulk_cli_objects>)
 target_link_libraries(hulk-robust PRIVATE hulk CLI11::CLI11)
 if(HULK_BUILD_FAST)
@@ -92,6 +93,7 @@ endif()
 if(EXISTS ${CMAKE_SOURCE_DIR}/tools/hulk-gen.cpp)
   add_executable(hulk-gen tools/hulk-gen.cpp)
   target_link_libraries(hulk-gen PRIVATE hulk CLI11::CLI11)
+  target_compile_options(hulk-gen PRIVATE -Wall -Wextra)
 endif()
 
 # Benchmarks: built, never run by ctest.
@@ -101,6 +103,7 @@ foreach(src ${HULK_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE hulk CLI11::CLI11)
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
 endforeach()
 
 # Example programs for downstream libraries (each one builds only when its library is found).

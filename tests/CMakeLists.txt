@@ -8,6 +8,7 @@ foreach(src ${HULK_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE hulk Catch2::Catch2WithMain)
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
   target_compile_definitions(${name} PRIVATE
     HULK_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     HULK_BINARY_DIR="${CMAKE_BINARY_DIR}"

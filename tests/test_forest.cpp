@@ -192,7 +192,7 @@ TEST_CASE("random adapt sequences keep the invariants", "[forest]") {
       auto flags = random_flags(f, rng, pr, 0.3);
       std::vector<Provenance> from;
       Forest g = f.adapt(flags, opts, &from);
-      REQUIRE(f.adapted_size(flags, opts) == g.size());
+      REQUIRE(f.plan_adapt(flags, opts).count == g.size());
       g.check_invariants(mode);
       REQUIRE(brute_balanced(g, mode));
       for (std::size_t i = 0; i < g.size(); ++i) REQUIRE(g.level(i) <= 5);

@@ -14,6 +14,7 @@
 #include "hulk/generate/generate.hpp"
 #include "hulk/hexmesh/hexmesh.hpp"
 #include "hulk/io/vtu.hpp"
+#include "hulk/mesh/mesh_options.hpp"
 #include "hulk/mesh/mesher.hpp"
 #include "hulk/model/model.hpp"
 
@@ -61,25 +62,12 @@ Model build_model(const json& spec) {
   return model_of(make_model(kind, spec.value("layers", 1), spec.at("resolution").get<int>()));
 }
 
-HexMesh build_mesh(const Model& model, const json& o) {
-  MeshOptions opt;
-  opt.cells = o.value("cells", std::size_t(32768));
-  opt.initial_refinement = o.value("initial_refinement", 2);
-  opt.cycles = o.value("cycles", 4);
-  opt.eps_factor = o.value("eps_factor", 0.005);
-  opt.max_level = o.value("max_level", -1);
-  opt.balance = o.value("balance", std::string("vertex")) == "face" ? Balance::Face : Balance::Vertex;
-  opt.strategy = o.value("strategy", std::string("paper")) == "uniform" ? Strategy::Uniform : Strategy::Paper;
+// The manifest "options" path of `hulk-robust mesh`: the same parser, the same defaults.
+HexMesh build_mesh(const Model& model, const json& o, const std::string& source) {
+  MeshOptions opt = mesh_options_from_json(o, source);
   opt.threads = 2;
   MeshResult r = run_mesher(model, opt);
-  std::vector<std::uint8_t> keep;
-  if (o.value("drop_background", false)) {
-    keep.resize(r.material.size());
-    for (std::size_t n = 0; n < keep.size(); ++n) keep[n] = r.material[n] != model.background();
-  }
-  std::vector<Material> names;
-  for (const auto& [id, name] : model.material_names()) names.push_back({id, name});
-  return HexMesh(std::move(r.forest), r.material, keep, std::move(names));
+  return make_hexmesh(std::move(r.forest), r.material, model, opt);
 }
 
 std::vector<fs::path> reference_files() {
@@ -107,7 +95,7 @@ TEST_CASE("reference suite: meshes match their stored digests") {
         ref = json::parse(in);
       }
       const Model model = build_model(ref.at("model"));
-      const HexMesh mesh = build_mesh(model, ref.at("mesh"));
+      const HexMesh mesh = build_mesh(model, ref.at("mesh"), file.string());
       const json digest = mesh_digest(mesh);
       // The same digest through a file, as a user would compute it from another program's output.
       const fs::path vtu = fs::path(HULK_BINARY_DIR) / ("reference_" + file.stem().string() + ".vtu");

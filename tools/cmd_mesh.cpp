@@ -12,6 +12,7 @@
 #include "hulk/hexmesh/hexmesh.hpp"
 #include "hulk/io/output_check.hpp"
 #include "hulk/io/writer.hpp"
+#include "hulk/mesh/mesh_options.hpp"
 #include "hulk/mesh/mesher.hpp"
 #include "hulk/model/model.hpp"
 #include "hulk/common/parallel.hpp"
@@ -25,40 +26,23 @@ struct MeshArgs {
   std::string manifest;
   std::vector<std::string> outputs;
   std::string report_path, digest_path;
-  std::string box, grid, balance = "vertex", strategy = "paper";
+  std::string box, grid;
+  std::string balance = hulk::balance_name(hulk::MeshOptions{}.balance);
+  std::string strategy = hulk::strategy_name(hulk::MeshOptions{}.strategy);
   hulk::MeshOptions mesh;
-  bool drop_background = false, quiet = false, zlib = false, no_material_sidesets = false;
-  std::string format, grdecl_keyword = "SATNUM", command_line, vtk_legacy = "4.2";
+  bool quiet = false, zlib = false, no_material_sidesets = false;
+  std::string format, grdecl_keyword = hulk::io::WriteOptions{}.grdecl_keyword, command_line, vtk_legacy = "4.2";
 };
 
-std::array<int, 3> parse_grid(const std::string& g) {
-  std::array<int, 3> n{};
-  if (std::sscanf(g.c_str(), "%dx%dx%d", &n[0], &n[1], &n[2]) != 3 || n[0] < 1 || n[1] < 1 || n[2] < 1)
-    throw hulk::InputError("--grid '" + g + "': expected NXxNYxNZ with positive counts");
-  return n;
-}
-
-// Manifest "options" fill in what the command line did not set.
-void apply_manifest_options(const nlohmann::json& o, CLI::App& app, MeshArgs& a) {
-  auto unset = [&](const char* opt) { return app.count(opt) == 0; };
-  try {
-    if (o.contains("cycles") && unset("--cycles")) a.mesh.cycles = o["cycles"].get<int>();
-    if (o.contains("cells") && unset("--cells")) a.mesh.cells = o["cells"].get<std::size_t>();
-    if (o.contains("grid") && unset("--grid")) a.grid = o["grid"].get<std::string>();
-    if (o.contains("initial_refinement") && unset("--initial-refinement"))
-      a.mesh.initial_refinement = o["initial_refinement"].get<int>();
-    if (o.contains("max_cells") && unset("--max-cells")) a.mesh.max_cells = o["max_cells"].get<std::size_t>();
-    if (o.contains("eps_factor") && unset("--eps-factor")) a.mesh.eps_factor = o["eps_factor"].get<double>();
-    if (o.contains("max_level") && unset("--max-level")) a.mesh.max_level = o["max_level"].get<int>();
-    if (o.contains("balance") && unset("--balance")) a.balance = o["balance"].get<std::string>();
-    if (o.contains("strategy") && unset("--strategy")) a.strategy = o["strategy"].get<std::string>();
-    if (o.contains("drop_background") && unset("--drop-background"))
-      a.drop_background = o["drop_background"].get<bool>();
-  } catch (const nlohmann::json::exception& e) {
-    throw hulk::InputError(a.manifest + ": bad \"options\": " + e.what());
-  }
-  if (a.balance != "vertex" && a.balance != "face") throw hulk::InputError("balance must be vertex or face");
-  if (a.strategy != "paper" && a.strategy != "uniform") throw hulk::InputError("strategy must be paper or uniform");
+// Command-line settings kept as text (grid, enums) into the options, then the manifest's
+// "options" for whatever the command line did not set.
+void resolve_mesh_options(const hulk::ModelSpec& spec, CLI::App& app, MeshArgs& a) {
+  if (!a.grid.empty()) a.mesh.grid = hulk::parse_grid(a.grid);
+  a.mesh.balance = hulk::balance_from_name(a.balance);
+  a.mesh.strategy = hulk::strategy_from_name(a.strategy);
+  hulk::apply_mesh_options(spec.options, a.mesh, a.manifest,
+                           [&](std::string_view key) { return app.count(hulk::option_flag(key)) > 0; });
+  a.mesh.threads = hulk::resolve_threads(a.mesh.threads);
 }
 
 // What the options make, for the output checks: structured when no cycle adapts the grid (the
@@ -68,7 +52,7 @@ hulk::io::MeshKind mesh_kind(const MeshArgs& a) {
   const int r = a.mesh.initial_refinement;
   k.structured = a.mesh.cycles == 0 ||
                  (a.mesh.strategy == hulk::Strategy::Uniform && a.mesh.max_level >= 0 && a.mesh.max_level <= r);
-  k.all_leaves = !a.drop_background;
+  k.all_leaves = !a.mesh.drop_background;
   k.balance = a.mesh.balance;
   return k;
 }
@@ -119,7 +103,7 @@ void write_json(const std::string& path, const nlohmann::json& j) {
 
 int run_mesh(CLI::App& app, MeshArgs& a) {
   hulk::ModelSpec spec = a.model.spec(a.manifest);
-  apply_manifest_options(spec.options, app, a);
+  resolve_mesh_options(spec, app, a);
   if (a.outputs.empty()) throw hulk::InputError("no output: give -o OUT.vtu (or another format)");
   hulk::io::WriteOptions wo;
   wo.compress = a.zlib;
@@ -129,14 +113,10 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   wo.vtk_ascii_3 = a.vtk_legacy == "3.0";
   if (!a.format.empty()) wo.format = hulk::io::format_from_name(a.format);
   if (!a.box.empty()) spec.box = hulk::parse_box(a.box);
-  if (!a.grid.empty()) a.mesh.grid = parse_grid(a.grid);
-  a.mesh.balance = a.balance == "face" ? hulk::Balance::Face : hulk::Balance::Vertex;
-  a.mesh.strategy = a.strategy == "uniform" ? hulk::Strategy::Uniform : hulk::Strategy::Paper;
   // Every output is checked before the solids are read, so a bad -o costs no meshing time.
   hulk::io::check_outputs(a.outputs, wo, mesh_kind(a));
   for (const std::string* p : {&a.report_path, &a.digest_path})
     if (!p->empty()) hulk::io::check_output_file(*p);
-  a.mesh.threads = hulk::resolve_threads(a.mesh.threads);
 
   using Clock = std::chrono::steady_clock;
   auto seconds = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
@@ -154,14 +134,7 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   double mesh_s = seconds(t_mesh);
   auto t_write = Clock::now();
 
-  std::vector<std::uint8_t> keep;
-  if (a.drop_background) {
-    keep.resize(result.material.size());
-    for (std::size_t n = 0; n < keep.size(); ++n) keep[n] = result.material[n] != model.background();
-  }
-  std::vector<hulk::Material> names;
-  for (const auto& [id, name] : model.material_names()) names.push_back({id, name});
-  hulk::HexMesh mesh(std::move(result.forest), result.material, keep, std::move(names));
+  hulk::HexMesh mesh = hulk::make_hexmesh(std::move(result.forest), result.material, model, a.mesh);
   wo.threads = static_cast<int>(a.mesh.threads);
   std::vector<std::string> written;
   const std::exception_ptr write_error = write_outputs(a.outputs, mesh, wo, written);
@@ -221,7 +194,8 @@ hulk::cli::Registrar reg("mesh", 10, [](CLI::App& app) {
       ->allow_extra_args(false);
   app.add_option("--format", a->format,
                  "format for every -o, overriding the extension: vtu vtk exodus pflotran tough gmsh gmsh-binary mfem grdecl dealii");
-  app.add_option("--grdecl-keyword", a->grdecl_keyword, "GRDECL keyword holding the material id (default SATNUM)");
+  app.add_option("--grdecl-keyword", a->grdecl_keyword, "GRDECL keyword holding the material id")
+      ->capture_default_str();
   app.add_flag("--no-material-sidesets", a->no_material_sidesets, "Exodus: no side sets between touching materials");
   app.add_option("--vtk-legacy", a->vtk_legacy,
                  "legacy VTK variant: 4.2 (binary, default) or 3.0 (ASCII, read by deal.II's GridIn::read_vtk)")
@@ -231,19 +205,23 @@ hulk::cli::Registrar reg("mesh", 10, [](CLI::App& app) {
                  "write the mesh digest (JSON, as `hulk-robust digest` gives for the written mesh)");
   app.add_option("--box", a->box, "domain box xmin,ymin,zmin,xmax,ymax,zmax (default: the solids' bounding box)");
   app.add_option("--grid", a->grid, "background grid NXxNYxNZ");
-  app.add_option("--cells", a->mesh.cells, "background cell count when no --grid (default 32768)");
+  app.add_option("--cells", a->mesh.cells, "background cell count when no --grid")
+      ->capture_default_str();
   app.add_option("--initial-refinement", a->mesh.initial_refinement,
-                 "roots = background grid coarsened R times, refined back before cycle 0 (default 2)");
-  app.add_option("--cycles", a->mesh.cycles, "refinement cycles (default 4)");
+                 "roots = background grid coarsened R times, refined back before cycle 0")
+      ->capture_default_str();
+  app.add_option("--cycles", a->mesh.cycles, "refinement cycles")->capture_default_str();
   app.add_option("--max-cells", a->mesh.max_cells, "stop before a cycle would exceed this many cells");
-  app.add_option("--eps-factor", a->mesh.eps_factor, "eps = factor x max box extent (default 0.005)");
+  app.add_option("--eps-factor", a->mesh.eps_factor, "eps = factor x max box extent")->capture_default_str();
   app.add_option("--max-level", a->mesh.max_level, "finest refinement level (default R + cycles)");
-  app.add_option("--balance", a->balance, "2:1 balance across vertices (default) or faces only")
-      ->check(CLI::IsMember({"vertex", "face"}));
-  app.add_option("--strategy", a->strategy, "paper (default) or uniform (refine all interface cells)")
-      ->check(CLI::IsMember({"paper", "uniform"}));
+  app.add_option("--balance", a->balance, "2:1 balance across vertices or faces only")
+      ->check(CLI::IsMember({"vertex", "face"}))
+      ->capture_default_str();
+  app.add_option("--strategy", a->strategy, "paper or uniform (refine all interface cells)")
+      ->check(CLI::IsMember({"paper", "uniform"}))
+      ->capture_default_str();
   app.add_option("--threads", a->mesh.threads, "worker threads (default: all cores)");
-  app.add_flag("--drop-background", a->drop_background, "leave cells of the background material out");
+  app.add_flag("--drop-background", a->mesh.drop_background, "leave cells of the background material out");
   app.add_flag("--zlib", a->zlib, "zlib-compress VTU data arrays");
   app.add_flag("-q,--quiet", a->quiet, "no progress lines and no final table");
   return [a, &app]() {

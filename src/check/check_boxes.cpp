@@ -2,9 +2,10 @@
 // CGAL's box_intersection_d on the near-uniform triangle sizes of meshed surfaces, and splits
 // into independent cell ranges for threads.
 #include <cmath>
-#include <thread>
+#include <algorithm>
 
 #include "check_internal.hpp"
+#include "hulk/common/parallel.hpp"
 
 namespace hulk::detail {
 namespace {
@@ -115,16 +116,13 @@ void for_box_pairs(const std::vector<Box3>& boxes, const std::vector<std::uint8_
     double k = start[c + 1] - start[c];
     work[c + 1] = work[c] + k * k + 1;
   }
-  std::vector<std::thread> pool;
-  std::size_t c0 = 0;
+  std::vector<std::size_t> bounds{0};
   for (unsigned t = 0; t < threads; ++t) {
     std::size_t c1 = t + 1 == threads ? ncells
                                       : static_cast<std::size_t>(std::lower_bound(work.begin(), work.end(), work[ncells] * (t + 1) / threads) - work.begin());
-    c1 = std::max(c0, std::min(c1, ncells));
-    pool.emplace_back(run, t, c0, c1);
-    c0 = c1;
+    bounds.push_back(std::max(bounds.back(), std::min(c1, ncells)));
   }
-  for (auto& th : pool) th.join();
+  parallel_tasks(threads, threads, [&](std::size_t t) { run(unsigned(t), bounds[t], bounds[t + 1]); });
 }
 
 }  // namespace hulk::detail

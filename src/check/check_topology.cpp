@@ -3,11 +3,11 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <numeric>
-#include <thread>
 #include <tuple>
 
 #include "common/disjoint_sets.hpp"
 #include "check_internal.hpp"
+#include "hulk/common/parallel.hpp"
 
 namespace hulk {
 namespace {
@@ -254,7 +254,7 @@ SolidCheck check_part(const TriangleSoup& soup, const CheckOptions& opt) {
   out.volume_sign = vol.total_sign;
 
   if (opt.self_intersections) {
-    unsigned threads = opt.threads ? opt.threads : std::max(1u, std::thread::hardware_concurrency());
+    const unsigned threads = resolve_threads(opt.threads);
     detail::PairList si = detail::find_self_intersections(prep, opt.examples, threads);
     out.self_intersections.count = si.count;
     out.self_intersection_pairs = si.smallest;

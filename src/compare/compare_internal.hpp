@@ -2,9 +2,9 @@
 #pragma once
 #include <algorithm>
 #include <cstdint>
-#include <thread>
 #include <vector>
 
+#include "hulk/common/parallel.hpp"
 #include "hulk/compare/compare.hpp"
 
 namespace hulk::detail {
@@ -49,9 +49,7 @@ void parallel_sort(std::vector<T>& v, unsigned threads, Less less) {
     return;
   }
   auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::thread t([&] { std::sort(v.begin(), mid, less); });
-  std::sort(mid, v.end(), less);
-  t.join();
+  parallel_tasks(2, 2, [&](std::size_t half) { half ? std::sort(mid, v.end(), less) : std::sort(v.begin(), mid, less); });
   std::inplace_merge(v.begin(), mid, v.end(), less);
 }
 

@@ -1,10 +1,10 @@
 // Forest adaptation: refinement closed by a balance ripple, safe coarsening, rebuild in one pass.
 #include <algorithm>
 #include <atomic>
-#include <thread>
 #include <stdexcept>
 #include <string>
 
+#include "hulk/common/parallel.hpp"
 #include "hulk/forest/forest.hpp"
 
 namespace hulk {
@@ -49,14 +49,8 @@ void outward_parent_octants(const Octant& o, int L, Balance mode, const std::uin
 }
 }  // namespace
 
-struct Forest::Plan {
-  std::vector<std::uint8_t> refine;  // per old leaf
-  std::vector<std::uint8_t> merge;   // 1 at the first leaf of a sibling family to merge
-  std::size_t count = 0;
-};
 
-bool Forest::is_balanced(Balance mode) const {
-  // Read-only and embarrassingly parallel: split by index ranges over the hardware threads.
+bool Forest::is_balanced(Balance mode, unsigned threads) const {
   std::atomic<bool> ok{true};
   auto range = [&](std::size_t b, std::size_t e) {
     for (std::size_t n = b; n < e && ok.load(std::memory_order_relaxed); ++n) {
@@ -67,22 +61,17 @@ bool Forest::is_balanced(Balance mode) const {
       });
     }
   };
-  const std::size_t n = leaves_.size();
-  const std::size_t t = std::clamp<std::size_t>(n / 65536, 1, std::max(1u, std::thread::hardware_concurrency()));
-  std::vector<std::thread> pool;
-  for (std::size_t w = 1; w < t; ++w) pool.emplace_back(range, n * w / t, n * (w + 1) / t);
-  range(0, n / t);
-  for (auto& th : pool) th.join();
+  parallel_for(leaves_.size(), threads, range, 65536);
   return ok;
 }
 
-Forest::Plan Forest::plan(std::span<const std::int8_t> flags, const AdaptOptions& opts) const {
+Forest::AdaptPlan Forest::plan_adapt(std::span<const std::int8_t> flags, const AdaptOptions& opts) const {
   const std::size_t n = leaves_.size();
   if (flags.size() != n)
     throw std::invalid_argument("forest adapt: " + std::to_string(flags.size()) + " flags for " +
                                 std::to_string(n) + " leaves");
   const int max_level = opts.max_level < 0 ? L_ : std::min(opts.max_level, L_);
-  Plan p;
+  AdaptPlan p;
   p.refine.assign(n, 0);
   p.merge.assign(n, 0);
 
@@ -146,10 +135,6 @@ Forest::Plan Forest::plan(std::span<const std::int8_t> flags, const AdaptOptions
   return p;
 }
 
-std::size_t Forest::adapted_size(std::span<const std::int8_t> flags,
-                                 const AdaptOptions& opts) const {
-  return plan(flags, opts).count;
-}
 
 namespace {
 void push_children(std::vector<Octant>& out, const Octant& o, std::uint32_t h) {
@@ -161,7 +146,13 @@ void push_children(std::vector<Octant>& out, const Octant& o, std::uint32_t h) {
 
 Forest Forest::adapt(std::span<const std::int8_t> flags, const AdaptOptions& opts,
                      std::vector<Provenance>* from) const {
-  Plan p = plan(flags, opts);
+  return adapt(plan_adapt(flags, opts), from);
+}
+
+Forest Forest::adapt(const AdaptPlan& p, std::vector<Provenance>* from) const {
+  if (p.refine.size() != leaves_.size() || p.merge.size() != leaves_.size())
+    throw std::invalid_argument("forest adapt: plan for " + std::to_string(p.refine.size()) + " leaves, forest has " +
+                                std::to_string(leaves_.size()));
   Forest out;
   out.box_ = box_;
   std::copy(n_, n_ + 3, out.n_);

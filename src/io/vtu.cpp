@@ -8,8 +8,8 @@
 #include <bit>
 #include <cstring>
 #include <stdexcept>
-#include <thread>
 
+#include "hulk/common/parallel.hpp"
 #include "hulk/hexmesh/hexmesh.hpp"
 
 namespace hulk::io {
@@ -71,24 +71,7 @@ void compress(Array& a, int level, int threads) {
       blocks[b].resize(cap);
     }
   };
-  const std::size_t t = std::max<std::size_t>(1, std::min<std::size_t>(threads, nb));
-  if (t == 1) {
-    work(0, nb);
-  } else {
-    std::vector<std::thread> pool;
-    std::vector<std::exception_ptr> err(t);
-    for (std::size_t w = 0; w < t; ++w)
-      pool.emplace_back([&, w] {
-        try {
-          work(nb * w / t, nb * (w + 1) / t);
-        } catch (...) {
-          err[w] = std::current_exception();
-        }
-      });
-    for (auto& th : pool) th.join();
-    for (auto& e : err)
-      if (e) std::rethrow_exception(e);
-  }
+  parallel_for(nb, static_cast<unsigned>(std::max(threads, 1)), work, 1);
   std::vector<std::uint64_t> header{nb, kBlock, a.bytes % kBlock};
   std::size_t total = 0;
   for (auto& b : blocks) {

@@ -204,6 +204,7 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
 
     bool last = cycle == opt.cycles;
     std::vector<std::int8_t> flags;
+    Forest::AdaptPlan plan;
     std::size_t predicted = forest.size();
     if (!last) {
       tf = Clock::now();
@@ -231,7 +232,8 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
       rep.times.flag += since(tf);
 
       auto tb = Clock::now();
-      predicted = forest.adapted_size(flags, aopt);
+      plan = forest.plan_adapt(flags, aopt);
+      predicted = plan.count;
       rep.times.balance = since(tb);
     }
     bool over_budget = !last && opt.max_cells && predicted > opt.max_cells;
@@ -245,7 +247,7 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
 
     auto ta = Clock::now();
     std::vector<Provenance> from;
-    Forest next = forest.adapt(flags, aopt, &from);
+    Forest next = forest.adapt(plan, &from);
     rep.times.refine = since(ta);
     bool unchanged = next.leaves() == forest.leaves();
     rep.seconds = since(tc) + classify_time;

@@ -1,11 +1,10 @@
 #include "hulk/model/model.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <thread>
 
 #include "hulk/common/error.hpp"
+#include "hulk/common/parallel.hpp"
 #include "hulk/generate/generate.hpp"
 
 namespace hulk {
@@ -94,25 +93,10 @@ void Model::finish(const ModelOptions& options) {
     box_.add(s.bbox);
   }
   // Parts are independent: build their trees in parallel, one part per worker.
-  std::vector<std::exception_ptr> errors(parts.size());
-  auto build = [&](std::size_t i) {
-    try {
-      parts[i]->bsp = std::make_unique<BspTree>(BspTree::build(parts[i]->soup, options.bsp));
-      if (options.build_surfaces) parts[i]->surface = std::make_unique<SurfaceIndex>(parts[i]->soup);
-    } catch (...) {
-      errors[i] = std::current_exception();
-    }
-  };
-  unsigned workers = std::max(1u, std::min<unsigned>(options.threads, parts.size()));
-  std::vector<std::thread> pool;
-  std::atomic<std::size_t> next{0};
-  for (unsigned w = 0; w < workers; ++w)
-    pool.emplace_back([&] {
-      for (std::size_t i; (i = next++) < parts.size();) build(i);
-    });
-  for (auto& t : pool) t.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  parallel_tasks(parts.size(), options.threads, [&](std::size_t i) {
+    parts[i]->bsp = std::make_unique<BspTree>(BspTree::build(parts[i]->soup, options.bsp));
+    if (options.build_surfaces) parts[i]->surface = std::make_unique<SurfaceIndex>(parts[i]->soup);
+  });
 }
 
 Classification Model::classify(Vec3 p) const {

@@ -1,9 +1,8 @@
 // Reading a model: each solid's files, the repair pre-pass (or validation), and the split into
 // parts when every file is a closed surface by itself.
-#include <atomic>
-#include <thread>
 
 #include "hulk/common/error.hpp"
+#include "hulk/common/parallel.hpp"
 #include "hulk/model/model.hpp"
 
 namespace hulk {
@@ -83,25 +82,11 @@ Model Model::load(const ModelSpec& spec_in, const ModelOptions& options) {
   Model m;
   m.background_ = spec.background_material;
   // Solids load (and repair) independently: spread them over the workers, keep their order.
+  // The first failing solid in user order reports.
   std::vector<Solid> solids(spec.solids.size());
-  std::vector<std::exception_ptr> errors(spec.solids.size());
   unsigned workers = std::max(1u, std::min<unsigned>(options.threads, spec.solids.size()));
   unsigned inner = std::max(1u, options.threads / workers);
-  std::atomic<std::size_t> next{0};
-  std::vector<std::thread> pool;
-  for (unsigned w = 0; w < workers; ++w)
-    pool.emplace_back([&] {
-      for (std::size_t i; (i = next++) < solids.size();) {
-        try {
-          solids[i] = load_solid(spec.solids[i], options, inner);
-        } catch (...) {
-          errors[i] = std::current_exception();
-        }
-      }
-    });
-  for (auto& t : pool) t.join();
-  for (auto& e : errors)  // the first failing solid in user order reports
-    if (e) std::rethrow_exception(e);
+  parallel_tasks(solids.size(), workers, [&](std::size_t i) { solids[i] = load_solid(spec.solids[i], options, inner); });
   m.solids_ = std::move(solids);
   m.finish(options);
   if (spec.box) m.box_ = *spec.box;

@@ -1,7 +1,10 @@
-// Index-range parallelism with std::thread. Callers write results by index, so the output does
-// not depend on the thread count or on scheduling.
+// The one thread pool of the library: index-range and task parallelism on std::thread. Callers
+// write results by index, so the output does not depend on the thread count or on scheduling.
+// A worker's exception is caught and rethrown in the calling thread once all workers joined;
+// when several fail, the one for the lowest index wins, so the error is deterministic too.
 #pragma once
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <exception>
 #include <thread>
@@ -9,10 +12,18 @@
 
 namespace hulk {
 
-// Calls fn(begin, end) on disjoint ranges covering [0, n); rethrows the first exception.
+// 0 means "all hardware threads".
+inline unsigned resolve_threads(unsigned requested) {
+  if (requested) return requested;
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+// Calls fn(begin, end) on at most `threads` disjoint ranges of at least `min_chunk` indices
+// covering [0, n) (threads <= 1 or small n: one call in this thread).
 template <class F>
 void parallel_for(std::size_t n, unsigned threads, F&& fn, std::size_t min_chunk = 4096) {
   unsigned t = std::max(1u, threads);
+  min_chunk = std::max<std::size_t>(1, min_chunk);
   if (t == 1 || n < 2 * min_chunk) {
     if (n) fn(std::size_t(0), n);
     return;
@@ -33,10 +44,32 @@ void parallel_for(std::size_t n, unsigned threads, F&& fn, std::size_t min_chunk
     if (e) std::rethrow_exception(e);
 }
 
-// 0 means "all hardware threads".
-inline unsigned resolve_threads(unsigned requested) {
-  if (requested) return requested;
-  return std::max(1u, std::thread::hardware_concurrency());
+// Calls fn(i) for every i in [0, n) on at most `threads` workers, each taking the next index
+// when done: for a few tasks of uneven cost (solids, parts, sort halves).
+template <class F>
+void parallel_tasks(std::size_t n, unsigned threads, F&& fn) {
+  const unsigned t = static_cast<unsigned>(std::min<std::size_t>(std::max(1u, threads), n));
+  std::vector<std::exception_ptr> errors(n);
+  auto run = [&](std::size_t i) {
+    try {
+      fn(i);
+    } catch (...) {
+      errors[i] = std::current_exception();
+    }
+  };
+  if (t <= 1) {
+    for (std::size_t i = 0; i < n; ++i) run(i);
+  } else {
+    std::atomic<std::size_t> next{0};
+    std::vector<std::thread> pool;
+    for (unsigned w = 0; w < t; ++w)
+      pool.emplace_back([&] {
+        for (std::size_t i; (i = next++) < n;) run(i);
+      });
+    for (auto& th : pool) th.join();
+  }
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
 }
 
 }  // namespace hulk

@@ -130,21 +130,26 @@ class Forest {
   // given it receives one Provenance per new leaf.
   Forest adapt(std::span<const std::int8_t> flags, const AdaptOptions& opts = {},
                std::vector<Provenance>* from = nullptr) const;
-  // Leaf count adapt() would produce, without building the forest (for --max-cells).
-  std::size_t adapted_size(std::span<const std::int8_t> flags,
-                           const AdaptOptions& opts = {}) const;
+  // The same in two steps: plan (the balance ripple and the merge tests, giving the leaf count
+  // before anything is built, for --max-cells), then build from that plan.
+  struct AdaptPlan {
+    std::vector<std::uint8_t> refine;  // per leaf of this forest
+    std::vector<std::uint8_t> merge;   // 1 at the first leaf of a sibling family to merge
+    std::size_t count = 0;             // leaves of the adapted forest
+  };
+  AdaptPlan plan_adapt(std::span<const std::int8_t> flags, const AdaptOptions& opts = {}) const;
+  // Throws std::invalid_argument if `plan` was made for a forest of another size.
+  Forest adapt(const AdaptPlan& plan, std::vector<Provenance>* from = nullptr) const;
   // Refine every leaf `times` times (initial refinement); ignores levels beyond the lattice.
   Forest refined_all(int times = 1, std::vector<Provenance>* from = nullptr) const;
 
   // --- checks -----------------------------------------------------------------------------
-  bool is_balanced(Balance mode) const;
+  bool is_balanced(Balance mode, unsigned threads = 1) const;
   // Throws std::logic_error naming the first violation: level/alignment/domain, strict Morton
   // order, overlaps, volume tiling (exact, in lattice units), balance in `mode`.
   void check_invariants(Balance mode) const;
 
  private:
-  struct Plan;
-  Plan plan(std::span<const std::int8_t> flags, const AdaptOptions& opts) const;
   // Anchor of the same-size octant across face f of leaf o; false at the domain boundary.
   bool across(const Octant& o, int face, Octant& q) const;
   template <class F>

@@ -15,6 +15,8 @@
 
 namespace hulk {
 
+class HexMesh;
+
 enum class Strategy { Paper, Uniform };
 
 struct MeshOptions {
@@ -29,6 +31,7 @@ struct MeshOptions {
   Balance balance = Balance::Vertex;
   Strategy strategy = Strategy::Paper;
   unsigned threads = 1;                      // 0: all hardware threads
+  bool drop_background = false;              // make_hexmesh: leave background cells out
 };
 
 struct PhaseTimes {
@@ -76,6 +79,11 @@ struct MeshResult {
 using ProgressFn = std::function<void(const CycleReport&)>;
 
 MeshResult run_mesher(const Model& model, const MeshOptions& options, const ProgressFn& progress = {});
+
+// The mesh to write: the leaves with their materials (MeshResult::forest and ::material) and
+// the model's material names, without background cells when options.drop_background.
+HexMesh make_hexmesh(Forest&& forest, const std::vector<std::int32_t>& material, const Model& model,
+                     const MeshOptions& options);
 
 // Background grid for a box: near-cubic cells, about `cells` in total (at least 1 per axis).
 std::array<int, 3> background_grid(const Box3& box, std::size_t cells);
