@@ -55,7 +55,7 @@ TEST_CASE("within: exactly eps from a face, an edge, a vertex is within; one ulp
   TriangleSoup s;
   add(s, {0, 0, 0}, {4, 0, 0}, {0, 4, 0});           // horizontal
   add(s, {14, 8, 8}, {8, 14, 8}, {8, 8, 14});        // plane x + y + z = 30, tilted
-  hulk::SurfaceIndex idx(s);
+  hulk::SurfaceIndex idx(std::make_shared<const TriangleSoup>(s));
   struct Case {
     Vec3 p;
     double r2;  // exact squared distance to the nearest triangle
@@ -109,7 +109,7 @@ TEST_CASE("within agrees with the brute-force exact predicate on random and dege
   add(s, {1, 1, 1}, {2, 2, 2}, {3, 3, 3});  // degenerate: collinear
   add(s, {0, 0, 5}, {0, 0, 5}, {1, 0.5, 5});  // degenerate: a repeated corner
   add(s, {5e5 + 0.125, 5e6, -200}, {5e5 + 40, 5e6 + 3, -199.5}, {5e5 + 7, 5e6 + 50, -230});  // UTM
-  hulk::SurfaceIndex idx(s);
+  hulk::SurfaceIndex idx(std::make_shared<const TriangleSoup>(s));
   int tested = 0, hits = 0;
   for (int i = 0; i < 20000; ++i) {
     Vec3 p;

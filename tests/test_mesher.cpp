@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "hulk/generate/generate.hpp"
+#include "hulk/generate/model_of.hpp"
 #include "hulk/mesh/mesher.hpp"
 #include "hulk/model/model.hpp"
 

@@ -11,7 +11,7 @@
 #include <fstream>
 
 #include "hulk/compare/digest.hpp"
-#include "hulk/generate/generate.hpp"
+#include "hulk/generate/model_of.hpp"
 #include "hulk/hexmesh/hexmesh.hpp"
 #include "hulk/io/vtu.hpp"
 #include "hulk/mesh/mesh_options.hpp"

@@ -1,4 +1,4 @@
-// Repair pre-pass (issue 6): one purpose-made defect per test on a generated or grid model; the
+// Repair pre-pass: one purpose-made defect per test on a generated or grid model; the
 // repaired solid is compared with the clean one through independent CGAL oracles (PMP::volume,
 // Side_of_triangle_mesh on 10k random points), classifies those points like the clean one
 // through the project's BspTree too, and must pass check_solid.
@@ -14,6 +14,7 @@
 #include <set>
 
 #include "hulk/bsp/bsp.hpp"
+#include "hulk/stl/stl.hpp"
 #include "hulk/check/check.hpp"
 #include "hulk/common/error.hpp"
 #include "hulk/repair/repair.hpp"

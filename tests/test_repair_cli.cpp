@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hulk/check/check.hpp"
+#include "hulk/stl/stl.hpp"
 #include "hulk/repair/repair.hpp"
 #include "test_repair_common.hpp"
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "hulk/generate/generate.hpp"
-#include "hulk/stl/stl.hpp"
+#include "hulk/soup/soup.hpp"
 
 namespace repair_test {
 

@@ -1,4 +1,4 @@
-// STL reader: formats, welding, and every error path named in issue 2.
+// STL reader: formats, welding, and every error path (empty, truncated, bad count, garbage, NaN/Inf).
 #include <catch2/catch.hpp>
 
 #include <cmath>

@@ -17,7 +17,7 @@ struct CheckArgs {
   std::vector<std::string> solids;  // --solid NAME=FILE[,FILE...]
   bool json = false;
   bool no_self_intersections = false;
-  std::size_t examples = 5;
+  std::size_t examples = hulk::CheckOptions{}.examples;
 };
 
 struct ReadError {
@@ -118,7 +118,8 @@ hulk::cli::Registrar reg("check", 10, [](CLI::App& app) {
   app.add_option("--solid", args->solids, "NAME=FILE[,FILE...]: several files forming one solid")
       ->allow_extra_args(false);
   app.add_flag("--json", args->json, "machine-readable report on stdout");
-  app.add_option("--examples", args->examples, "offending triangle indices shown per defect kind (default 5)");
+  app.add_option("--examples", args->examples, "offending triangle indices shown per defect kind")
+      ->capture_default_str();
   app.add_flag("--no-self-intersections", args->no_self_intersections,
                "skip the self-intersection test (the solid is then not reported valid)");
   return [args] { return run_check(*args); };

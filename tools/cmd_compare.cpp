@@ -32,8 +32,8 @@ nlohmann::json load_digest(const std::string& path) {
 struct CompareArgs {
   std::string a, b, material, material_a, material_b;
   bool json = false, exact = false;
-  double tolerance = 0.1;
-  std::size_t examples = 10;
+  double tolerance = hulk::CompareOptions{}.tolerance;
+  std::size_t examples = hulk::CompareOptions{}.examples;
 };
 
 int run_compare(const CompareArgs& o) {
@@ -78,10 +78,11 @@ hulk::cli::Registrar reg_compare("compare", 60, [](CLI::App& app) {
   app.add_option("--material-array-a", a->material_a, "material array of A only");
   app.add_option("--material-array-b", a->material_b, "material array of B only");
   app.add_option("--tolerance", a->tolerance,
-                 "lattice rounding tolerance in units of the smallest cell (default 0.1)")
-      ->check(CLI::Range(0.0, 0.45));
+                 "lattice rounding tolerance in units of the smallest cell")
+      ->check(CLI::Range(0.0, 0.45))
+      ->capture_default_str();
   app.add_flag("--exact", a->exact, "match corners as exact doubles (no lattice recovery)");
-  app.add_option("--examples", a->examples, "differences listed one by one (default 10)");
+  app.add_option("--examples", a->examples, "differences listed one by one")->capture_default_str();
   return [a]() { return run_compare(*a); };
 });
 

@@ -142,8 +142,8 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   std::size_t triangles = 0, bsp_nodes = 0;
   for (const auto& s : model.solids())
     for (const auto& p : s.parts) {
-      triangles += p.soup.size();
-      bsp_nodes += p.bsp->stats().nodes;
+      triangles += p.soup().size();
+      bsp_nodes += p.bsp().stats().nodes;
     }
   if (!a.digest_path.empty()) write_json(a.digest_path, hulk::mesh_digest(mesh));
   if (!a.report_path.empty()) {
@@ -159,7 +159,7 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
     j["solids"] = nlohmann::json::array();
     for (const auto& s : model.solids()) {
       double bsp_s = 0;
-      for (const auto& p : s.parts) bsp_s += p.bsp->stats().build_seconds;
+      for (const auto& p : s.parts) bsp_s += p.bsp().stats().build_seconds;
       nlohmann::json js = {{"name", s.name}, {"material", s.material}, {"parts", s.parts.size()},
                            {"triangles", s.triangles()}, {"bsp_build_seconds", bsp_s}};
       if (s.repair) {

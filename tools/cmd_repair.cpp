@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "hulk/common/error.hpp"
+#include "hulk/stl/stl.hpp"
 #include "hulk/repair/repair.hpp"
 
 namespace {
@@ -18,7 +19,7 @@ hulk::cli::Registrar reg("repair", 15, [](CLI::App& app) {
   auto json = std::make_shared<bool>(false);
   auto ascii = std::make_shared<bool>(false);
   auto weld_tol = std::make_shared<double>(0);
-  auto max_hole = std::make_shared<std::size_t>(32);
+  auto max_hole = std::make_shared<std::size_t>(hulk::RepairOptions{}.max_hole_edges);
   auto name = std::make_shared<std::string>();
   auto sliver = std::make_shared<double>(0);
   app.add_option("inputs", *inputs, "STL files of one solid (welded together)")->required();

@@ -19,10 +19,10 @@ struct ModelArgs {
   std::vector<std::string> solids;
   std::vector<int> material_ids;
   std::optional<int> background;
-  std::string bsp_order = "hybrid";
+  std::string bsp_order = to_string(BspOptions{}.order);
   bool no_repair = false;
   std::optional<double> weld_tol;
-  std::size_t max_hole_edges = 32;
+  std::size_t max_hole_edges = RepairOptions{}.max_hole_edges;
 
   void add_to(CLI::App& app) {
     app.add_option("--solid", solids,
@@ -32,10 +32,12 @@ struct ModelArgs {
         ->delimiter(',');
     app.add_option("--background-material", background, "material of points in no solid (default 0)");
     app.add_option("--bsp-order", bsp_order, "BSP splitter order: hybrid, random or input (the paper's)")
-        ->check(CLI::IsMember({"hybrid", "random", "input"}));
+        ->check(CLI::IsMember({"hybrid", "random", "input"}))
+        ->capture_default_str();
     app.add_flag("--no-repair", no_repair, "skip the repair pre-pass (solids must then be valid as given)");
     app.add_option("--weld-tol", weld_tol, "repair: also weld vertices closer than this distance (model units)");
-    app.add_option("--max-hole-edges", max_hole_edges, "repair: close holes with at most this many edges (default 32)");
+    app.add_option("--max-hole-edges", max_hole_edges, "repair: close holes with at most this many edges")
+        ->capture_default_str();
   }
   // Model options from these arguments.
   ModelOptions model_options(unsigned threads, bool surfaces) const {

@@ -8,14 +8,17 @@
 #include <vector>
 
 #include "hulk/check/check.hpp"
+#include "hulk/soup/nesting.hpp"
+#include "hulk/soup/topology.hpp"
+#include "hulk/soup/volume.hpp"
 
 namespace hulk::detail {
 
-constexpr std::uint32_t kNone = 0xffffffffu;
+constexpr std::uint32_t kNone = soup::kNoShell;
 
 // A soup re-indexed on exact coordinates, with per-triangle flags the later stages need.
 struct Prepared {
-  std::vector<Vec3> points;              // distinct points, sorted by (x, y, z)
+  std::vector<Vec3> points;              // distinct points, in order of first use
   std::vector<Tri> tris;                 // indices into points, same order as the input
   std::vector<std::uint8_t> degenerate;  // repeated vertex or collinear
   std::vector<std::uint8_t> skip;        // degenerate or a later duplicate: not intersected
@@ -50,32 +53,13 @@ PairList find_self_intersections(const Prepared& prep, std::size_t examples, uns
 void for_box_pairs(const std::vector<Box3>& boxes, const std::vector<std::uint8_t>& group,
                    unsigned threads, const std::function<void(unsigned, std::uint32_t, std::uint32_t)>& f);
 
-// Signed volume of every shell and of the whole soup (divergence theorem); signs are exact.
-struct Volumes {
-  double total = 0;
-  int total_sign = 0;
-  std::vector<double> shell;
-  std::vector<int> shell_sign;
-};
-Volumes exact_volumes(const Prepared& prep);
+// Signed volume of every shell and of the whole soup; signs are exact.
+using Volumes = soup::ShellVolumes;
+inline Volumes exact_volumes(const Prepared& prep) {
+  return soup::exact_volumes(prep.points, prep.tris, prep.shell, prep.shells);
+}
 
-// Exact point-in-closed-surface test on a subset of a soup's triangles (all if empty).
-class InsideTester {
- public:
-  InsideTester(const std::vector<Vec3>& points, const std::vector<Tri>& tris,
-               const std::vector<std::uint32_t>& subset);
-  ~InsideTester();
-  InsideTester(const InsideTester&) = delete;
-  InsideTester& operator=(const InsideTester&) = delete;
-  bool ok() const;       // the triangles formed a polygon mesh the test accepts
-  int side(Vec3 p) const;  // +1 strictly inside, 0 on the surface, -1 strictly outside
-  const Box3& bbox() const { return box_; }
-
- private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
-  Box3 box_;
-};
+using soup::InsideTester;
 
 // Keeps the k smallest values seen (deterministic examples whatever the enumeration order).
 template <class T>

@@ -256,21 +256,18 @@ OverlapReport check_overlaps(const std::vector<TriangleSoup>& solids,
   }
 
   // Global exact welding across units, so shared interface points get one id.
-  std::vector<std::pair<Vec3, std::uint64_t>> all;
-  for (std::size_t u = 0; u < data.size(); ++u)
-    for (std::size_t p = 0; p < data[u]->prep.points.size(); ++p)
-      all.push_back({data[u]->prep.points[p], (std::uint64_t(u) << 32) | p});
-  std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) {
-    return std::tie(a.first.x, a.first.y, a.first.z, a.second) < std::tie(b.first.x, b.first.y, b.first.z, b.second);
-  });
   std::vector<std::vector<std::uint32_t>> gid(data.size());
-  for (std::size_t u = 0; u < data.size(); ++u) gid[u].resize(data[u]->prep.points.size());
-  std::uint32_t next = 0;
-  for (std::size_t k = 0; k < all.size(); ++k) {
-    if (k > 0 && !(all[k].first == all[k - 1].first)) ++next;
-    gid[all[k].second >> 32][all[k].second & 0xffffffffu] = next;
+  {
+    std::vector<Vec3> all;
+    for (const auto& d : data) all.insert(all.end(), d->prep.points.begin(), d->prep.points.end());
+    const WeldMap weld = weld_exact(all);
+    std::size_t at = 0;
+    for (std::size_t u = 0; u < data.size(); ++u) {
+      const std::size_t n = data[u]->prep.points.size();
+      gid[u].assign(weld.canon.begin() + static_cast<std::ptrdiff_t>(at), weld.canon.begin() + static_cast<std::ptrdiff_t>(at + n));
+      at += n;
+    }
   }
-  std::vector<std::pair<Vec3, std::uint64_t>>().swap(all);
   for (std::size_t u = 0; u < data.size(); ++u) {
     SolidData& s = *data[u];
     const std::size_t nt = s.prep.tris.size();

@@ -1,61 +1,23 @@
 // check_solid: a solid made of several closed files (faulted formations) is checked part by
 // part, and its parts against each other (touching is fine, overlapping is not).
-#include <unordered_map>
-
 #include "check_internal.hpp"
 
 namespace hulk {
 namespace detail {
 
 std::vector<Part> split_parts(const TriangleSoup& soup) {
-  const std::size_t nt = soup.triangles.size();
-  if (soup.files.size() < 2 || soup.patch.size() != nt) return {};
-  std::vector<std::uint32_t> file_of(nt);
-  std::uint32_t nfiles = 0;
-  for (std::size_t t = 0; t < nt; ++t) {
-    std::uint32_t p = soup.patch[t];
-    if (p >= soup.file_of_patch.size()) return {};
-    file_of[t] = soup.file_of_patch[p];
-    nfiles = std::max(nfiles, file_of[t] + 1);
-  }
-  std::vector<Part> parts(nfiles);
-  std::vector<std::unordered_map<std::uint32_t, std::uint32_t>> remap(nfiles);
-  for (std::size_t t = 0; t < nt; ++t) {
-    Part& part = parts[file_of[t]];
-    auto& m = remap[file_of[t]];
-    Tri f;
-    for (int c = 0; c < 3; ++c) {
-      auto [it, fresh] = m.try_emplace(soup.triangles[t][c], static_cast<std::uint32_t>(part.soup.points.size()));
-      if (fresh) part.soup.points.push_back(soup.points[soup.triangles[t][c]]);
-      f[c] = it->second;
-    }
-    part.soup.triangles.push_back(f);
-    part.tri.push_back(static_cast<std::uint32_t>(t));
-  }
-  std::erase_if(parts, [](const Part& p) { return p.soup.triangles.empty(); });
-  if (parts.size() < 2) return {};
-  // Parts mode only when every file is closed by itself (no edge used exactly once).
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    Part& p = parts[i];
-    std::vector<std::uint64_t> keys;
-    keys.reserve(3 * p.soup.triangles.size());
-    for (const Tri& f : p.soup.triangles)
-      for (int c = 0; c < 3; ++c) {
-        std::uint64_t u = f[c], v = f[(c + 1) % 3];
-        if (u != v) keys.push_back((std::min(u, v) << 32) | std::max(u, v));
-      }
-    std::sort(keys.begin(), keys.end());
-    for (std::size_t k = 0; k < keys.size();) {
-      std::size_t j = k;
-      while (j < keys.size() && keys[j] == keys[k]) ++j;
-      if (j - k == 1) return {};
-      k = j;
-    }
-    p.soup.name = soup.name + "#" + std::to_string(i + 1);
-  }
-  for (auto& p : parts) {
-    std::uint32_t f = soup.file_of_patch[soup.patch[p.tri[0]]];
-    if (f < soup.files.size()) p.soup.files = {soup.files[f]};
+  if (soup.files.size() < 2 || soup.patch.size() != soup.triangles.size()) return {};
+  std::vector<std::vector<std::uint32_t>> origin;
+  std::vector<TriangleSoup> files = split_by_file(soup, &origin);
+  if (files.size() < 2) return {};
+  // Parts mode only when every file is closed by itself.
+  for (const TriangleSoup& f : files)
+    if (!soup::closed(f.triangles)) return {};
+  std::vector<Part> parts(files.size());
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    parts[i].soup = std::move(files[i]);
+    parts[i].soup.name = soup.name + "#" + std::to_string(i + 1);
+    parts[i].tri = std::move(origin[i]);
   }
   return parts;
 }

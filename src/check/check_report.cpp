@@ -125,7 +125,10 @@ std::string to_text(const SolidCheck& c) {
   } else {
     os << "  self-intersecting pairs        not checked\n";
   }
-  if (c.nesting_checked) line(os, "misoriented shells", c.misoriented_shells);
+  if (c.nesting_checked)
+    line(os, "misoriented shells", c.misoriented_shells);
+  else if (c.closed() && c.manifold() && c.oriented() && c.self_intersections_checked && !c.self_intersections.any())
+    os << "  misoriented shells             not decided (a shell touches another at every vertex)\n";
   if (c.parts > 1) line(os, "overlapping parts", c.overlapping_parts, " (of " + std::to_string(c.parts) + " parts)");
   return os.str();
 }

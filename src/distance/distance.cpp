@@ -12,6 +12,7 @@
 #endif
 
 #include <cmath>
+#include <stdexcept>
 
 #include "common/running_error.hpp"
 
@@ -210,14 +211,16 @@ class WithinTraversal {
 }  // namespace
 
 struct SurfaceIndex::Impl {
+  std::shared_ptr<const TriangleSoup> soup;  // before the tree: it refers to the soup
   Tree tree;
-  const TriangleSoup* soup = nullptr;
 };
 
-SurfaceIndex::SurfaceIndex(const TriangleSoup& solid) : impl_(std::make_unique<Impl>()) {
-  auto n = static_cast<std::uint32_t>(solid.triangles.size());
-  impl_->soup = &solid;
-  impl_->tree.insert(IdIterator{0}, IdIterator{n}, &solid);
+SurfaceIndex::SurfaceIndex(std::shared_ptr<const TriangleSoup> solid) : impl_(std::make_unique<Impl>()) {
+  if (!solid) throw std::invalid_argument("SurfaceIndex: no soup");
+  impl_->soup = std::move(solid);
+  const TriangleSoup* soup = impl_->soup.get();
+  auto n = static_cast<std::uint32_t>(soup->triangles.size());
+  impl_->tree.insert(IdIterator{0}, IdIterator{n}, soup);
   impl_->tree.build();
   impl_->tree.accelerate_distance_queries();
 }
@@ -228,17 +231,13 @@ SurfaceIndex& SurfaceIndex::operator=(SurfaceIndex&&) noexcept = default;
 
 bool SurfaceIndex::within(Vec3 p, double eps_squared) const {
   if (!(eps_squared >= 0)) return false;
-  WithinTraversal traversal(impl_->tree.traits(), impl_->soup);
+  WithinTraversal traversal(impl_->tree.traits(), impl_->soup.get());
   impl_->tree.traversal(K::Sphere_3(K::Point_3(p.x, p.y, p.z), eps_squared), traversal);
   return traversal.found();
 }
 
 bool SurfaceIndex::meets(const Box3& b) const {
   return impl_->tree.do_intersect(K::Iso_cuboid_3(b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z));
-}
-
-double SurfaceIndex::distance(Vec3 p) const {
-  return std::sqrt(CGAL::to_double(impl_->tree.squared_distance(K::Point_3(p.x, p.y, p.z))));
 }
 
 Vec3 SurfaceIndex::closest_point(Vec3 p, Vec3 hint) const {

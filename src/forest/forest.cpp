@@ -68,11 +68,6 @@ double Forest::volume(std::size_t n) const {
   return b.volume();
 }
 
-Vec3 Forest::cell_size(int level) const {
-  const double s = double(edge(level));
-  return {s * h_[0], s * h_[1], s * h_[2]};
-}
-
 bool Forest::on_boundary(std::size_t n, int face) const {
   Octant q;
   return !across(leaves_[n], face, q);

@@ -2,10 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "hulk/common/error.hpp"
 #include "hulk/common/parallel.hpp"
-#include "hulk/generate/generate.hpp"
+#include "hulk/soup/volume.hpp"
 
 namespace hulk {
 namespace {
@@ -23,24 +24,33 @@ double box_distance2(const Box3& b, Vec3 p) {
 
 }  // namespace
 
-double soup_volume(const TriangleSoup& soup) {
-  Box3 b = soup.bbox();
-  Vec3 c = 0.5 * (b.lo + b.hi);
-  // Neumaier summation of signed tetrahedron volumes against the box centre.
-  double sum = 0, comp = 0;
-  for (const Tri& t : soup.triangles) {
-    Vec3 a = soup.points[t[0]] - c, p = soup.points[t[1]] - c, q = soup.points[t[2]] - c;
-    double v = dot(a, cross(p, q)) / 6.0;
-    double s = sum + v;
-    comp += std::abs(sum) >= std::abs(v) ? (sum - s) + v : (v - s) + sum;
-    sum = s;
-  }
-  return sum + comp;
+SolidPart::SolidPart(TriangleSoup soup)
+    : soup_(std::make_shared<const TriangleSoup>(std::move(soup))), bbox_(soup_->bbox()) {}
+
+const TriangleSoup& SolidPart::soup() const {
+  if (!soup_) throw std::logic_error("solid part holds no soup (default-constructed)");
+  return *soup_;
+}
+
+const BspTree& SolidPart::bsp() const {
+  if (!bsp_) throw std::logic_error("solid part '" + soup().name + "': BSP tree not built");
+  return *bsp_;
+}
+
+const SurfaceIndex& SolidPart::surface() const {
+  if (!surface_)
+    throw std::logic_error("solid part '" + soup().name + "': no surface index (model built without surfaces)");
+  return *surface_;
+}
+
+void SolidPart::build(const BspOptions& options, bool surface) {
+  if (!bsp_) bsp_ = std::make_unique<BspTree>(BspTree::build(soup(), options));
+  if (surface && !surface_) surface_ = std::make_unique<SurfaceIndex>(soup_);
 }
 
 std::size_t Solid::triangles() const {
   std::size_t n = 0;
-  for (const auto& p : parts) n += p.soup.size();
+  for (const auto& p : parts) n += p.soup().size();
   return n;
 }
 
@@ -52,10 +62,8 @@ Model Model::from_solids(std::vector<SolidInput> solids, const ModelOptions& opt
     solid.name = solids[i].name.empty() ? "solid" + std::to_string(i + 1) : solids[i].name;
     solid.material = solids[i].material >= 0 ? solids[i].material : static_cast<int>(i) + 1;
     for (auto& soup : solids[i].parts) {
-      SolidPart part;
-      part.soup = std::move(soup);
-      solid.volume += soup_volume(part.soup);
-      solid.parts.push_back(std::move(part));
+      solid.volume += soup::rounded_volume(soup.points, soup.triangles);
+      solid.parts.emplace_back(std::move(soup));
     }
     m.solids_.push_back(std::move(solid));
   }
@@ -86,17 +94,14 @@ void Model::finish(const ModelOptions& options) {
     if (s.parts.empty()) throw ModelError("solid '" + s.name + "' has no parts");
     names_.emplace(s.material, s.name);
     for (auto& p : s.parts) {
-      p.bbox = p.soup.bbox();
-      s.bbox.add(p.bbox);
+      s.bbox.add(p.bbox());
       parts.push_back(&p);
     }
     box_.add(s.bbox);
   }
   // Parts are independent: build their trees in parallel, one part per worker.
-  parallel_tasks(parts.size(), options.threads, [&](std::size_t i) {
-    parts[i]->bsp = std::make_unique<BspTree>(BspTree::build(parts[i]->soup, options.bsp));
-    if (options.build_surfaces) parts[i]->surface = std::make_unique<SurfaceIndex>(parts[i]->soup);
-  });
+  parallel_tasks(parts.size(), options.threads,
+                 [&](std::size_t i) { parts[i]->build(options.bsp, options.build_surfaces); });
 }
 
 Classification Model::classify(Vec3 p) const {
@@ -105,8 +110,8 @@ Classification Model::classify(Vec3 p) const {
     if (!s.bbox.contains(p)) continue;
     Side side = Side::Outside;
     for (const SolidPart& part : s.parts) {
-      if (!part.bbox.contains(p)) continue;
-      Side ps = part.bsp->side(p);
+      if (!part.bbox().contains(p)) continue;
+      Side ps = part.bsp().side(p);
       if (ps == Side::Inside) {
         side = ps;
         break;
@@ -122,7 +127,7 @@ bool Model::surface_within(int material, Vec3 p, double eps_squared) const {
   for (const Solid& s : solids_)
     if (material == background_ || s.material == material)
       for (const SolidPart& part : s.parts)
-        if (box_distance2(part.bbox, p) <= eps_squared * (1 + 1e-9) && part.surface->within(p, eps_squared))
+        if (box_distance2(part.bbox(), p) <= eps_squared * (1 + 1e-9) && part.surface().within(p, eps_squared))
           return true;
   return false;
 }
@@ -135,7 +140,7 @@ bool Model::surface_meets(const Box3& box) const {
   for (const Solid& s : solids_) {
     if (disjoint(s.bbox)) continue;
     for (const SolidPart& part : s.parts)
-      if (!disjoint(part.bbox) && part.surface->meets(box)) return true;
+      if (!disjoint(part.bbox()) && part.surface().meets(box)) return true;
   }
   return false;
 }
@@ -155,26 +160,14 @@ double Model::surface_distance(int material, Vec3 p, std::vector<std::optional<V
     bool wanted = material == background_ || s.material == material;
     for (const SolidPart& part : s.parts) {
       std::size_t h = i++;
-      if (!wanted || box_distance2(part.bbox, p) >= best2) continue;  // cannot be nearer
-      Vec3 c = hints[h] ? part.surface->closest_point(p, *hints[h]) : part.surface->closest_point(p);
+      if (!wanted || box_distance2(part.bbox(), p) >= best2) continue;  // cannot be nearer
+      Vec3 c = hints[h] ? part.surface().closest_point(p, *hints[h]) : part.surface().closest_point(p);
       hints[h] = c;
       Vec3 d = c - p;
       best2 = std::min(best2, dot(d, d));
     }
   }
   return std::sqrt(best2);
-}
-
-Model model_of(const GeneratedModel& g, const ModelOptions& options) {
-  std::vector<SolidInput> solids;
-  for (const auto& s : g.solids) {
-    SolidInput in{s.name, s.material, {}};
-    for (const auto& p : s.parts) in.parts.push_back(p.soup);
-    solids.push_back(std::move(in));
-  }
-  Model m = Model::from_solids(std::move(solids), options, g.background_material);
-  m.set_box(g.box);
-  return m;
 }
 
 std::map<int, double> Model::material_volumes() const {

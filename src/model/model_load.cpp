@@ -2,7 +2,9 @@
 // parts when every file is a closed surface by itself.
 
 #include "hulk/common/error.hpp"
+#include "hulk/stl/stl.hpp"
 #include "hulk/common/parallel.hpp"
+#include "hulk/soup/volume.hpp"
 #include "hulk/model/model.hpp"
 
 namespace hulk {
@@ -65,10 +67,8 @@ Solid load_solid(const SolidSpec& spec, const ModelOptions& options, unsigned th
     pieces.push_back(std::move(soup));
   }
   for (auto& piece : pieces) {
-    SolidPart part;
-    part.soup = std::move(piece);
-    solid.volume += soup_volume(part.soup);
-    solid.parts.push_back(std::move(part));
+    solid.volume += soup::rounded_volume(piece.points, piece.triangles);
+    solid.parts.emplace_back(std::move(piece));
   }
   if (spec.volume) solid.volume = *spec.volume;
   return solid;

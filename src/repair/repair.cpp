@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "hulk/soup/volume.hpp"
 #include "repair_internal.hpp"
 
 namespace hulk {
@@ -107,15 +108,13 @@ std::vector<std::string> remaining_defects(const SolidCheck& c, const TriangleSo
   else if (c.volume_sign <= 0 && out.empty())
     out.push_back("enclosed volume is not positive (" + num(c.volume) + ")");
   if (out.empty() && !c.self_intersections_checked) out.push_back("self-intersections not checked");
+  if (out.empty() && !c.nesting_checked) out.push_back("shell nesting not decided (a shell touches another at every vertex)");
   if (out.empty()) out.push_back("the check still fails (run hulk-robust check for details)");
   return out;
 }
 
 }  // namespace
 
-double signed_volume(const TriangleSoup& soup) {
-  return repair_detail::signed_volume(soup.points, soup.triangles);
-}
 
 bool RepairReport::changed() const {
   return exact_welded || tol_welded || degenerate_dropped || collinear_dropped || caps_split ||
@@ -330,44 +329,36 @@ void add_counts(RepairReport& into, const RepairReport& p) {
   into.holes_failed.insert(into.holes_failed.end(), p.holes_failed.begin(), p.holes_failed.end());
 }
 
-bool closed_surface(const Work& w) {
-  if (w.tris.empty()) return false;
-  auto uses = edge_uses(w);
-  for (std::size_t i = 0; i < uses.size();) {
-    std::size_t j = i;
-    while (j < uses.size() && uses[j].a == uses[i].a && uses[j].b == uses[i].b) ++j;
-    if (j - i == 1) return false;
-    i = j;
+// The triangles of each file, keeping the solid's point numbering; empty unless the solid
+// comes from several files and every triangle knows its patch.
+std::vector<Work> works_by_file(const TriangleSoup& solid) {
+  const std::size_t nf = solid.files.size();
+  if (nf < 2 || solid.patch.size() != solid.triangles.size()) return {};
+  const std::vector<std::uint32_t> file = file_of_triangles(solid);
+  std::vector<Work> parts(nf);
+  for (std::size_t t = 0; t < solid.triangles.size(); ++t) {
+    parts[file[t]].tris.push_back(solid.triangles[t]);
+    parts[file[t]].patch.push_back(solid.patch[t]);
   }
-  return true;
+  return parts;
 }
 
 // Several files that each repair into a closed surface are separate bodies of one solid (a
 // faulted formation's blocks, possibly touching along the fault): repaired one by one, so that
 // faces they share are not taken for duplicates. Empty when the files are patches of one surface.
 std::vector<Work> repair_parts(const TriangleSoup& solid, const RepairOptions& opt, RepairReport& r) {
-  const std::size_t nf = solid.files.size();
-  if (nf < 2 || solid.patch.size() != solid.triangles.size() ||
-      solid.file_of_patch.size() != solid.patch_names.size())
-    return {};
-  std::vector<Work> parts(nf);
-  for (std::size_t t = 0; t < solid.triangles.size(); ++t) {
-    const std::uint32_t p = solid.patch[t];
-    if (p >= solid.file_of_patch.size() || solid.file_of_patch[p] >= nf) return {};
-    Work& w = parts[solid.file_of_patch[p]];
-    w.tris.push_back(solid.triangles[t]);
-    w.patch.push_back(p);
-  }
+  std::vector<Work> parts = works_by_file(solid);
+  if (parts.empty()) return {};
   RepairReport sum;
   for (Work& w : parts) {
     w.points = solid.points;  // shared numbering; compacted when merged
     RepairReport pr;
     run_steps(w, opt, solid.name, pr);
-    if (!closed_surface(w)) return {};
+    if (!soup::closed(w.tris)) return {};
     add_counts(sum, pr);
   }
   add_counts(r, sum);
-  r.parts = nf;
+  r.parts = parts.size();
   return parts;
 }
 
@@ -400,7 +391,7 @@ Attempt finish(const TriangleSoup& solid, Work w, RepairReport r, const RepairOp
   out.patch = std::move(w.patch);
   r.triangles_out = out.triangles.size();
   r.vertices_out = out.points.size();
-  r.volume_after = signed_volume(out);
+  r.volume_after = soup::rounded_volume(out.points, out.triangles);
   r.float_exact = float_exact(out.points);
   r.seconds_repair = seconds_since(t0);
   a.valid = true;
@@ -418,14 +409,8 @@ Attempt finish(const TriangleSoup& solid, Work w, RepairReport r, const RepairOp
 
 // Whether every file of the solid is a closed surface as read.
 bool files_closed_as_read(const TriangleSoup& solid) {
-  if (solid.files.size() < 2 || solid.patch.size() != solid.triangles.size()) return false;
-  std::vector<Work> parts(solid.files.size());
-  for (std::size_t t = 0; t < solid.triangles.size(); ++t) {
-    const std::uint32_t p = solid.patch[t];
-    if (p >= solid.file_of_patch.size() || solid.file_of_patch[p] >= parts.size()) return false;
-    parts[solid.file_of_patch[p]].tris.push_back(solid.triangles[t]);
-  }
-  return std::all_of(parts.begin(), parts.end(), [](const Work& w) { return closed_surface(w); });
+  const std::vector<Work> parts = works_by_file(solid);
+  return !parts.empty() && std::all_of(parts.begin(), parts.end(), [](const Work& w) { return soup::closed(w.tris); });
 }
 
 }  // namespace
@@ -440,7 +425,7 @@ RepairReport repair_solid(TriangleSoup& solid, const RepairOptions& opt) {
       for (auto v : t) used[v] = 1;
     for (auto u : used) base.vertices_in += u;
   }
-  base.volume_before = signed_volume(solid);
+  base.volume_before = soup::rounded_volume(solid.points, solid.triangles);
 
   // Several files that each repair into a closed surface are tried as separate bodies first;
   // when that does not pass the check (small patches of one surface closed up as flat

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "hulk/repair/repair.hpp"
+#include "hulk/soup/topology.hpp"
 
 namespace hulk::repair_detail {
 
@@ -24,13 +25,9 @@ struct Work {
   void compact();
 };
 
-// One undirected edge use: the edge {a < b} of triangle t, forward when t runs a -> b.
-struct EdgeUse {
-  std::uint32_t a, b, t;
-  bool forward;
-};
-// All edge uses sorted by (a, b, t): uses of one edge are adjacent.
-std::vector<EdgeUse> edge_uses(const Work& w);
+// All edge uses sorted by edge: uses of one edge are adjacent.
+using soup::EdgeUse;
+inline std::vector<EdgeUse> edge_uses(const Work& w) { return soup::edge_uses(w.tris); }
 
 // 1. weld
 void weld_exact(Work& w, RepairReport& r);
@@ -64,8 +61,5 @@ std::size_t fill_hole(Work& w, const Loop& loop);
 
 // 3b. shells turned outward (positive volume; nested shells alternate)
 void orient_outward(Work& w, RepairReport& r);
-
-// Signed volume of a triangle set relative to a reference point.
-double signed_volume(const std::vector<Vec3>& points, const std::vector<Tri>& tris);
 
 }  // namespace hulk::repair_detail

@@ -9,6 +9,8 @@
 #include <unordered_map>
 
 #include "common/disjoint_sets.hpp"
+#include "hulk/soup/nesting.hpp"
+#include "hulk/soup/volume.hpp"
 #include "repair_internal.hpp"
 
 namespace hulk::repair_detail {
@@ -59,38 +61,18 @@ void Work::compact() {
   remap(*this, to);
 }
 
-std::vector<EdgeUse> edge_uses(const Work& w) {
-  std::vector<EdgeUse> e;
-  e.reserve(3 * w.tris.size());
-  for (std::uint32_t t = 0; t < w.tris.size(); ++t)
-    for (int k = 0; k < 3; ++k) {
-      std::uint32_t u = w.tris[t][k], v = w.tris[t][(k + 1) % 3];
-      if (u == v) continue;
-      e.push_back({std::min(u, v), std::max(u, v), t, u < v});
-    }
-  std::sort(e.begin(), e.end(), [](const EdgeUse& x, const EdgeUse& y) {
-    return std::tie(x.a, x.b, x.t) < std::tie(y.a, y.b, y.t);
-  });
-  return e;
-}
-
 void weld_exact(Work& w, RepairReport& r) {
-  struct H {
-    std::size_t operator()(const Vec3& p) const {
-      std::hash<double> h;
-      return h(p.x) ^ (h(p.y) * 31) ^ (h(p.z) * 1000003);
-    }
-  };
-  std::unordered_map<Vec3, std::uint32_t, H> seen;
-  seen.reserve(w.points.size());
-  std::vector<std::uint32_t> to(w.points.size());
+  // Every point maps to the first exactly equal one; the others stay unused until compact().
+  const WeldMap weld = hulk::weld_exact(w.points);
+  r.exact_welded = weld.merged();
+  if (!r.exact_welded) return;
+  std::vector<std::uint32_t> first(weld.points.size(), 0xffffffffu), to(w.points.size());
   for (std::uint32_t i = 0; i < w.points.size(); ++i) {
-    Vec3 key{w.points[i].x + 0.0, w.points[i].y + 0.0, w.points[i].z + 0.0};  // -0 is +0
-    auto [it, fresh] = seen.emplace(key, i);
-    to[i] = it->second;
-    if (!fresh) ++r.exact_welded;
+    std::uint32_t& f = first[weld.canon[i]];
+    if (f == 0xffffffffu) f = i;
+    to[i] = f;
   }
-  if (r.exact_welded) remap(w, to);
+  remap(w, to);
 }
 
 double shortest_edge(const Work& w) {
@@ -194,16 +176,13 @@ void orient_consistently(Work& w, RepairReport& r) {
     }
   };
   std::vector<Adj> adj(nt);
-  for (std::size_t i = 0; i < uses.size();) {
-    std::size_t j = i;
-    while (j < uses.size() && uses[j].a == uses[i].a && uses[j].b == uses[i].b) ++j;
+  soup::for_each_edge(uses, [&](std::size_t i, std::size_t j) {
     if (j - i == 2 && uses[i].t != uses[i + 1].t) {
       bool same = uses[i].forward == uses[i + 1].forward;
       adj[uses[i].t].add(uses[i + 1].t, same);
       adj[uses[i + 1].t].add(uses[i].t, same);
     }
-    i = j;
-  }
+  });
   std::vector<std::int8_t> flip(nt, -1);
   std::vector<std::uint32_t> comp, queue;
   for (std::uint32_t s = 0; s < nt; ++s) {
@@ -245,9 +224,7 @@ std::vector<Loop> boundary_loops(const Work& w) {
     std::uint32_t from, to, owner, third;
   };
   std::vector<Half> half;
-  for (std::size_t i = 0; i < uses.size();) {
-    std::size_t j = i;
-    while (j < uses.size() && uses[j].a == uses[i].a && uses[j].b == uses[i].b) ++j;
+  soup::for_each_edge(uses, [&](std::size_t i, std::size_t j) {
     if (j - i == 1) {
       const EdgeUse& e = uses[i];
       const Tri& t = w.tris[e.t];
@@ -255,8 +232,7 @@ std::vector<Loop> boundary_loops(const Work& w) {
       std::uint32_t third = t[0] + t[1] + t[2] - from - to;
       half.push_back({from, to, e.t, third});
     }
-    i = j;
-  }
+  });
   std::sort(half.begin(), half.end(),
             [](const Half& x, const Half& y) { return std::tie(x.from, x.to) < std::tie(y.from, y.to); });
   std::vector<std::uint8_t> done(half.size(), 0);
@@ -358,18 +334,28 @@ std::size_t zip_collinear_loop(Work& w, const Loop& loop, std::vector<std::uint8
   return split;
 }
 
-double signed_volume(const std::vector<Vec3>& points, const std::vector<Tri>& tris) {
-  Box3 box;
-  for (const Tri& t : tris)
-    for (auto v : t) box.add(points[v]);
-  if (box.empty()) return 0;
-  const Vec3 c = 0.5 * (box.lo + box.hi);
-  double sum = 0;
-  for (const Tri& t : tris) {
-    Vec3 a = points[t[0]] - c, b = points[t[1]] - c, d = points[t[2]] - c;
-    sum += dot(a, cross(b, d));
+void orient_outward(Work& w, RepairReport& r) {
+  const std::vector<EdgeUse> uses = edge_uses(w);
+  const soup::Shells shells = soup::shells_of(w.tris.size(), uses);
+  const std::size_t ns = shells.count;
+  r.shells = ns;
+  // Only closed shells have an inside; open ones (holes left) keep their orientation.
+  std::vector<std::uint8_t> open(ns, 0);
+  soup::for_each_edge(uses, [&](std::size_t i, std::size_t j) {
+    if (j - i == 1) open[shells.of[uses[i].t]] = 1;
+  });
+  const soup::ShellVolumes vol = soup::exact_volumes(w.points, w.tris, shells.of, ns);
+  const soup::ShellNesting nesting = soup::shell_nesting(w.points, w.tris, shells.of, ns);
+  std::vector<std::uint8_t> invert(ns, 0);
+  for (std::size_t s = 0; s < ns; ++s) {
+    const int want = nesting.depth[s] % 2 == 0 ? 1 : -1;
+    if (!open[s] && vol.shell_sign[s] != 0 && vol.shell_sign[s] != want) {
+      invert[s] = 1;
+      ++r.shells_inverted;
+    }
   }
-  return sum / 6.0;
+  for (std::size_t t = 0; t < w.tris.size(); ++t)
+    if (invert[shells.of[t]]) std::swap(w.tris[t][1], w.tris[t][2]);
 }
 
 }  // namespace hulk::repair_detail

@@ -19,9 +19,12 @@
 #include <unistd.h>
 
 #include "hulk/common/error.hpp"
+#include "soup/welder.hpp"
 
 namespace hulk {
 namespace {
+
+using detail::Welder;
 
 // The whole file, memory-mapped (no copy) when it is a regular file.
 class FileBytes {
@@ -55,90 +58,6 @@ class FileBytes {
  private:
   const char* map_ = nullptr;
   std::size_t size_ = 0;
-};
-
-// Open-addressing hash on the exact bit patterns of the coordinates (-0.0 folded into +0.0).
-// A slot holds the point index and 32 bits of its hash, so most probes never touch the points.
-class Welder {
- public:
-  explicit Welder(std::vector<Vec3>& points) : points_(points) { reserve(points.size() + 1024); }
-  void reserve(std::size_t n) {
-    std::size_t cap = 1;
-    while (cap < n * 2) cap <<= 1;
-    if (cap <= slots_.size()) return;
-    slots_.assign(cap, kEmpty);
-    mask_ = cap - 1;
-    for (std::uint32_t i = 0; i < points_.size(); ++i) {
-      std::uint64_t h = hash(points_[i]);
-      std::size_t at = h & mask_;
-      while (slots_[at] != kEmpty) at = (at + 1) & mask_;
-      slots_[at] = slot(i, h);
-    }
-  }
-  static Vec3 canonical(Vec3 p) {
-    for (int i = 0; i < 3; ++i)
-      if (p[i] == 0.0) p[i] = 0.0;
-    return p;
-  }
-  // Hashes a canonical point and prefetches its home slot.
-  std::uint64_t prefetch(Vec3 p) const {
-    std::uint64_t h = hash(p);
-    __builtin_prefetch(slots_.data() + (h & mask_));
-    return h;
-  }
-  std::uint32_t index_of(Vec3 p) {
-    p = canonical(p);
-    return index_of(p, hash(p));
-  }
-  // p canonical, h = hash(p).
-  std::uint32_t index_of(Vec3 p, std::uint64_t h) {
-    if ((points_.size() + 1) * 2 > slots_.size()) {
-      reserve(points_.size() * 2 + 1024);
-    }
-    // Neighbouring triangles share corners: a small cache of recent points avoids most misses
-    // in the big table.
-    Recent& r = recent_[(h >> 20) & (kRecent - 1)];
-    if (r.hash == h && points_[r.id] == p) return r.id;
-    auto tag = static_cast<std::uint32_t>(h >> 32);
-    std::size_t at = h & mask_;
-    while (true) {
-      std::uint64_t s = slots_[at];
-      if (s == kEmpty) {
-        auto id = static_cast<std::uint32_t>(points_.size());
-        points_.push_back(p);
-        slots_[at] = slot(id, h);
-        r = {h, id};
-        return id;
-      }
-      auto id = static_cast<std::uint32_t>(s);
-      if (static_cast<std::uint32_t>(s >> 32) == tag && points_[id] == p) {
-        r = {h, id};
-        return id;
-      }
-      at = (at + 1) & mask_;
-    }
-  }
-
- private:
-  static constexpr std::uint64_t kEmpty = ~0ull;
-  static std::uint64_t slot(std::uint32_t id, std::uint64_t h) { return (h & 0xffffffff00000000ull) | id; }
-  static std::uint64_t hash(Vec3 p) {
-    std::uint64_t h = std::bit_cast<std::uint64_t>(p.x) * 0x9e3779b97f4a7c15ull;
-    h ^= std::bit_cast<std::uint64_t>(p.y) * 0xc2b2ae3d27d4eb4full + (h >> 29);
-    h ^= std::bit_cast<std::uint64_t>(p.z) * 0x165667b19e3779f9ull + (h >> 31);
-    h ^= h >> 32;
-    h *= 0xd6e8feb86659fd93ull;
-    return h ^ (h >> 29);
-  }
-  struct Recent {
-    std::uint64_t hash = 0;
-    std::uint32_t id = 0;
-  };
-  static constexpr std::size_t kRecent = 4096;
-  std::vector<Vec3>& points_;
-  std::vector<Recent> recent_ = std::vector<Recent>(kRecent, Recent{~0ull, 0});
-  std::vector<std::uint64_t> slots_;
-  std::size_t mask_ = 0;
 };
 
 bool finite(Vec3 p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
@@ -329,13 +248,6 @@ class AsciiParser {
 
 }  // namespace
 
-Box3 TriangleSoup::bbox() const {
-  Box3 b;
-  for (const Tri& t : triangles)
-    for (int k = 0; k < 3; ++k) b.add(points[t[k]]);
-  return b;
-}
-
 TriangleSoup read_stl(const std::string& path, StlReadInfo* info_out) {
   FileBytes file(path);
   std::string_view data = file.view();
@@ -357,86 +269,12 @@ TriangleSoup read_stl(const std::string& path, StlReadInfo* info_out) {
   return soup;
 }
 
-void append_soup(TriangleSoup& into, const TriangleSoup& part) {
-  auto file_base = static_cast<std::uint32_t>(into.files.size());
-  auto patch_base = static_cast<std::uint32_t>(into.patch_names.size());
-  into.files.insert(into.files.end(), part.files.begin(), part.files.end());
-  into.patch_names.insert(into.patch_names.end(), part.patch_names.begin(), part.patch_names.end());
-  for (auto f : part.file_of_patch) into.file_of_patch.push_back(file_base + f);
-  Welder welder(into.points);
-  std::vector<std::uint32_t> remap(part.points.size());
-  for (std::size_t i = 0; i < part.points.size(); ++i) remap[i] = welder.index_of(part.points[i]);
-  into.triangles.reserve(into.triangles.size() + part.triangles.size());
-  for (std::size_t t = 0; t < part.triangles.size(); ++t) {
-    const Tri& tri = part.triangles[t];
-    into.triangles.push_back({remap[tri[0]], remap[tri[1]], remap[tri[2]]});
-    into.patch.push_back(patch_base + part.patch[t]);
-  }
-}
-
 TriangleSoup read_solid(const std::string& name, const std::vector<std::string>& paths) {
   if (paths.empty()) throw InputError("solid '" + name + "': no files given");
   TriangleSoup soup = read_stl(paths[0]);
   for (std::size_t i = 1; i < paths.size(); ++i) append_soup(soup, read_stl(paths[i]));
   soup.name = name.empty() ? file_stem(paths[0]) : name;
   return soup;
-}
-
-std::vector<TriangleSoup> split_by_file(const TriangleSoup& soup,
-                                        std::vector<std::vector<std::uint32_t>>* triangle_of) {
-  const std::size_t nfiles = std::max<std::size_t>(1, soup.files.size());
-  std::vector<TriangleSoup> parts(nfiles);
-  std::vector<std::vector<std::uint32_t>> remap(nfiles);
-  std::vector<std::vector<std::uint32_t>> patch_remap(nfiles);
-  if (triangle_of) triangle_of->assign(nfiles, {});
-  constexpr std::uint32_t kNone = ~0u;
-  for (std::size_t f = 0; f < nfiles; ++f) {
-    parts[f].name = soup.name;
-    if (f < soup.files.size()) parts[f].files = {soup.files[f]};
-  }
-  for (std::size_t t = 0; t < soup.triangles.size(); ++t) {
-    std::uint32_t patch = t < soup.patch.size() ? soup.patch[t] : 0;
-    std::size_t f = patch < soup.file_of_patch.size() ? soup.file_of_patch[patch] : 0;
-    if (f >= nfiles) f = 0;
-    TriangleSoup& part = parts[f];
-    auto& m = remap[f];
-    if (m.empty()) m.assign(soup.points.size(), kNone);
-    auto& pm = patch_remap[f];
-    if (pm.empty()) pm.assign(std::max<std::size_t>(1, soup.patch_names.size()), kNone);
-    if (pm[patch] == kNone) {
-      pm[patch] = static_cast<std::uint32_t>(part.patch_names.size());
-      part.patch_names.push_back(patch < soup.patch_names.size() ? soup.patch_names[patch] : soup.name);
-      part.file_of_patch.push_back(0);
-    }
-    Tri tri;
-    for (int c = 0; c < 3; ++c) {
-      std::uint32_t v = soup.triangles[t][c];
-      if (m[v] == kNone) {
-        m[v] = static_cast<std::uint32_t>(part.points.size());
-        part.points.push_back(soup.points[v]);
-      }
-      tri[c] = m[v];
-    }
-    part.triangles.push_back(tri);
-    part.patch.push_back(pm[patch]);
-    if (triangle_of) (*triangle_of)[f].push_back(static_cast<std::uint32_t>(t));
-  }
-  std::erase_if(parts, [](const TriangleSoup& p) { return p.triangles.empty(); });
-  return parts;
-}
-
-void weld_into(TriangleSoup& soup, const std::vector<Vec3>& corners) {
-  Welder welder(soup.points);
-  welder.reserve(soup.points.size() + corners.size() / 2 + 16);
-  if (soup.patch_names.empty()) {
-    soup.patch_names.push_back(soup.name.empty() ? "solid" : soup.name);
-    soup.file_of_patch.push_back(0);
-  }
-  for (std::size_t i = 0; i + 2 < corners.size(); i += 3) {
-    soup.triangles.push_back(
-        {welder.index_of(corners[i]), welder.index_of(corners[i + 1]), welder.index_of(corners[i + 2])});
-    soup.patch.push_back(0);
-  }
 }
 
 void write_stl(const std::string& path, const TriangleSoup& soup, StlFormat format) {

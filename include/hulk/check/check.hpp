@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hulk/common/geometry.hpp"
-#include "hulk/stl/stl.hpp"
+#include "hulk/soup/soup.hpp"
 
 namespace hulk {
 
@@ -56,7 +56,7 @@ struct SolidCheck {
   std::size_t shells = 0;       // edge-connected components (degenerate-free triangles)
   Defect misoriented_shells;    // shells oriented against their nesting depth (inverted shell,
                                 // or a positive shell inside another); triangles: one per shell
-  bool nesting_checked = false;
+  bool nesting_checked = false;  // nesting decided (exact); valid() requires it
 
   double volume = 0;            // divergence theorem; its sign is exact
   int volume_sign = 0;          // -1, 0, +1 (exact)

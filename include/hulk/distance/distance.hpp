@@ -5,15 +5,15 @@
 #include <memory>
 
 #include "hulk/common/geometry.hpp"
-#include "hulk/stl/stl.hpp"
+#include "hulk/soup/soup.hpp"
 
 namespace hulk {
 
 class SurfaceIndex {
  public:
-  // Keeps a pointer to `solid`: the soup must outlive the index. Builds the tree eagerly so
-  // concurrent const queries are safe.
-  explicit SurfaceIndex(const TriangleSoup& solid);
+  // Shares `solid` (the tree refers to its points). Builds the tree eagerly so concurrent const
+  // queries are safe. Throws std::invalid_argument for a null soup.
+  explicit SurfaceIndex(std::shared_ptr<const TriangleSoup> solid);
   ~SurfaceIndex();
   SurfaceIndex(SurfaceIndex&&) noexcept;
   SurfaceIndex& operator=(SurfaceIndex&&) noexcept;
@@ -22,8 +22,6 @@ class SurfaceIndex {
   bool within(Vec3 p, double eps_squared) const;
   // Exact: some triangle meets the closed box.
   bool meets(const Box3& box) const;
-  // Approximate (rounded) distance from p to the surface, for reports.
-  double distance(Vec3 p) const;
   // Closest surface point to p (approximate), starting the search from `hint`, a point on this
   // surface (e.g. the previous answer for a nearby query), which skips the k-d tree search and
   // prunes the traversal early.

@@ -97,8 +97,6 @@ class Forest {
   double volume(std::size_t n) const;
   // Spacing of the finest lattice per axis.
   Vec3 lattice_spacing() const { return {h_[0], h_[1], h_[2]}; }
-  // Size of a level-l cell per axis.
-  Vec3 cell_size(int level) const;
 
   // --- search -----------------------------------------------------------------------------
   // Index of the leaf containing lattice point (x,y,z) (the half-open cell [a, a+s)); npos if the

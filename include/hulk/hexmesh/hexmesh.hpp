@@ -23,7 +23,7 @@ inline constexpr int kHexCorner[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1,
 // Corners of local face f (0..5 = -x,+x,-y,+y,-z,+z), counter-clockwise seen from outside.
 inline constexpr int kHexFace[6][4] = {{0, 4, 7, 3}, {1, 2, 6, 5}, {0, 1, 5, 4},
                                        {3, 7, 6, 2}, {0, 3, 2, 1}, {4, 5, 6, 7}};
-// Box side names in face order (Exodus side-set names of issue 5).
+// Box side names in face order (the Exodus node and side set names).
 inline constexpr const char* kBoxSideName[6] = {"xmin", "xmax", "ymin", "ymax", "zmin", "zmax"};
 
 // A cell face on the domain box. The box side equals the local face index (a cell's -x face

@@ -12,18 +12,32 @@
 #include "hulk/common/geometry.hpp"
 #include "hulk/repair/repair.hpp"
 #include "hulk/model/solid_spec.hpp"
-#include "hulk/stl/stl.hpp"
+#include "hulk/soup/soup.hpp"
 
 namespace hulk {
 
 // One closed surface of a solid (one file): its own BSP tree, because the parts of one formation
 // may touch (blocks across a fault whose throw is less than the layer thickness), and a BSP over
 // touching shells would take IN/OUT from faces that are interior to the union.
-struct SolidPart {
-  TriangleSoup soup;
-  Box3 bbox;
-  std::unique_ptr<BspTree> bsp;
-  std::unique_ptr<SurfaceIndex> surface;
+// The soup is shared and immutable, so the trees built on it may keep it however the part moves.
+// Accessors throw std::logic_error for what was not built.
+class SolidPart {
+ public:
+  SolidPart() = default;
+  explicit SolidPart(TriangleSoup soup);
+  const TriangleSoup& soup() const;
+  const Box3& bbox() const { return bbox_; }
+  const BspTree& bsp() const;
+  const SurfaceIndex& surface() const;  // only when built with surfaces
+  bool has_surface() const { return surface_ != nullptr; }
+  // Builds the BSP tree and, when `surface`, the AABB tree (each at most once).
+  void build(const BspOptions& options, bool surface);
+
+ private:
+  std::shared_ptr<const TriangleSoup> soup_;
+  Box3 bbox_;
+  std::unique_ptr<BspTree> bsp_;
+  std::unique_ptr<SurfaceIndex> surface_;
 };
 
 struct Solid {
@@ -53,7 +67,7 @@ struct ModelOptions {
   BspOptions bsp;
   bool build_surfaces = true;  // AABB trees (mesher needs them, classify does not)
   unsigned threads = 1;        // solids are built in parallel
-  // The repair pre-pass (issue 6) before building: on by default. Off, the solids are still
+  // The repair pre-pass before building: on by default. Off, the solids are still
   // validated (closed, 2-manifold, consistently outward oriented) and refused otherwise, since
   // a BSP tree of an open surface answers nonsense.
   bool repair = true;
@@ -104,11 +118,5 @@ class Model {
   std::map<int, std::string> names_;
 };
 
-struct GeneratedModel;
-// A generated model (tests, benchmarks) as a Model: its solids, parts, materials and box.
-Model model_of(const GeneratedModel& g, const ModelOptions& options = {});
-
-// Divergence-theorem volume of a closed, oriented soup (compensated summation, centred).
-double soup_volume(const TriangleSoup& soup);
 
 }  // namespace hulk

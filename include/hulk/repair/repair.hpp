@@ -1,6 +1,6 @@
 // STL repair pre-pass: safe fixes of one solid, each change counted, then a re-check.
 //
-// Steps, in order (issue 6):
+// Steps, in order:
 //  1. weld: exact duplicates always; with weld_tol, points closer than it are merged onto the
 //     first one in input order (no new coordinates); a tolerance >= half the shortest edge is
 //     refused since it would collapse real edges;
@@ -25,7 +25,7 @@
 
 #include "hulk/check/check.hpp"
 #include "hulk/common/error.hpp"
-#include "hulk/stl/stl.hpp"
+#include "hulk/soup/soup.hpp"
 
 namespace hulk {
 
@@ -102,8 +102,5 @@ struct RepairError : ModelError {
 // Repairs `solid` in place. Throws ModelError for a refused weld tolerance and RepairError when
 // the result does not pass the check; in both cases `solid` is left unchanged.
 RepairReport repair_solid(TriangleSoup& solid, const RepairOptions& options = {});
-
-// Signed enclosed volume by the divergence theorem (relative to the bounding-box centre).
-double signed_volume(const TriangleSoup& soup);
 
 }  // namespace hulk
