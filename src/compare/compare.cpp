@@ -116,33 +116,27 @@ void merge_morton(const std::vector<MCell>& A, const std::vector<MCell>& B, doub
         d.example("material", d.abox(a.index), a.material, b.material, a.edge, b.edge);
       }
       ++i, ++j;
-    } else if (a.edge > b.edge) {
-      // Dyadic intervals that overlap are nested: b lies inside a.
-      const u128 v = cube(b.edge);
-      if (cov_a == 0) d.example("size", d.abox(a.index), a.material, b.material, a.edge, b.edge);
-      cov_a += v;
-      size_vol += v;
-      r.size_box.add(d.bbox(b.index));
-      level_diff(a.edge, b.edge);
-      ++r.b_coarsened_in_a.cells, b_coa += v;
-      if (a.material != b.material) {
-        pairs[{a.material, b.material}] += v;
-        d.example("material", d.bbox(b.index), a.material, b.material, a.edge, b.edge);
-      }
-      ++j;
     } else {
-      const u128 v = cube(a.edge);
-      if (cov_b == 0) d.example("size", d.bbox(b.index), a.material, b.material, a.edge, b.edge);
-      cov_b += v;
+      // Dyadic intervals that overlap are nested: the finer cell lies inside the coarser.
+      const bool a_coarse = a.edge > b.edge;
+      const MCell& coarse = a_coarse ? a : b;
+      const MCell& fine = a_coarse ? b : a;
+      auto box_of = [&](bool in_a, const MCell& c) { return in_a ? d.abox(c.index) : d.bbox(c.index); };
+      u128& cov = a_coarse ? cov_a : cov_b;
+      const u128 v = cube(fine.edge);
+      if (cov == 0) d.example("size", box_of(a_coarse, coarse), a.material, b.material, a.edge, b.edge);
+      cov += v;
       size_vol += v;
-      r.size_box.add(d.abox(a.index));
-      level_diff(b.edge, a.edge);
-      ++r.a_coarsened_in_b.cells, a_coa += v;
+      const Box3 fine_box = box_of(!a_coarse, fine);
+      r.size_box.add(fine_box);
+      level_diff(coarse.edge, fine.edge);
+      ++(a_coarse ? r.b_coarsened_in_a : r.a_coarsened_in_b).cells;
+      (a_coarse ? b_coa : a_coa) += v;
       if (a.material != b.material) {
         pairs[{a.material, b.material}] += v;
-        d.example("material", d.abox(a.index), a.material, b.material, a.edge, b.edge);
+        d.example("material", fine_box, a.material, b.material, a.edge, b.edge);
       }
-      ++i;
+      ++(a_coarse ? j : i);
     }
   }
   for (; i < A.size(); ++i) finish_a(A[i]);

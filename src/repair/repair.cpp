@@ -185,12 +185,11 @@ std::string RepairReport::to_text() const {
 }
 
 nlohmann::json to_json(const RepairReport& r) {
-  nlohmann::json j;
-  j["name"] = r.name;
-  j["triangles_in"] = r.triangles_in;
-  j["vertices_in"] = r.vertices_in;
-  j["triangles_out"] = r.triangles_out;
-  j["vertices_out"] = r.vertices_out;
+  nlohmann::json j = {{"name", r.name},
+                      {"triangles_in", r.triangles_in},
+                      {"vertices_in", r.vertices_in},
+                      {"triangles_out", r.triangles_out},
+                      {"vertices_out", r.vertices_out}};
   j["weld"] = {{"exact", r.exact_welded},
                {"tolerance", r.weld_tol ? nlohmann::json(*r.weld_tol) : nlohmann::json(nullptr)},
                {"within_tolerance", r.tol_welded},

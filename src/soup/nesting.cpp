@@ -11,6 +11,7 @@
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/box_intersection_d.h>
 
+#include <algorithm>
 #include <unordered_map>
 
 #include "hulk/soup/topology.hpp"
