@@ -224,7 +224,7 @@ OverlapReport check_overlaps(const std::vector<TriangleSoup>& solids,
       if (a.lo[d] > b.hi[d] || b.lo[d] > a.hi[d]) return false;
     return true;
   };
-  // Units: the solids, or the parts of multi-part solids (see split_parts).
+  // Units: the solids, or the parts of multi-part solids (see split_parts in check_solid.cpp).
   std::vector<std::unique_ptr<SolidData>> data;
   std::vector<std::size_t> active;
   for (std::size_t i = 0; i < solids.size(); ++i) {
