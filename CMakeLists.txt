@@ -15,6 +15,23 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR} ${CCACHE_PROGRAM})
 endif()
 
+# Fuzz build (clang, libFuzzer, ASan + UBSan): only the readers and their fuzz targets.
+option(HULK_FUZZ "build the libFuzzer targets of tests/fuzz instead of the project (clang only)" OFF)
+if(HULK_FUZZ)
+  find_package(ZLIB REQUIRED)
+  find_package(nlohmann_json 3 REQUIRED)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
+
+# Sanitizer build of everything (CI runs the whole suite under it, .ci/run): ASan + UBSan, any
+# finding aborts (halt_on_error is set in the tests' environment by .ci/run).
+option(HULK_SANITIZE "build with -fsanitize=address,undefined" OFF)
+if(HULK_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # CTest must come before CGAL: CGAL's CMake otherwise turns BUILD_TESTING off.
 include(CTest)
 find_package(CGAL 5.5 REQUIRED)

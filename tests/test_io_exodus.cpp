@@ -296,12 +296,12 @@ TEST_CASE("Exodus: ids, atomic replacement and bad input", "[io][exodus]") {
   REQUIRE(io::format_from_path(p.string()) == io::Format::Exodus);
   io::WriteOptions bad;
   bad.fail_after_bytes = 1;
-  REQUIRE_THROWS(io::write_mesh(p.string(), m, bad));
+  REQUIRE_THROWS_AS(io::write_mesh(p.string(), m, bad), OutputError);
   REQUIRE(!fs::exists(p));
   REQUIRE(temp_files(dir) == 0);
   io::write_mesh(p.string(), m);
   const std::string before = slurp(p);
-  REQUIRE_THROWS(io::write_mesh(p.string(), m, bad));
+  REQUIRE_THROWS_AS(io::write_mesh(p.string(), m, bad), OutputError);
   REQUIRE(slurp(p) == before);
   REQUIRE(temp_files(dir) == 0);
   // --format override writes Exodus under any name.

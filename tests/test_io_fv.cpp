@@ -189,7 +189,7 @@ TEST_CASE("TOUGH material names, PFLOTRAN bad ids, atomic pairs", "[io][tough][p
   // A failed write leaves neither the .uge nor its material file.
   io::WriteOptions bad;
   bad.fail_after_bytes = 100;
-  REQUIRE_THROWS(io::write_mesh((dir / "g.uge").string(), m, bad));
+  REQUIRE_THROWS_AS(io::write_mesh((dir / "g.uge").string(), m, bad), OutputError);
   REQUIRE(!fs::exists(dir / "g.uge"));
   REQUIRE(!fs::exists(dir / "g_materials.txt"));
   REQUIRE(temp_files(dir) == 0);

@@ -200,7 +200,7 @@ TEST_CASE("a failed write leaves no file and keeps an old one", "[io]") {
     const fs::path p = d / name;
     io::WriteOptions bad;
     bad.fail_after_bytes = 5000;
-    REQUIRE_THROWS_AS(io::write_mesh(p.string(), m, bad), std::runtime_error);
+    REQUIRE_THROWS_AS(io::write_mesh(p.string(), m, bad), OutputError);
     REQUIRE(!fs::exists(p));
     REQUIRE(temp_files(d) == 0);
     // An existing file survives a failed overwrite untouched.

@@ -1,47 +1,18 @@
 // hulk-robust classify: the exact point-in-model reference. Writes x,y,z,material,where only.
 #include <charconv>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
 #include "commands.hpp"
 #include "hulk/common/error.hpp"
+#include "hulk/common/read_file.hpp"
+#include "hulk/io/read_points.hpp"
 #include "hulk/model/model.hpp"
 #include "hulk/common/parallel.hpp"
 #include "model_options.hpp"
 
 namespace {
-
-std::vector<hulk::Vec3> read_points(std::istream& in, const std::string& name) {
-  std::vector<hulk::Vec3> pts;
-  std::string line;
-  std::size_t lineno = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    for (char& c : line)
-      if (c == ',' || c == ';' || c == '\t' || c == '\r') c = ' ';
-    std::size_t first = line.find_first_not_of(' ');
-    if (first == std::string::npos || line[first] == '#') continue;
-    double v[3];
-    const char* p = line.data();
-    const char* end = line.data() + line.size();
-    for (int k = 0; k < 3; ++k) {
-      while (p < end && *p == ' ') ++p;
-      auto [q, ec] = std::from_chars(p, end, v[k]);
-      if (ec != std::errc() || (q < end && *q != ' ') || !std::isfinite(v[k])) {
-        if (pts.empty() && lineno == 1) goto next_line;  // a header line such as "x,y,z"
-        throw hulk::InputError(name + ":" + std::to_string(lineno) + ": expected three finite numbers x,y,z");
-      }
-      p = q;
-    }
-    while (p < end && *p == ' ') ++p;
-    if (p != end) throw hulk::InputError(name + ":" + std::to_string(lineno) + ": more than three values");
-    pts.push_back({v[0], v[1], v[2]});
-  next_line:;
-  }
-  return pts;
-}
 
 void append_number(std::string& out, double v) {
   char buf[32];
@@ -66,11 +37,11 @@ hulk::cli::Registrar reg("classify", 20, [](CLI::App& app) {
     args->print_repairs(model);
     std::vector<hulk::Vec3> pts;
     if (points_path == "-") {
-      pts = read_points(std::cin, "<stdin>");
+      std::ostringstream all;
+      all << std::cin.rdbuf();
+      pts = hulk::io::parse_points(all.str(), "<stdin>");
     } else {
-      std::ifstream in(points_path);
-      if (!in) throw hulk::InputError(points_path + ": cannot open points file");
-      pts = read_points(in, points_path);
+      pts = hulk::io::parse_points(hulk::read_regular_file(points_path, "points file"), points_path);
     }
     std::vector<hulk::Classification> cls(pts.size());
     hulk::parallel_for(pts.size(), mo.threads, [&](std::size_t b, std::size_t e) {

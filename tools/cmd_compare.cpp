@@ -1,12 +1,13 @@
 // hulk-robust compare A B: cell-by-cell comparison of two meshes (or of a mesh and a digest);
 // hulk-robust digest MESH: the canonical digest of a mesh file.
-#include <fstream>
 #include <iostream>
 
 #include "commands.hpp"
 #include "hulk/compare/compare.hpp"
 #include "hulk/compare/digest.hpp"
+#include "hulk/common/atomic_file.hpp"
 #include "hulk/common/error.hpp"
+#include "hulk/common/read_file.hpp"
 
 namespace {
 
@@ -15,17 +16,16 @@ bool is_json(const std::string& p) {
 }
 
 nlohmann::json load_digest(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw hulk::InputError(path + ": cannot open digest file");
+  const std::string text = hulk::read_regular_file(path, "digest file", std::size_t(64) << 20);
   nlohmann::json j;
   try {
-    in >> j;
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw hulk::InputError(path + ": not a JSON file: " + e.what());
   }
   // A reference file of tests/reference holds its digest under "digest".
-  if (j.contains("digest") && j["digest"].is_object()) j = j["digest"];
-  if (!j.contains("hulk_digest")) throw hulk::InputError(path + ": not a hulk-robust digest");
+  if (j.is_object() && j.contains("digest") && j["digest"].is_object()) j = j["digest"];
+  if (!j.is_object() || !j.contains("hulk_digest")) throw hulk::InputError(path + ": not a hulk-robust digest");
   return j;
 }
 
@@ -42,7 +42,12 @@ int run_compare(const CompareArgs& o) {
   if (is_json(o.a) || is_json(o.b)) {
     const nlohmann::json da = is_json(o.a) ? load_digest(o.a) : hulk::file_digest(o.a, ma);
     const nlohmann::json db = is_json(o.b) ? load_digest(o.b) : hulk::file_digest(o.b, mb);
-    const auto diffs = hulk::digest_differences(da, db);
+    std::vector<std::string> diffs;
+    try {
+      diffs = hulk::digest_differences(da, db);
+    } catch (const nlohmann::json::exception& e) {  // a digest with missing or mistyped fields
+      throw hulk::InputError((is_json(o.a) ? o.a : o.b) + ": malformed digest: " + e.what());
+    }
     if (o.json) {
       std::cout << nlohmann::json{{"identical", diffs.empty()}, {"mode", "digest"}, {"differences", diffs},
                                   {"a", da}, {"b", db}}.dump(2) << "\n";
@@ -106,9 +111,7 @@ hulk::cli::Registrar reg_digest("digest", 61, [](CLI::App& app) {
         if (a->inputs.size() > 1) d["file"] = in;
         std::cout << d.dump(2) << "\n";
       } else {
-        std::ofstream out(a->output);
-        out << d.dump(2) << "\n";
-        if (!out) throw hulk::InputError(a->output + ": cannot write");
+        hulk::write_file_atomically(a->output, d.dump(2) + "\n");
       }
     }
     return 0;

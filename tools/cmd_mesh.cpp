@@ -1,19 +1,23 @@
 // hulk-robust mesh: solids in, adaptive hex mesh out (the paper's Algorithm 1), with its report.
+#include <algorithm>
 #include <chrono>
 #include <exception>
+#include <cstdlib>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 
 #include "commands.hpp"
 #include "hulk/bsp/bsp.hpp"
 #include "hulk/compare/digest.hpp"
+#include "hulk/common/atomic_file.hpp"
 #include "hulk/common/error.hpp"
+#include "hulk/common/json_number.hpp"
 #include "hulk/hexmesh/hexmesh.hpp"
 #include "hulk/io/output_check.hpp"
 #include "hulk/io/writer.hpp"
 #include "hulk/mesh/mesher.hpp"
 #include "hulk/model/model.hpp"
+#include "hulk/model/overlap.hpp"
 #include "hulk/common/parallel.hpp"
 #include "hulk/mesh/report.hpp"
 #include "model_options.hpp"
@@ -27,38 +31,73 @@ struct MeshArgs {
   std::string report_path, digest_path;
   std::string box, grid, balance = "vertex", strategy = "paper";
   hulk::MeshOptions mesh;
-  bool drop_background = false, quiet = false, zlib = false, no_material_sidesets = false;
-  std::string format, grdecl_keyword = "SATNUM", command_line, vtk_legacy = "4.2";
+  bool drop_background = false, quiet = false, zlib = false, no_material_sidesets = false, allow_overlap = false;
+  std::string format, grdecl_keyword = "SATNUM", command_line, vtk_legacy = "4.2", max_memory;
 };
 
 std::array<int, 3> parse_grid(const std::string& g) {
   std::array<int, 3> n{};
-  if (std::sscanf(g.c_str(), "%dx%dx%d", &n[0], &n[1], &n[2]) != 3 || n[0] < 1 || n[1] < 1 || n[2] < 1)
-    throw hulk::InputError("--grid '" + g + "': expected NXxNYxNZ with positive counts");
+  char tail = 0;
+  if (std::sscanf(g.c_str(), "%9dx%9dx%9d%c", &n[0], &n[1], &n[2], &tail) != 3 || n[0] < 1 || n[1] < 1 || n[2] < 1)
+    throw hulk::InputError("--grid '" + g + "': expected NXxNYxNZ with positive counts below 10^9");
   return n;
 }
 
-// Manifest "options" fill in what the command line did not set.
+// Manifest "options" fill in what the command line did not set. Unknown keys and out-of-range
+// values are refused (a typo would otherwise silently mesh with the default).
 void apply_manifest_options(const nlohmann::json& o, CLI::App& app, MeshArgs& a) {
+  static const char* const known[] = {"cycles", "cells", "grid", "initial_refinement", "max_cells", "eps_factor",
+                                      "max_level", "balance", "strategy", "drop_background"};
+  const std::string where = a.manifest + ": \"options\"";
+  for (const auto& [key, value] : o.items())
+    if (std::find(std::begin(known), std::end(known), key) == std::end(known)) {
+      std::string list;
+      for (const char* k : known) list += std::string(list.empty() ? "" : ", ") + k;
+      throw hulk::InputError(where + ": unknown key \"" + key + "\" (known: " + list + ")");
+    }
   auto unset = [&](const char* opt) { return app.count(opt) == 0; };
-  try {
-    if (o.contains("cycles") && unset("--cycles")) a.mesh.cycles = o["cycles"].get<int>();
-    if (o.contains("cells") && unset("--cells")) a.mesh.cells = o["cells"].get<std::size_t>();
-    if (o.contains("grid") && unset("--grid")) a.grid = o["grid"].get<std::string>();
-    if (o.contains("initial_refinement") && unset("--initial-refinement"))
-      a.mesh.initial_refinement = o["initial_refinement"].get<int>();
-    if (o.contains("max_cells") && unset("--max-cells")) a.mesh.max_cells = o["max_cells"].get<std::size_t>();
-    if (o.contains("eps_factor") && unset("--eps-factor")) a.mesh.eps_factor = o["eps_factor"].get<double>();
-    if (o.contains("max_level") && unset("--max-level")) a.mesh.max_level = o["max_level"].get<int>();
-    if (o.contains("balance") && unset("--balance")) a.balance = o["balance"].get<std::string>();
-    if (o.contains("strategy") && unset("--strategy")) a.strategy = o["strategy"].get<std::string>();
-    if (o.contains("drop_background") && unset("--drop-background"))
-      a.drop_background = o["drop_background"].get<bool>();
-  } catch (const nlohmann::json::exception& e) {
-    throw hulk::InputError(a.manifest + ": bad \"options\": " + e.what());
+  auto integer = [&](const char* key, std::int64_t lo, std::int64_t hi) {
+    return hulk::json_integer(o[key], lo, hi, where + " \"" + key + "\"");
+  };
+  auto text = [&](const char* key) {
+    if (!o[key].is_string()) throw hulk::InputError(where + " \"" + key + "\" must be a string");
+    return o[key].get<std::string>();
+  };
+  if (o.contains("cycles") && unset("--cycles")) a.mesh.cycles = static_cast<int>(integer("cycles", 0, 1000));
+  if (o.contains("cells") && unset("--cells")) a.mesh.cells = static_cast<std::size_t>(integer("cells", 1, hulk::kMaxLeaves));
+  if (o.contains("grid") && unset("--grid")) a.grid = text("grid");
+  if (o.contains("initial_refinement") && unset("--initial-refinement"))
+    a.mesh.initial_refinement = static_cast<int>(integer("initial_refinement", 0, hulk::kMaxLevel));
+  if (o.contains("max_cells") && unset("--max-cells"))
+    a.mesh.max_cells = static_cast<std::size_t>(integer("max_cells", 0, INT64_MAX));
+  if (o.contains("eps_factor") && unset("--eps-factor"))
+    a.mesh.eps_factor = hulk::json_real(o["eps_factor"], 0, 1e6, where + " \"eps_factor\"");
+  if (o.contains("max_level") && unset("--max-level"))
+    a.mesh.max_level = static_cast<int>(integer("max_level", 0, hulk::kMaxLevel));
+  if (o.contains("balance") && unset("--balance")) a.balance = text("balance");
+  if (o.contains("strategy") && unset("--strategy")) a.strategy = text("strategy");
+  if (o.contains("drop_background") && unset("--drop-background")) {
+    if (!o["drop_background"].is_boolean()) throw hulk::InputError(where + " \"drop_background\" must be true or false");
+    a.drop_background = o["drop_background"].get<bool>();
   }
-  if (a.balance != "vertex" && a.balance != "face") throw hulk::InputError("balance must be vertex or face");
-  if (a.strategy != "paper" && a.strategy != "uniform") throw hulk::InputError("strategy must be paper or uniform");
+  if (a.balance != "vertex" && a.balance != "face") throw hulk::InputError(where + ": balance must be vertex or face");
+  if (a.strategy != "paper" && a.strategy != "uniform") throw hulk::InputError(where + ": strategy must be paper or uniform");
+}
+
+// "8G", "512M", "1.5T" (binary units) or plain bytes.
+std::size_t parse_memory(const std::string& text) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  std::string unit = end ? std::string(end) : "";
+  double scale = 1;
+  if (unit == "K" || unit == "KB" || unit == "KiB") scale = 1024.0;
+  else if (unit == "M" || unit == "MB" || unit == "MiB") scale = 1024.0 * 1024;
+  else if (unit == "G" || unit == "GB" || unit == "GiB") scale = 1024.0 * 1024 * 1024;
+  else if (unit == "T" || unit == "TB" || unit == "TiB") scale = 1024.0 * 1024 * 1024 * 1024;
+  else if (!unit.empty()) scale = -1;
+  if (end == text.c_str() || scale < 0 || !(v > 0) || !(v * scale < 1.8e19))
+    throw hulk::InputError("--max-memory '" + text + "': expected a size such as 8G, 512M or a byte count");
+  return static_cast<std::size_t>(v * scale);
 }
 
 // What the options make, for the output checks: structured when no cycle adapts the grid (the
@@ -101,20 +140,15 @@ std::exception_ptr write_outputs(const std::vector<std::string>& outputs, const 
     return std::make_exception_ptr(hulk::InputError(msg));
   } catch (const hulk::ModelError&) {
     return std::make_exception_ptr(hulk::ModelError(msg));
+  } catch (const hulk::OutputError&) {
+    return std::make_exception_ptr(hulk::OutputError(msg));
   } catch (...) {
     return std::make_exception_ptr(std::runtime_error(msg));
   }
 }
 
-// Temporary file + rename, like the meshes: a failed run leaves no half-written JSON.
 void write_json(const std::string& path, const nlohmann::json& j) {
-  std::string tmp = path + ".tmp-hulk";
-  {
-    std::ofstream out(tmp);
-    out << j.dump(2) << "\n";
-    if (!out) throw hulk::InputError(path + ": cannot write");
-  }
-  std::rename(tmp.c_str(), path.c_str());
+  hulk::write_file_atomically(path, j.dump(2) + "\n");
 }
 
 int run_mesh(CLI::App& app, MeshArgs& a) {
@@ -136,6 +170,10 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   hulk::io::check_outputs(a.outputs, wo, mesh_kind(a));
   for (const std::string* p : {&a.report_path, &a.digest_path})
     if (!p->empty()) hulk::io::check_output_file(*p);
+  a.mesh.max_memory = a.max_memory.empty() ? hulk::default_max_memory() : parse_memory(a.max_memory);
+
+  if (spec.box) a.mesh.box = *spec.box;
+  hulk::check_mesh_options(a.mesh);  // size bombs are refused before the model is read
   a.mesh.threads = hulk::resolve_threads(a.mesh.threads);
 
   using Clock = std::chrono::steady_clock;
@@ -144,7 +182,18 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   hulk::Model model = hulk::Model::load(spec, a.model.model_options(a.mesh.threads, true));
   double load_s = seconds(t_load);
   if (!a.quiet) a.model.print_repairs(model);
-  if (spec.box) a.mesh.box = *spec.box;
+  const std::vector<hulk::SolidOverlap> overlaps = hulk::find_overlaps(model, a.mesh.threads);
+  for (const auto& o : overlaps) {
+    const auto& s = model.solids();
+    char at[96];
+    std::snprintf(at, sizeof at, "(%.9g, %.9g, %.9g)", o.where.x, o.where.y, o.where.z);
+    const std::string msg = "solids '" + s[o.a].name + "' and '" + s[o.b].name + "' overlap (" + o.evidence +
+                            ", near " + at + ")";
+    if (!a.allow_overlap)
+      throw hulk::ModelError(msg + "; fix the model, or give --allow-overlap to let '" + s[o.a].name +
+                             "' (listed first) take the common volume");
+    if (!a.quiet) std::cerr << "warning: " << msg << ": '" << s[o.a].name << "' takes the common volume\n";
+  }
 
   auto progress = [&](const hulk::CycleReport& r) {
     if (!a.quiet) std::cerr << hulk::progress_line(r) << std::endl;
@@ -154,6 +203,8 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   double mesh_s = seconds(t_mesh);
   auto t_write = Clock::now();
 
+  const std::vector<double> lost =
+      hulk::overlap_losses(model, overlaps, result.forest, result.material, a.mesh.threads);
   std::vector<std::uint8_t> keep;
   if (a.drop_background) {
     keep.resize(result.material.size());
@@ -183,12 +234,18 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
     j["threads"] = a.mesh.threads;
     j["kernel"] = hulk::kernel_name();
     j["timing"] = {{"load_repair_build", load_s}, {"mesh", mesh_s}, {"write", write_s}};
+    j["overlaps"] = nlohmann::json::array();
+    for (const auto& o : overlaps)
+      j["overlaps"].push_back({{"first", model.solids()[o.a].name}, {"second", model.solids()[o.b].name},
+                               {"evidence", o.evidence}, {"near", {o.where.x, o.where.y, o.where.z}}});
     j["solids"] = nlohmann::json::array();
     for (const auto& s : model.solids()) {
       double bsp_s = 0;
       for (const auto& p : s.parts) bsp_s += p.bsp->stats().build_seconds;
       nlohmann::json js = {{"name", s.name}, {"material", s.material}, {"parts", s.parts.size()},
                            {"triangles", s.triangles()}, {"bsp_build_seconds", bsp_s}};
+      const std::size_t si = static_cast<std::size_t>(&s - model.solids().data());
+      if (!overlaps.empty()) js["volume_lost_to_overlap"] = lost[si];
       if (s.repair) {
         js["repair_seconds"] = s.repair->seconds_repair;
         js["check_seconds"] = s.repair->seconds_check;
@@ -200,6 +257,10 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   }
   if (!a.quiet) {
     std::cout << hulk::format_report(result);
+    for (std::size_t si = 0; si < lost.size(); ++si)
+      if (lost[si] > 0)
+        std::cout << "\nsolid '" << model.solids()[si].name << "' lost volume " << lost[si]
+                  << " to earlier overlapping solids (--allow-overlap)";
     std::cout << "\nwrote " << mesh.num_cells() << " cells, " << mesh.num_nodes() << " nodes:";
     for (const auto& o : written) std::cout << " " << o;
     std::printf("\n%zu input triangles, %zu BSP nodes; time: read+repair+build %.2f s, cycles %.2f s, write %.2f s\n",
@@ -243,7 +304,12 @@ hulk::cli::Registrar reg("mesh", 10, [](CLI::App& app) {
   app.add_option("--strategy", a->strategy, "paper (default) or uniform (refine all interface cells)")
       ->check(CLI::IsMember({"paper", "uniform"}));
   app.add_option("--threads", a->mesh.threads, "worker threads (default: all cores)");
+  app.add_option("--max-memory", a->max_memory,
+                 "refuse a run whose predicted peak memory exceeds this (8G, 512M; default 80% of physical memory)");
   app.add_flag("--drop-background", a->drop_background, "leave cells of the background material out");
+  app.add_flag("--allow-overlap", a->allow_overlap,
+               "mesh solids whose interiors overlap (the first listed takes the common volume; the report says "
+               "how much each lost) instead of refusing");
   app.add_flag("--zlib", a->zlib, "zlib-compress VTU data arrays");
   app.add_flag("-q,--quiet", a->quiet, "no progress lines and no final table");
   return [a, &app]() {

@@ -1,9 +1,12 @@
-// hulk-robust: thin front end. Parses arguments, runs one subcommand, maps errors to exit codes.
+// hulk-robust: thin front end. Parses arguments, runs one subcommand, maps errors to exit codes:
+// 0 ok, 1 defects or refusal, 2 unreadable input or bad options, 3 output failure,
+// 130/143 interrupted by SIGINT/SIGTERM.
 #include <algorithm>
 #include <iostream>
 
 #include "commands.hpp"
 #include "hulk/bsp/bsp.hpp"
+#include "hulk/common/atomic_file.hpp"
 #include "hulk/common/error.hpp"
 
 namespace hulk::cli {
@@ -19,6 +22,7 @@ std::string& command_line() {
 
 int main(int argc, char** argv) {
   using namespace hulk::cli;
+  hulk::install_interrupt_cleanup("hulk-robust");
   for (int i = 0; i < argc; ++i) command_line() += (i ? " " : "") + std::string(argv[i]);
   CLI::App app{"hulk-robust: exact adaptive hexahedral meshing of geological STL models"};
   app.set_version_flag("--version", std::string("hulk-robust ") + HULK_VERSION + " (kernel: " + hulk::kernel_name() + ")");
@@ -44,6 +48,13 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const hulk::ModelError& e) {
     std::cerr << "hulk-robust: error: " << e.what() << "\n";
+    return 1;
+  } catch (const hulk::OutputError& e) {
+    std::cerr << "hulk-robust: error: " << e.what() << " (no output left at that name)\n";
+    return 3;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "hulk-robust: error: out of memory (lower --max-memory's estimate inputs: "
+                 "--cells, --grid, --cycles, --max-cells)\n";
     return 1;
   } catch (const std::exception& e) {
     std::cerr << "hulk-robust: error: " << e.what() << "\n";

@@ -9,6 +9,7 @@ packages=(
   libexodusii-dev libnetcdf-dev netcdf-bin gmsh
   # examples/dealii (hulk_dealii_laplace) and tests/e2e_dealii.py
   libdeal.ii-dev
+  clang-14 libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do

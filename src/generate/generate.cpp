@@ -4,11 +4,11 @@
 #include <mpfr.h>
 
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "generate_detail.hpp"
+#include "hulk/common/atomic_file.hpp"
 #include "hulk/common/error.hpp"
 
 namespace hulk {
@@ -273,9 +273,7 @@ std::string write_model(const GeneratedModel& model, const std::string& dir, Stl
     j["solids"].push_back(std::move(js));
   }
   std::string path = (fs::path(dir) / "model.json").string();
-  std::ofstream out(path);
-  out << j.dump(2) << "\n";
-  if (!out) throw InputError(path + ": write failed");
+  write_file_atomically(path, j.dump(2) + "\n");
   return path;
 }
 

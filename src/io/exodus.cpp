@@ -13,24 +13,24 @@
 
 #include "hulk/common/error.hpp"
 #include "hulk/hexmesh/hexmesh.hpp"
+#include "hulk/io/writer.hpp"
 #include "mesh_common.hpp"
 
 namespace hulk::io {
 
 namespace {
 
-// One open Exodus file under a temporary name; closed and removed unless committed.
+// One open Exodus file under the temporary name of an AtomicFile; removed unless committed.
 class ExoFile {
  public:
-  ExoFile(const std::string& path, int mode) : path_(path), temp_(detail::temp_name(path)) {
+  ExoFile(const std::string& path, int mode) : path_(path), file_(path) {
     int cpu_ws = sizeof(double), io_ws = sizeof(double);
     ex_opts(EX_DEFAULT);  // report errors by return code, print nothing, never abort
-    id_ = ex_create(temp_.c_str(), mode | EX_NOCLOBBER, &cpu_ws, &io_ws);
+    id_ = ex_create(file_.external_path().c_str(), mode | EX_CLOBBER, &cpu_ws, &io_ws);
     if (id_ < 0) fail("ex_create");
   }
   ~ExoFile() {
     if (id_ >= 0) ex_close(id_);
-    if (!committed_) ::unlink(temp_.c_str());
   }
   int id() const { return id_; }
   void check(int rc, const char* what) const {
@@ -40,22 +40,20 @@ class ExoFile {
     const char *msg = nullptr, *func = nullptr;
     int code = 0;
     ex_get_err(&msg, &func, &code);
-    throw std::runtime_error("Exodus: " + std::string(what) + " failed for '" + path_ + "'" +
-                             (msg && *msg ? ": " + std::string(msg) : std::string()));
+    throw OutputError("Exodus: " + std::string(what) + " failed for '" + path_ + "'" +
+                      (msg && *msg ? ": " + std::string(msg) : std::string()));
   }
   void commit() {
     const int rc = ex_close(id_);
     id_ = -1;
     if (rc < 0) fail("ex_close");
-    if (::rename(temp_.c_str(), path_.c_str()) != 0)
-      throw std::runtime_error("cannot rename temporary file to '" + path_ + "'");
-    committed_ = true;
+    file_.commit();
   }
 
  private:
-  std::string path_, temp_;
+  std::string path_;
+  AtomicFile file_;
   int id_ = -1;
-  bool committed_ = false;
 };
 
 std::vector<char*> c_strings(std::vector<std::string>& v) {
@@ -254,7 +252,7 @@ void write_exodus(const std::string& path, const HexMesh& mesh, const WriteOptio
                 "ex_put_var(level)");
     }
   }
-  if (opts.fail_after_bytes) throw std::runtime_error("write failed for '" + path + "': simulated I/O error");
+  if (opts.fail_after_bytes) throw OutputError("write failed for '" + path + "': simulated I/O error");
   exo.commit();
 }
 

@@ -1,11 +1,7 @@
 // Shared writer helpers (see mesh_common.hpp).
 #include "mesh_common.hpp"
 
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <atomic>
 #include <charconv>
 #include <stdexcept>
 #include <tuple>
@@ -99,21 +95,6 @@ std::vector<BoundaryFace> dropped_faces(const HexMesh& mesh) {
   out.erase(std::unique(out.begin(), out.end(), [&](auto& a, auto& b) { return key(a) == key(b); }),
             out.end());
   return out;
-}
-
-std::string temp_name(const std::string& path) {
-  static std::atomic<unsigned> counter{0};
-  const auto slash = path.find_last_of('/');
-  const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
-  const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
-  if (base.empty()) throw std::runtime_error("output path '" + path + "' names a directory");
-  for (int attempt = 0; attempt < 1000; ++attempt) {
-    std::string t = dir + "." + base + ".tmp." + std::to_string(::getpid()) + "." +
-                    std::to_string(counter++);
-    struct stat st;
-    if (::stat(t.c_str(), &st) != 0) return t;
-  }
-  throw std::runtime_error("cannot find a temporary name next to '" + path + "'");
 }
 
 std::string fmt_double(double v) {

@@ -1,5 +1,5 @@
-// Helpers shared by the writers: hanging-node detection, temporary names next to the output,
-// material-interface faces, number formatting.
+// Helpers shared by the writers: hanging-node detection, material-interface faces, number
+// formatting.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -35,9 +35,6 @@ std::vector<InterfaceFace> material_interfaces(const HexMesh& mesh);
 // Faces of kept cells against dropped leaves (the mesh boundary inside the box), each once,
 // ordered by (cell, face).
 std::vector<BoundaryFace> dropped_faces(const HexMesh& mesh);
-
-// A name in the directory of `path` that did not exist when asked ("." + base + ".tmp.pid.n").
-std::string temp_name(const std::string& path);
 
 // Shortest decimal text that reads back to the same double ("%.17g" when needed).
 std::string fmt_double(double v);

@@ -11,22 +11,14 @@
 #include <fstream>
 
 #include "hulk/common/error.hpp"
+#include "hulk/common/read_file.hpp"
 #include "read_mesh_common.hpp"
 
 namespace hulk::io {
 
 namespace detail {
 
-std::string load_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) throw InputError(path + ": cannot open file");
-  const std::streamoff size = in.tellg();
-  if (size < 0) throw InputError(path + ": cannot read file size");
-  std::string buf(static_cast<std::size_t>(size), '\0');
-  in.seekg(0);
-  if (size > 0 && !in.read(buf.data(), size)) throw InputError(path + ": read error");
-  return buf;
-}
+std::string load_file(const std::string& path) { return read_regular_file(path, "mesh file"); }
 
 bool vtype_from_vtu(std::string_view n, VType& t) {
   static const std::pair<const char*, VType> names[] = {

@@ -66,8 +66,19 @@ class Legacy {
     } catch (...) {
       used = 0;
     }
-    if (used != s.size()) throw err("expected a count, found '" + s + "'");
+    if (used != s.size() || s[0] == '-' || s[0] == '+') throw err("expected a count, found '" + s + "'");
+    // Every value takes at least one byte of the file: a larger count is a corrupt header, and
+    // refusing it here keeps count x components and count x size from overflowing.
+    if (v > buf_.size())
+      throw err("count " + s + " exceeds what a file of " + std::to_string(buf_.size()) + " bytes can hold");
     return v;
+  }
+  // a x b for two counts, refused when it exceeds what the file can hold.
+  std::size_t product(std::size_t a, std::size_t b) const {
+    if (a != 0 && b > buf_.size() / a)
+      throw err(std::to_string(a) + " x " + std::to_string(b) + " values exceed what a file of " +
+                std::to_string(buf_.size()) + " bytes can hold");
+    return a * b;
   }
   VType type(const std::string& s) const {
     VType t;
@@ -81,8 +92,8 @@ class Legacy {
   void values(VType t, std::size_t n, std::vector<double>* reals, std::vector<std::int64_t>* ints) {
     const std::string what = path_ + ": data";
     if (binary_) {
+      if (n > buf_.size() || n * vtype_size(t) > buf_.size() - pos_) throw err("truncated binary data");
       const std::size_t bytes = n * vtype_size(t);
-      if (n > buf_.size() || bytes > buf_.size() - pos_) throw err("truncated binary data");
       const bool swap = std::endian::native == std::endian::little;
       if (reals) convert(buf_.data() + pos_, n, t, swap, *reals);
       if (ints) convert(buf_.data() + pos_, n, t, swap, *ints, what);
@@ -149,7 +160,7 @@ ReadMesh read_vtk_legacy(const std::string& path, const ReadMeshOptions& opts) {
       cell_arrays[name] = f.here(t, count);
       L.cell_arrays.push_back(name);
     }
-    f.values(t, count * comps, nullptr, nullptr);
+    f.values(t, f.product(count, comps), nullptr, nullptr);
   };
   for (auto t = f.line(); !t.empty(); t = f.line()) {
     const std::string& k = t[0];
@@ -162,8 +173,7 @@ ReadMesh read_vtk_legacy(const std::string& path, const ReadMeshOptions& opts) {
       const VType ty = f.type(t[2]);
       L.float32_points = ty == VType::Float32;
       std::vector<double> xyz;
-      xyz.reserve(3 * n);
-      f.values(ty, 3 * n, &xyz, nullptr);
+      f.values(ty, f.product(3, n), &xyz, nullptr);
       L.points.resize(n);
       for (std::size_t i = 0; i < n; ++i) L.points[i] = {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]};
       have_points = true;
@@ -216,17 +226,17 @@ ReadMesh read_vtk_legacy(const std::string& path, const ReadMeshOptions& opts) {
       attribute(t[1], f.type(t[2]), comps);
     } else if (k == "LOOKUP_TABLE") {
       need(3);
-      f.values(f.binary() ? VType::UInt8 : VType::Float32, 4 * f.number(t[2]), nullptr, nullptr);
+      f.values(f.binary() ? VType::UInt8 : VType::Float32, f.product(4, f.number(t[2])), nullptr, nullptr);
     } else if (k == "COLOR_SCALARS") {
       need(3);
-      f.values(f.binary() ? VType::UInt8 : VType::Float32, count * f.number(t[2]), nullptr, nullptr);
+      f.values(f.binary() ? VType::UInt8 : VType::Float32, f.product(count, f.number(t[2])), nullptr, nullptr);
     } else if (k == "VECTORS" || k == "NORMALS" || k == "TENSORS" || k == "TENSORS6") {
       need(3);
       const std::size_t comps = k == "TENSORS" ? 9 : (k == "TENSORS6" ? 6 : 3);
-      f.values(f.type(t[2]), count * comps, nullptr, nullptr);
+      f.values(f.type(t[2]), f.product(count, comps), nullptr, nullptr);
     } else if (k == "TEXTURE_COORDINATES") {
       need(4);
-      f.values(f.type(t[3]), count * f.number(t[2]), nullptr, nullptr);
+      f.values(f.type(t[3]), f.product(count, f.number(t[2])), nullptr, nullptr);
     } else if (k == "FIELD") {
       need(3);
       const std::size_t arrays = f.number(t[2]);
@@ -239,7 +249,7 @@ ReadMesh read_vtk_legacy(const std::string& path, const ReadMeshOptions& opts) {
           cell_arrays[d[0]] = f.here(ty, tuples);
           L.cell_arrays.push_back(d[0]);
         }
-        f.values(ty, comps * tuples, nullptr, nullptr);
+        f.values(ty, f.product(comps, tuples), nullptr, nullptr);
         if (f.next_line_starts("METADATA")) {
           f.line();
           while (!f.raw_line().empty()) {

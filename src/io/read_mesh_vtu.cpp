@@ -7,6 +7,7 @@
 #include <array>
 #include <cctype>
 #include <bit>
+#include <charconv>
 #include <cstring>
 #include <map>
 
@@ -19,6 +20,16 @@ namespace hulk::io {
 using namespace detail;
 
 namespace {
+
+// Above any real mesh and far from overflowing byte counts (x 8) or 3 x points.
+constexpr std::size_t kMaxValues = std::size_t(1) << 50;
+
+// A non-negative decimal count, the whole string (std::stoull accepts "-40" and wraps).
+bool parse_count(const std::string& s, std::size_t& v) {
+  if (s.empty() || s[0] < '0' || s[0] > '9') return false;
+  auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  return ec == std::errc() && end == s.data() + s.size() && v <= kMaxValues;
+}
 
 struct Element {
   std::string tag;
@@ -56,27 +67,24 @@ class VtuFile {
     } else if (fmt == "appended") {
       if (!has_appended_) throw err(e, "format=\"appended\" but the file has no <AppendedData>");
       std::size_t off = 0;
-      try {
-        off = std::stoull(e.get("offset"));
-      } catch (...) {
-        throw err(e, "bad or missing offset");
-      }
+      if (!parse_count(e.get("offset"), off)) throw err(e, "bad or missing offset");
       if (appended_base64_) {
+        if (off > app_end_ - app_) throw err(e, "offset beyond the appended data");
         const std::size_t start = app_ + off;
         auto next = std::upper_bound(offsets_.begin(), offsets_.end(), off);
-        const std::size_t stop = next == offsets_.end() ? app_end_ : app_ + *next;
+        const std::size_t stop = next == offsets_.end() || *next > app_end_ - app_ ? app_end_ : app_ + *next;
         if (start > stop || stop > buf_.size()) throw err(e, "offset beyond the appended data");
         std::string raw = base64(std::string_view(buf_), start, stop, e);
         out = unpack(raw.data(), raw.size(), e);
       } else {
-        if (app_ + off > buf_.size()) throw err(e, "offset beyond the end of the file");
+        if (off > buf_.size() - app_) throw err(e, "offset beyond the end of the file");
         out = unpack(buf_.data() + app_ + off, buf_.size() - app_ - off, e);
       }
     } else {
       throw err(e, "unknown format '" + fmt + "'");
     }
-    const std::size_t want = expected_values * vtype_size(t);
-    if (expected_values != kAll && out.size() != want)
+    const std::size_t want = expected_values == kAll ? 0 : expected_values * vtype_size(t);
+    if (expected_values != kAll && (expected_values > kMaxValues || out.size() != want))
       throw err(e, "holds " + std::to_string(out.size()) + " bytes, expected " + std::to_string(want));
     if (out.size() % vtype_size(t)) throw err(e, "size is not a multiple of the value size");
     return out;
@@ -127,17 +135,24 @@ std::string VtuFile::unpack(const char* p, std::size_t avail, const Element& e) 
   if (avail < 3 * hw) throw err(e, "truncated compression header");
   const std::uint64_t nb = header_word(p), bs = header_word(p + hw), last = header_word(p + 2 * hw);
   if (nb > (avail - 3 * hw) / hw) throw err(e, "truncated compression header");
+  const std::size_t head = (3 + nb) * hw;
   std::vector<std::uint64_t> cs(nb);
-  std::uint64_t total = 0;
+  std::uint64_t total = 0;  // stays <= avail - head: each block is checked against what is left
   for (std::uint64_t b = 0; b < nb; ++b) {
     cs[b] = header_word(p + (3 + b) * hw);
+    if (cs[b] > avail - head - total) throw err(e, "truncated compressed data (block " + std::to_string(b) + ")");
     total += cs[b];
   }
-  const std::size_t head = (3 + nb) * hw;
-  if (total > avail - head) throw err(e, "truncated compressed data");
+  if (nb && (bs == 0 || last > bs)) throw err(e, "implausible compression header (block size " + std::to_string(bs) + ")");
+  // Deflate expands at most ~1032:1, so a header claiming more than that of its compressed
+  // bytes is refused before the allocation it would drive.
+  for (std::uint64_t b = 0; b < nb; ++b) {
+    const std::uint64_t size = b + 1 == nb && last ? last : bs;
+    if (size > 1032 * cs[b] + 64)
+      throw err(e, "zlib block " + std::to_string(b) + " claims " + std::to_string(size) + " bytes from " +
+                       std::to_string(cs[b]) + " compressed (more than deflate can expand)");
+  }
   const std::uint64_t full = nb == 0 ? 0 : (nb - 1) * bs + (last ? last : bs);
-  if (nb && (bs == 0 || bs > (std::uint64_t(1) << 34) || full > (std::uint64_t(1) << 40)))
-    throw err(e, "implausible compression header");
   std::string out(full, '\0');
   const char* src = p + head;
   std::uint64_t pos = 0;
@@ -288,12 +303,9 @@ void VtuFile::scan() {
       zlib_ = !comp.empty();
     } else if (e.tag == "Piece") {
       PieceRef p;
-      try {
-        p.points = std::stoull(e.get("NumberOfPoints", "0"));
-        p.cells = std::stoull(e.get("NumberOfCells", "0"));
-      } catch (...) {
-        throw InputError(path_ + ": bad NumberOfPoints/NumberOfCells");
-      }
+      if (!parse_count(e.get("NumberOfPoints", "0"), p.points) || !parse_count(e.get("NumberOfCells", "0"), p.cells))
+        throw InputError(path_ + ": bad NumberOfPoints/NumberOfCells '" + e.get("NumberOfPoints") + "'/'" +
+                         e.get("NumberOfCells") + "'");
       pieces.push_back(std::move(p));
     } else if (e.tag == "DataArray") {
       if (!self_close) {
@@ -305,11 +317,10 @@ void VtuFile::scan() {
       const std::string section = stack.empty() ? "" : stack.back();
       if (!pieces.empty() && section != "FieldData") pieces.back().arrays.push_back({e, section});
       if (e.get("format") == "appended") {
-        try {
-          offsets_.push_back(std::stoull(e.get("offset")));
-        } catch (...) {
-          throw InputError(path_ + ": DataArray '" + e.get("Name") + "' has a bad offset");
-        }
+        std::size_t off = 0;
+        if (!parse_count(e.get("offset"), off))
+          throw InputError(path_ + ": DataArray '" + e.get("Name") + "' has a bad offset '" + e.get("offset") + "'");
+        offsets_.push_back(off);
       }
     }
     if (!self_close) stack.push_back(e.tag);
@@ -391,7 +402,8 @@ ReadMesh read_vtu(const std::string& path, const ReadMeshOptions& opts) {
       values(f, *pts, 3 * p.points, xyz);
       L.points.resize(point_base + p.points);
       static_assert(sizeof(Vec3) == 3 * sizeof(double));
-      std::memcpy(static_cast<void*>(L.points.data() + point_base), xyz.data(), xyz.size() * sizeof(double));
+      if (!xyz.empty())  // memcpy from a null pointer is undefined even for 0 bytes
+        std::memcpy(static_cast<void*>(L.points.data() + point_base), xyz.data(), xyz.size() * sizeof(double));
     }
     if (p.cells) {
       std::vector<std::int64_t> o, c, t;
@@ -401,8 +413,19 @@ ReadMesh read_vtu(const std::string& path, const ReadMeshOptions& opts) {
       if (L.types.empty()) {  // first piece: no copies of the big arrays
         L.conn = std::move(c), L.offsets = std::move(o), L.types = std::move(t);
       } else {
-        for (auto& v : c) v += point_base;
-        for (auto& v : o) v += conn_base;
+        // Range first: adding the bases to arbitrary 64-bit values could overflow.
+        for (auto& v : c) {
+          if (v < 0 || static_cast<std::uint64_t>(v) >= p.points)
+            throw InputError(path + ": a piece's connectivity refers to point " + std::to_string(v) + " of " +
+                             std::to_string(p.points));
+          v += point_base;
+        }
+        for (auto& v : o) {
+          if (v < 0 || static_cast<std::uint64_t>(v) > c.size())
+            throw InputError(path + ": a piece's offset " + std::to_string(v) + " is beyond its " +
+                             std::to_string(c.size()) + " connectivity entries");
+          v += conn_base;
+        }
         L.conn.insert(L.conn.end(), c.begin(), c.end());
         L.offsets.insert(L.offsets.end(), o.begin(), o.end());
         L.types.insert(L.types.end(), t.begin(), t.end());

@@ -1,13 +1,6 @@
-// Writer dispatch by extension and the atomic temporary-file-plus-rename output.
+// Writer dispatch by extension.
 #include "hulk/io/writer.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <atomic>
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
 #include <stdexcept>
 
 #include "hulk/common/error.hpp"
@@ -32,10 +25,6 @@ std::string lower_extension(const std::string& path) {
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
   return ext;
 }
-std::string sys_error(const std::string& what, const std::string& path) {
-  return what + " '" + path + "': " + std::strerror(errno);
-}
-constexpr std::size_t kBufferSize = std::size_t(4) << 20;
 }  // namespace
 
 Format format_from_path(const std::string& path) {
@@ -107,88 +96,6 @@ void write_mesh(const std::string& path, const HexMesh& mesh, const WriteOptions
     case Format::Grdecl: write_grdecl(path, mesh, opts); return;
     case Format::Dealii: write_dealii(path, mesh, opts); return;
   }
-}
-
-AtomicFile::AtomicFile(const std::string& path, std::size_t fail_after_bytes)
-    : path_(path), fail_after_(fail_after_bytes) {
-  static std::atomic<unsigned> counter{0};
-  const auto slash = path.find_last_of('/');
-  const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
-  const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
-  if (base.empty()) throw std::runtime_error("output path '" + path + "' names a directory");
-  for (int attempt = 0; attempt < 100 && fd_ < 0; ++attempt) {
-    temp_ = dir + "." + base + ".tmp." + std::to_string(::getpid()) + "." +
-            std::to_string(counter++);
-    fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd_ < 0 && errno != EEXIST) break;
-  }
-  if (fd_ < 0) throw std::runtime_error(sys_error("cannot create output file next to", path));
-  buf_.resize(kBufferSize);
-}
-
-AtomicFile::~AtomicFile() {
-  if (!committed_) discard();
-}
-
-void AtomicFile::discard() noexcept {
-  if (fd_ >= 0) ::close(fd_);
-  fd_ = -1;
-  if (!temp_.empty()) ::unlink(temp_.c_str());
-}
-
-void AtomicFile::raw_write(const char* p, std::size_t n) {
-  while (n > 0) {
-    ssize_t w = ::write(fd_, p, n);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      throw std::runtime_error(sys_error("write failed for", path_));
-    }
-    p += w;
-    n -= std::size_t(w);
-  }
-}
-
-void AtomicFile::flush() {
-  if (used_) raw_write(buf_.data(), used_);
-  used_ = 0;
-}
-
-void AtomicFile::write(const void* data, std::size_t n) {
-  if (fd_ < 0 || committed_) throw std::logic_error("AtomicFile: write after commit");
-  if (fail_after_ && total_ + n > fail_after_) {
-    // Testing aid: get the partial data onto disk first, then fail like a full disk would.
-    const std::size_t part = fail_after_ - total_;
-    write(data, part);
-    flush();
-    throw std::runtime_error("write failed for '" + path_ + "': simulated I/O error");
-  }
-  total_ += n;
-  const char* p = static_cast<const char*>(data);
-  if (used_ + n <= buf_.size()) {
-    std::memcpy(buf_.data() + used_, p, n);
-    used_ += n;
-    return;
-  }
-  flush();
-  if (n >= buf_.size()) {
-    raw_write(p, n);
-  } else {
-    std::memcpy(buf_.data(), p, n);
-    used_ = n;
-  }
-}
-
-void AtomicFile::commit() {
-  if (committed_) return;
-  flush();
-  if (::close(fd_) != 0) {
-    fd_ = -1;
-    throw std::runtime_error(sys_error("closing failed for", path_));
-  }
-  fd_ = -1;
-  if (::rename(temp_.c_str(), path_.c_str()) != 0)
-    throw std::runtime_error(sys_error("cannot rename temporary file to", path_));
-  committed_ = true;
 }
 
 }  // namespace hulk::io

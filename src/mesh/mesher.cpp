@@ -3,8 +3,12 @@
 // box (exact AABB test), because then the whole closed box is on one side of every solid.
 #include "hulk/mesh/mesher.hpp"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "hulk/common/error.hpp"
@@ -129,25 +133,102 @@ std::array<int, 3> background_grid(const Box3& box, std::size_t cells) {
   Vec3 e = box.extent();
   double s = std::cbrt(e.x * e.y * e.z / static_cast<double>(std::max<std::size_t>(cells, 1)));
   std::array<int, 3> g{};
-  for (int i = 0; i < 3; ++i) g[i] = std::max(1, static_cast<int>(std::lround(e[i] / s)));
+  // Clamped: a needle-shaped box must not overflow int (the cell-count checks then refuse it).
+  for (int i = 0; i < 3; ++i) g[i] = static_cast<int>(std::clamp(std::round(e[i] / s), 1.0, 1073741824.0));
   return g;
 }
 
+std::size_t resident_bytes() {
+  long pages = 0, resident = 0;
+  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+    std::fclose(f);
+  }
+  return static_cast<std::size_t>(resident) * static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+}
+
+std::size_t default_max_memory() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || page <= 0) return 0;
+  return static_cast<std::size_t>(static_cast<double>(pages) * static_cast<double>(page) * 0.8);
+}
+
+namespace {
+
+std::string gib(std::size_t bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f GiB", static_cast<double>(bytes) / (1u << 30));
+  return buf;
+}
+
+// Refuses a forest of `leaves` leaves (the start grid, or a cycle's prediction) that would
+// overflow the 32-bit indices, exceed --max-cells or the predicted memory, before it exists.
+void check_leaves(unsigned __int128 leaves, const MeshOptions& opt, const std::string& what) {
+  const std::string n = std::to_string(static_cast<unsigned long long>(std::min<unsigned __int128>(leaves, ~0ull)));
+  if (leaves > kMaxLeaves)
+    throw InputError(what + " has " + n + " cells; the mesh's 32-bit indices allow at most " +
+                     std::to_string(kMaxLeaves));
+  if (opt.max_memory) {
+    const unsigned __int128 need = resident_bytes() + leaves * kBytesPerLeaf;
+    if (need > opt.max_memory)
+      throw InputError(what + " (" + n + " cells) needs about " + gib(static_cast<std::size_t>(need)) +
+                       ", above --max-memory " + gib(opt.max_memory) +
+                       " (give a smaller --cells/--grid, --max-cells, or a larger --max-memory)");
+  }
+}
+
+}  // namespace
+
+void check_mesh_options(const MeshOptions& opt) {
+  if (opt.threads > kMaxThreads)
+    throw InputError("--threads " + std::to_string(opt.threads) + " is above " + std::to_string(kMaxThreads));
+  if (opt.cycles < 0 || opt.cycles > 1000)
+    throw InputError("--cycles " + std::to_string(opt.cycles) + " is outside 0..1000");
+  if (opt.initial_refinement < 0 || opt.initial_refinement > kMaxLevel)
+    throw InputError("--initial-refinement " + std::to_string(opt.initial_refinement) + " is outside 0.." +
+                     std::to_string(kMaxLevel));
+  if (opt.max_level > kMaxLevel)
+    throw InputError("--max-level " + std::to_string(opt.max_level) + " is above the finest supported level " +
+                     std::to_string(kMaxLevel));
+  if (!(opt.eps_factor >= 0) || !std::isfinite(opt.eps_factor))
+    throw InputError("--eps-factor must be a finite number >= 0");
+  if (opt.box && !std::isfinite(opt.box->volume()))
+    throw InputError("--box: the domain box is too large for double arithmetic (its volume overflows)");
+  // The start grid (before any model is read): --grid exactly, --cells about that many.
+  unsigned __int128 start = opt.cells;
+  std::string what = "--cells " + std::to_string(opt.cells);
+  if (opt.grid) {
+    start = 1;
+    for (int i = 0; i < 3; ++i) {
+      if ((*opt.grid)[i] < 1) throw InputError("--grid needs at least one cell per axis");
+      start *= static_cast<unsigned>((*opt.grid)[i]);
+    }
+    what = "--grid " + std::to_string((*opt.grid)[0]) + "x" + std::to_string((*opt.grid)[1]) + "x" +
+           std::to_string((*opt.grid)[2]);
+  }
+  if (opt.max_cells && start > opt.max_cells)
+    throw InputError(what + " starts with " + std::to_string(static_cast<unsigned long long>(start)) +
+                     " cells, above --max-cells " + std::to_string(opt.max_cells));
+  check_leaves(start, opt, what);
+}
+
 MeshResult run_mesher(const Model& model, const MeshOptions& opt, const ProgressFn& progress) {
+  check_mesh_options(opt);
   const unsigned threads = resolve_threads(opt.threads);
   const Box3 box = opt.box ? *opt.box : model.box();
   if (box.empty() || !(box.volume() > 0)) throw ModelError("the domain box is empty or flat");
-  if (opt.cycles < 0) throw ModelError("--cycles must be >= 0");
-  if (opt.initial_refinement < 0) throw ModelError("--initial-refinement must be >= 0");
-  if (!(opt.eps_factor >= 0)) throw ModelError("--eps-factor must be >= 0");
+  if (!std::isfinite(box.volume()) || !std::isfinite(box.max_extent()))
+    throw InputError("the domain box is too large for double arithmetic (its volume overflows)");
 
   MeshResult res;
   // Roots: the background grid coarsened R times, so coarsening can merge back up to them.
   int R = opt.initial_refinement;
   std::array<int, 3> roots{};
+  unsigned __int128 start_cells = 1;
+  std::string start_what;
   if (opt.grid) {
     for (int i = 0; i < 3; ++i)
-      if ((*opt.grid)[i] < 1) throw ModelError("--grid needs at least one cell per axis");
+      if ((*opt.grid)[i] < 1) throw InputError("--grid needs at least one cell per axis");
     while (R > 0) {
       bool divisible = true;
       for (int i = 0; i < 3; ++i) divisible = divisible && (*opt.grid)[i] % (1 << R) == 0;
@@ -155,18 +236,34 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
       --R;  // a grid that does not coarsen R times starts from fewer levels
     }
     for (int i = 0; i < 3; ++i) roots[i] = (*opt.grid)[i] >> R;
+    for (int i = 0; i < 3; ++i) start_cells *= static_cast<unsigned>((*opt.grid)[i]);
+    start_what = "--grid " + std::to_string((*opt.grid)[0]) + "x" + std::to_string((*opt.grid)[1]) + "x" +
+                 std::to_string((*opt.grid)[2]);
   } else {
     std::size_t root_cells = std::max<std::size_t>(1, opt.cells >> (3 * R));
     roots = background_grid(box, root_cells);
+    for (int i = 0; i < 3; ++i) start_cells *= static_cast<unsigned>(roots[i]);
+    start_cells <<= 3 * R;
+    start_what = "--cells " + std::to_string(opt.cells) + " (start grid)";
   }
+  if (opt.max_cells && start_cells > opt.max_cells)
+    throw InputError(start_what + " already has " + std::to_string(static_cast<unsigned long long>(start_cells)) +
+                     " cells, above --max-cells " + std::to_string(opt.max_cells));
+  check_leaves(start_cells, opt, start_what);
   for (int i = 0; i < 3; ++i) res.grid[i] = roots[i] << R;
   res.roots = roots;
   res.initial_refinement = R;
   int max_level = opt.max_level >= 0 ? opt.max_level : R + opt.cycles;
   if (max_level < R)
-    throw ModelError("--max-level " + std::to_string(max_level) + " is below the initial refinement " +
+    throw InputError("--max-level " + std::to_string(max_level) + " is below the initial refinement " +
                      std::to_string(R));
-  if (max_level > 20) throw ModelError("--max-level above 20 is not supported");
+  if (opt.max_level < 0 && max_level > kMaxLevel) max_level = kMaxLevel;  // more cycles than levels: cap
+  // Every root must fit the forest's integer lattice at the finest level.
+  for (int i = 0; i < 3; ++i)
+    if ((static_cast<std::uint64_t>(roots[i]) << max_level) > (std::uint64_t(1) << Forest::kMaxLattice))
+      throw InputError(start_what + ": " + std::to_string(roots[i]) + " root cells along an axis with " +
+                       std::to_string(max_level) + " levels exceed the 2^" + std::to_string(Forest::kMaxLattice) +
+                       " lattice (fewer cells or a lower --max-level)");
   res.eps = opt.eps_factor * box.max_extent();
   const double eps2 = res.eps * res.eps;
 
@@ -235,6 +332,7 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
       rep.times.balance = since(tb);
     }
     bool over_budget = !last && opt.max_cells && predicted > opt.max_cells;
+    if (!last && !over_budget) check_leaves(predicted, opt, "cycle " + std::to_string(cycle + 1));
     rep.seconds = since(tc) + classify_time;
     if (last || over_budget) {
       res.cycles.push_back(rep);

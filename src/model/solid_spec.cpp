@@ -2,9 +2,12 @@
 
 #include <charconv>
 #include <filesystem>
-#include <fstream>
+#include <climits>
+#include <cmath>
 
 #include "hulk/common/error.hpp"
+#include "hulk/common/json_number.hpp"
+#include "hulk/common/read_file.hpp"
 
 namespace hulk {
 namespace {
@@ -57,15 +60,16 @@ Box3 parse_box(const std::string& text) {
     b.hi[i] = parse_number(parts[i + 3], "--box");
     if (!(b.lo[i] < b.hi[i])) throw InputError("--box '" + text + "': min must be below max on every axis");
   }
+  if (!std::isfinite(b.volume()))
+    throw InputError("--box '" + text + "': extents overflow double arithmetic");
   return b;
 }
 
 ModelSpec load_manifest(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open manifest");
+  const std::string text = read_regular_file(path, "manifest", std::size_t(64) << 20);
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(in);
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path + ": not valid JSON: " + e.what());
   }
@@ -77,6 +81,7 @@ ModelSpec load_manifest(const std::string& path) {
       throw InputError(path + ": manifest has no \"solids\" list");
     for (const auto& s : j["solids"]) {
       SolidSpec solid;
+      if (!s.is_object()) throw InputError(path + ": each entry of \"solids\" must be an object");
       solid.name = s.value("name", std::string());
       if (!s.contains("files") || !s["files"].is_array() || s["files"].empty())
         throw InputError(path + ": solid '" + solid.name + "' has no \"files\"");
@@ -85,20 +90,28 @@ ModelSpec load_manifest(const std::string& path) {
         solid.files.push_back((fp.is_absolute() ? fp : dir / fp).lexically_normal().string());
       }
       if (solid.name.empty()) solid.name = std::filesystem::path(solid.files[0]).stem().string();
-      solid.material = s.value("material", -1);
-      if (s.contains("volume")) solid.volume = s["volume"].get<double>();
+      const std::string where = path + ": solid '" + solid.name + "'";
+      if (s.contains("material"))
+        solid.material = static_cast<int>(json_integer(s["material"], 1, INT32_MAX, where + " \"material\""));
+      if (s.contains("volume")) solid.volume = json_real(s["volume"], 0, HUGE_VAL, where + " \"volume\"");
       spec.solids.push_back(std::move(solid));
     }
     if (j.contains("box")) {
-      auto b = j["box"].get<std::vector<double>>();
-      if (b.size() != 6) throw InputError(path + ": \"box\" must hold 6 numbers");
+      if (!j["box"].is_array() || j["box"].size() != 6) throw InputError(path + ": \"box\" must hold 6 numbers");
+      std::vector<double> b;
+      for (const auto& v : j["box"]) b.push_back(json_real(v, -HUGE_VAL, HUGE_VAL, path + ": \"box\""));
       Box3 box{{b[0], b[1], b[2]}, {b[3], b[4], b[5]}};
       for (int i = 0; i < 3; ++i)
         if (!(box.lo[i] < box.hi[i])) throw InputError(path + ": \"box\" min must be below max");
       spec.box = box;
     }
-    spec.background_material = j.value("background_material", 0);
-    if (j.contains("options")) spec.options = j["options"];
+    if (j.contains("background_material"))
+      spec.background_material =
+          static_cast<int>(json_integer(j["background_material"], INT32_MIN, INT32_MAX, path + ": \"background_material\""));
+    if (j.contains("options")) {
+      if (!j["options"].is_object()) throw InputError(path + ": \"options\" must be an object");
+      spec.options = j["options"];
+    }
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path + ": malformed manifest: " + e.what());
   }
@@ -109,6 +122,11 @@ void assign_materials(ModelSpec& spec) {
   for (std::size_t i = 0; i < spec.solids.size(); ++i) {
     auto& s = spec.solids[i];
     if (s.material < 0) s.material = static_cast<int>(i) + 1;
+    // Names go into every output format's text (Gmsh physical names, Exodus blocks, field
+    // names): a control character would break those files.
+    for (unsigned char c : s.name)
+      if (c < 0x20 || c == 0x7f)
+        throw InputError("solid name '" + s.name + "' holds a control character (newline, tab, ...)");
     if (s.material == spec.background_material)
       throw InputError("solid '" + s.name + "': material id " + std::to_string(s.material) +
                        " equals the background material");

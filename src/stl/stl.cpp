@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <string_view>
 
@@ -18,6 +17,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "hulk/common/atomic_file.hpp"
 #include "hulk/common/error.hpp"
 
 namespace hulk {
@@ -27,7 +27,7 @@ namespace {
 class FileBytes {
  public:
   explicit FileBytes(const std::string& path) {
-    int fd = ::open(path.c_str(), O_RDONLY);
+    int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);  // a FIFO must not block open()
     if (fd < 0) throw InputError(path + ": cannot open file: " + std::strerror(errno));
     struct stat st {};
     if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
@@ -440,64 +440,47 @@ void weld_into(TriangleSoup& soup, const std::vector<Vec3>& corners) {
 }
 
 void write_stl(const std::string& path, const TriangleSoup& soup, StlFormat format) {
-  namespace fs = std::filesystem;
-  fs::path target(path);
-  fs::path tmp = target;
-  tmp += ".tmp-hulk";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw InputError(path + ": cannot open for writing");
-    auto normal = [&](const Tri& t) {
-      Vec3 n = cross(soup.points[t[1]] - soup.points[t[0]], soup.points[t[2]] - soup.points[t[0]]);
-      double l = std::sqrt(dot(n, n));
-      return l > 0 ? (1.0 / l) * n : Vec3{0, 0, 0};
-    };
-    if (format == StlFormat::Binary) {
-      char header[80] = {};
-      std::snprintf(header, sizeof header, "binary STL written by hulk-robust: %s", soup.name.c_str());
-      out.write(header, 80);
-      auto count = static_cast<std::uint32_t>(soup.triangles.size());
-      out.write(reinterpret_cast<const char*>(&count), 4);
-      std::string buf;
-      buf.reserve(50 * 4096);
-      for (const Tri& t : soup.triangles) {
-        Vec3 n = normal(t);
-        float f[12] = {float(n.x), float(n.y), float(n.z)};
-        for (int k = 0; k < 3; ++k)
-          for (int c = 0; c < 3; ++c) f[3 + 3 * k + c] = static_cast<float>(soup.points[t[k]][c]);
-        buf.append(reinterpret_cast<const char*>(f), sizeof f);
-        buf.append(2, '\0');
-        if (buf.size() >= 50 * 4096) {
-          out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
-          buf.clear();
-        }
-      }
-      out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
-    } else {
-      std::string name = soup.name.empty() ? "solid" : soup.name;
-      out << "solid " << name << "\n";
-      char line[256];
-      for (const Tri& t : soup.triangles) {
-        Vec3 n = normal(t);
-        std::snprintf(line, sizeof line, "  facet normal %.9g %.9g %.9g\n    outer loop\n", n.x, n.y, n.z);
-        out << line;
-        for (int k = 0; k < 3; ++k) {
-          Vec3 p = soup.points[t[k]];
-          std::snprintf(line, sizeof line, "      vertex %.17g %.17g %.17g\n", p.x, p.y, p.z);
-          out << line;
-        }
-        out << "    endloop\n  endfacet\n";
-      }
-      out << "endsolid " << name << "\n";
+  AtomicFile out(path);
+  auto normal = [&](const Tri& t) {
+    Vec3 n = cross(soup.points[t[1]] - soup.points[t[0]], soup.points[t[2]] - soup.points[t[0]]);
+    double l = std::sqrt(dot(n, n));
+    return l > 0 ? (1.0 / l) * n : Vec3{0, 0, 0};
+  };
+  if (format == StlFormat::Binary) {
+    if (soup.triangles.size() > 0xffffffffu)
+      throw OutputError(path + ": " + std::to_string(soup.triangles.size()) +
+                        " triangles do not fit the 32-bit count of binary STL (use --ascii)");
+    char header[80] = {};
+    std::snprintf(header, sizeof header, "binary STL written by hulk-robust: %s", soup.name.c_str());
+    out.write(header, 80);
+    auto count = static_cast<std::uint32_t>(soup.triangles.size());
+    out.write(&count, 4);
+    for (const Tri& t : soup.triangles) {
+      Vec3 n = normal(t);
+      float f[12] = {float(n.x), float(n.y), float(n.z)};
+      for (int k = 0; k < 3; ++k)
+        for (int c = 0; c < 3; ++c) f[3 + 3 * k + c] = static_cast<float>(soup.points[t[k]][c]);
+      out.write(f, sizeof f);
+      out.write(std::string_view("\0\0", 2));
     }
-    out.flush();
-    if (!out) {
-      out.close();
-      fs::remove(tmp);
-      throw InputError(path + ": write failed");
+  } else {
+    std::string name = soup.name.empty() ? "solid" : soup.name;
+    out.write("solid " + name + "\n");
+    char line[256];
+    for (const Tri& t : soup.triangles) {
+      Vec3 n = normal(t);
+      int len = std::snprintf(line, sizeof line, "  facet normal %.9g %.9g %.9g\n    outer loop\n", n.x, n.y, n.z);
+      out.write(line, static_cast<std::size_t>(len));
+      for (int k = 0; k < 3; ++k) {
+        Vec3 p = soup.points[t[k]];
+        len = std::snprintf(line, sizeof line, "      vertex %.17g %.17g %.17g\n", p.x, p.y, p.z);
+        out.write(line, static_cast<std::size_t>(len));
+      }
+      out.write(std::string_view("    endloop\n  endfacet\n"));
     }
+    out.write("endsolid " + name + "\n");
   }
-  fs::rename(tmp, target);
+  out.commit();
 }
 
 }  // namespace hulk

@@ -7,6 +7,8 @@
 #include <string_view>
 #include <vector>
 
+#include "hulk/common/atomic_file.hpp"
+
 namespace hulk {
 class HexMesh;
 }
@@ -44,33 +46,7 @@ Format resolve_format(const std::string& path, const WriteOptions& opts);
 // write a second file (PFLOTRAN's material file) name it after `path` (see pflotran.hpp).
 void write_mesh(const std::string& path, const HexMesh& mesh, const WriteOptions& opts = {});
 
-// A file that appears at `path` only on commit(): data goes to a unique temporary file in the
-// same directory (same file system, so the rename is atomic). Destruction without commit()
-// removes the temporary. Writes are buffered in large blocks. Errors throw std::runtime_error.
-class AtomicFile {
- public:
-  explicit AtomicFile(const std::string& path, std::size_t fail_after_bytes = 0);
-  ~AtomicFile();
-  AtomicFile(const AtomicFile&) = delete;
-  AtomicFile& operator=(const AtomicFile&) = delete;
-
-  void write(const void* data, std::size_t n);
-  void write(std::string_view s) { write(s.data(), s.size()); }
-  std::size_t bytes_written() const { return total_; }
-  void commit();
-  const std::string& temp_path() const { return temp_; }
-
- private:
-  void flush();
-  void raw_write(const char* p, std::size_t n);
-  void discard() noexcept;
-
-  std::string path_, temp_;
-  int fd_ = -1;
-  bool committed_ = false;
-  std::size_t total_ = 0, fail_after_ = 0;
-  std::vector<char> buf_;
-  std::size_t used_ = 0;
-};
+// Every writer goes through hulk::AtomicFile (hulk/common/atomic_file.hpp).
+using hulk::AtomicFile;
 
 }  // namespace hulk::io

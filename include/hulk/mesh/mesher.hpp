@@ -29,7 +29,20 @@ struct MeshOptions {
   Balance balance = Balance::Vertex;
   Strategy strategy = Strategy::Paper;
   unsigned threads = 1;                      // 0: all hardware threads
+  std::size_t max_memory = 0;                // bytes the run may reach (predicted); 0: no limit
 };
+
+// Sizes the mesher refuses before allocating (InputError naming the option and the limit).
+inline constexpr int kMaxLevel = 20;                      // finest refinement level
+inline constexpr std::size_t kMaxLeaves = std::size_t(1) << 31;  // node/cell indices are 32-bit
+inline constexpr unsigned kMaxThreads = 1024;
+// Predicted peak bytes per leaf of one cycle plus writing it (forest, materials, flags, the
+// adapted forest and its provenance, then the hexmesh); measured, see BENCHMARKS.md.
+inline constexpr std::size_t kBytesPerLeaf = 600;
+// Resident memory of this process now (model, BSP trees), the base of the prediction.
+std::size_t resident_bytes();
+// Default --max-memory: 80% of the physical memory.
+std::size_t default_max_memory();
 
 struct PhaseTimes {
   double classify = 0;  // material of new leaves (inherited or BSP query)
@@ -74,6 +87,11 @@ struct MeshResult {
 };
 
 using ProgressFn = std::function<void(const CycleReport&)>;
+
+// Refuses options whose sizes are out of range or whose start grid exceeds --max-cells, the
+// 32-bit index limit or --max-memory (InputError naming the option), before any model is read.
+// run_mesher() calls it too, then checks what depends on the box.
+void check_mesh_options(const MeshOptions& options);
 
 MeshResult run_mesher(const Model& model, const MeshOptions& options, const ProgressFn& progress = {});
 
