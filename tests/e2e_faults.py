@@ -23,6 +23,9 @@ from hulk_e2e import check, finish, run, setup  # noqa: E402
 args = setup()
 cli, work = args.cli, args.work
 basin = os.path.join(args.source, "data/basin/model.json")
+# Under the sanitizer build (.ci/run) shadow memory and instrumentation inflate time and RSS.
+sanitized = "libasan" in subprocess.run(["ldd", cli], capture_output=True, text=True).stdout
+MAX_SECONDS, MAX_MB = (10.0, 800) if sanitized else (1.0, 100)
 
 
 def listing(d):
@@ -52,21 +55,25 @@ BIG = ["--grid", "96x96x96", "--cycles", "0", "--strategy", "uniform", "-q", "--
 def interrupt(sig, when):
     d = fresh(f"interrupt_{sig.name}_{when}")
     outs = [os.path.join(d, n) for n in ("a.vtu", "b.vtk", "c.msh")]
-    cmd = [cli, "mesh", basin] + sum((["-o", o] for o in outs), []) + ["--report", os.path.join(d, "r.json")] + BIG
+    cmd = [cli, "mesh", basin] + sum((["-o", o] for o in outs), []) + ["--report", os.path.join(d, "r.json")]
+    # "meshing": signalled once cycle 1 is reported (the handler is installed, cycles go on);
+    # "writing": once the second output's temporary exists (a.vtu is already in place).
+    cmd += ["--cycles", "6"] if when == "meshing" else BIG
     p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     seen = None
-    deadline = time.monotonic() + 120
-    while p.poll() is None and time.monotonic() < deadline:
-        names = listing(d)
-        if when == "meshing":
-            time.sleep(0.5)
-            seen = names
-            break
-        # "writing": the second output's temporary exists, so a.vtu is already in place.
-        if any(n.startswith(".b.vtk.tmp.") for n in names):
-            seen = names
-            break
-        time.sleep(0.001)
+    if when == "meshing":
+        for line in p.stderr:
+            if line.startswith("cycle 1:"):
+                seen = listing(d)
+                break
+    else:
+        deadline = time.monotonic() + 120
+        while p.poll() is None and time.monotonic() < deadline:
+            names = listing(d)
+            if any(n.startswith(".b.vtk.tmp.") for n in names):
+                seen = names
+                break
+            time.sleep(0.001)
     if p.poll() is None:
         p.send_signal(sig)
     err = p.communicate(timeout=120)[1]
@@ -155,7 +162,8 @@ for extra, opt in [(["--grid", "1024x1024x1024", "--max-cells", "1000"], "--max-
     what = " ".join(extra)
     check(rc == 2, f"{what}: exit {rc} (expected 2)")
     check(opt in err, f"{what}: message names {opt}: {err.strip()!r}")
-    check(secs < 1.0 and mb < 100, f"{what}: refused in {secs:.2f} s (< 1 s), peak {mb:.0f} MB (< 100 MB)")
+    check(secs < MAX_SECONDS and mb < MAX_MB,
+          f"{what}: refused in {secs:.2f} s (< {MAX_SECONDS} s), peak {mb:.0f} MB (< {MAX_MB} MB)")
     check(not os.path.exists(out), f"{what}: no output")
 
 # --- manifests ---------------------------------------------------------------------------------

@@ -37,8 +37,8 @@ inline constexpr int kMaxLevel = 20;                      // finest refinement l
 inline constexpr std::size_t kMaxLeaves = std::size_t(1) << 31;  // node/cell indices are 32-bit
 inline constexpr unsigned kMaxThreads = 1024;
 // Predicted peak bytes per leaf of one cycle plus writing it (forest, materials, flags, the
-// adapted forest and its provenance, then the hexmesh); measured, see BENCHMARKS.md.
-inline constexpr std::size_t kBytesPerLeaf = 600;
+// adapted forest and its provenance, then the hexmesh): measured ~170 (BENCHMARKS.md), with margin.
+inline constexpr std::size_t kBytesPerLeaf = 256;
 // Resident memory of this process now (model, BSP trees), the base of the prediction.
 std::size_t resident_bytes();
 // Default --max-memory: 80% of the physical memory.
