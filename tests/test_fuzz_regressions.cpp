@@ -68,5 +68,5 @@ TEST_CASE("fuzz seeds in every encoding are read") {
       }
       ++n;
     }
-  CHECK(n >= 40);
+  CHECK(n >= 38);
 }

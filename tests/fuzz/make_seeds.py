@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Seed corpora for the fuzz targets: the bundled models' manifests, small STL solids in both
+"""Seed corpora for the fuzz targets: the bundled models' manifests and one with every field, small STL solids in both
 encodings, and a two-hexahedron mesh in every VTU encoding (ascii, inline base64, appended raw
 and base64; UInt32/UInt64 headers; zlib; both byte orders) and in legacy VTK (ASCII/BINARY,
 CELLS counts and OFFSETS/CONNECTIVITY). Usage: make_seeds.py SOURCE_DIR OUT_DIR"""
@@ -124,8 +124,11 @@ def main():
     stl_seeds(dirs["stl"])
     vtu_seeds(dirs["vtu"])
     vtk_seeds(dirs["vtk"])
-    for i, m in enumerate(sorted(list(src.glob("data/*/model.json")) + list(src.glob("tests/reference/*.json")))):
-        shutil.copy(m, dirs["manifest"] / f"{i}_{m.name}")
+    for m in sorted(src.glob("data/*/model.json")):
+        shutil.copy(m, dirs["manifest"] / f"{m.parent.name}_{m.name}")
+    (dirs["manifest"] / "all_fields.json").write_text(
+        '{"solids":[{"name":"a","material":3,"files":["a.stl","b.stl"],"volume":1.5},{"files":["c.stl"]}],'
+        '"box":[0,0,0,1,2,3],"background_material":-1,"options":{"cycles":2,"grid":"4x4x4","balance":"face"}}\n')
     (dirs["points"] / "csv.txt").write_text("x,y,z\n2000,1500,-1000\n2000,1500,0\n100,100,-1999.5\n")
     (dirs["points"] / "ws.txt").write_text("# comment\n1 2 3\n\t4.5e3 -6 7\r\n1e-300;2;3\n")
     # Regression inputs seed their targets too.
