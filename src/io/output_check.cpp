@@ -1,7 +1,6 @@
 // Output checks before meshing (see output_check.hpp).
 #include "hulk/io/output_check.hpp"
 
-#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -9,6 +8,7 @@
 #include <cstring>
 #include <set>
 
+#include "hulk/common/atomic_file.hpp"
 #include "hulk/common/error.hpp"
 #include "hulk/io/pflotran.hpp"
 #include "mesh_common.hpp"
@@ -40,13 +40,11 @@ void check_folder(const std::string& output, const std::string& file) {
     throw InputError("output '" + output + "': folder '" + dir + "' " +
                      (errno == ENOENT ? "does not exist" : std::strerror(errno)));
   if (!S_ISDIR(st.st_mode)) throw InputError("output '" + output + "': '" + dir + "' is not a folder");
-  const std::string probe = detail::temp_name(file);
-  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
-  if (fd < 0)
-    throw InputError("output '" + output + "': cannot create files in folder '" + dir + "': " +
-                     std::strerror(errno));
-  ::close(fd);
-  ::unlink(probe.c_str());
+  try {
+    AtomicFile probe(file);  // the writer's own temporary, removed again on destruction
+  } catch (const OutputError& e) {
+    throw InputError("output '" + output + "': cannot create files in folder '" + dir + "': " + e.what());
+  }
 }
 
 void check_target(const std::string& output, const std::string& file) {
