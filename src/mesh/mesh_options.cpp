@@ -1,10 +1,13 @@
 // Manifest and command-line text -> MeshOptions.
 #include "hulk/mesh/mesh_options.hpp"
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "hulk/common/error.hpp"
+#include "hulk/common/json_number.hpp"
 #include "hulk/hexmesh/hexmesh.hpp"
 
 namespace hulk {
@@ -27,8 +30,8 @@ Strategy strategy_from_name(const std::string& name) {
 std::array<int, 3> parse_grid(const std::string& text) {
   std::array<int, 3> n{};
   char tail = 0;
-  if (std::sscanf(text.c_str(), "%dx%dx%d%c", &n[0], &n[1], &n[2], &tail) != 3 || n[0] < 1 || n[1] < 1 || n[2] < 1)
-    throw InputError("--grid '" + text + "': expected NXxNYxNZ with positive counts");
+  if (std::sscanf(text.c_str(), "%9dx%9dx%9d%c", &n[0], &n[1], &n[2], &tail) != 3 || n[0] < 1 || n[1] < 1 || n[2] < 1)
+    throw InputError("--grid '" + text + "': expected NXxNYxNZ with positive counts below 10^9");
   return n;
 }
 
@@ -41,24 +44,39 @@ std::string option_flag(std::string_view key) {
 void apply_mesh_options(const nlohmann::json& o, MeshOptions& opt, const std::string& source,
                         const std::function<bool(std::string_view)>& keep) {
   if (o.is_null()) return;
-  if (!o.is_object()) throw InputError(source + ": \"options\" must be an object");
+  const std::string where = source + ": \"options\"";
+  if (!o.is_object()) throw InputError(where + " must be an object");
+  // Unknown keys are refused: a typo would otherwise silently mesh with the default.
+  static const char* const known[] = {"cycles",    "cells",     "grid",    "initial_refinement", "max_cells",
+                                      "eps_factor", "max_level", "balance", "strategy",           "drop_background"};
+  for (const auto& [key, value] : o.items())
+    if (std::find(std::begin(known), std::end(known), key) == std::end(known)) {
+      std::string list;
+      for (const char* k : known) list += std::string(list.empty() ? "" : ", ") + k;
+      throw InputError(where + ": unknown key \"" + key + "\" (known: " + list + ")");
+    }
   auto given = [&](const char* key) { return o.contains(key) && !(keep && keep(key)); };
-  auto take = [&](const char* key, auto& field) {
-    if (given(key)) field = o[key].get<std::remove_reference_t<decltype(field)>>();
+  auto integer = [&](const char* key, std::int64_t lo, std::int64_t hi) {
+    return json_integer(o[key], lo, hi, where + " \"" + key + "\"");
+  };
+  auto text = [&](const char* key) {
+    if (!o[key].is_string()) throw InputError(where + " \"" + key + "\" must be a string");
+    return o[key].get<std::string>();
   };
   try {
-    take("cycles", opt.cycles);
-    take("cells", opt.cells);
-    take("initial_refinement", opt.initial_refinement);
-    take("max_cells", opt.max_cells);
-    take("eps_factor", opt.eps_factor);
-    take("max_level", opt.max_level);
-    take("drop_background", opt.drop_background);
-    if (given("grid")) opt.grid = parse_grid(o["grid"].get<std::string>());
-    if (given("balance")) opt.balance = balance_from_name(o["balance"].get<std::string>());
-    if (given("strategy")) opt.strategy = strategy_from_name(o["strategy"].get<std::string>());
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(source + ": bad \"options\": " + e.what());
+    if (given("cycles")) opt.cycles = static_cast<int>(integer("cycles", 0, 1000));
+    if (given("cells")) opt.cells = static_cast<std::size_t>(integer("cells", 1, kMaxLeaves));
+    if (given("initial_refinement")) opt.initial_refinement = static_cast<int>(integer("initial_refinement", 0, kMaxLevel));
+    if (given("max_cells")) opt.max_cells = static_cast<std::size_t>(integer("max_cells", 0, INT64_MAX));
+    if (given("eps_factor")) opt.eps_factor = json_real(o["eps_factor"], 0, 1e6, where + " \"eps_factor\"");
+    if (given("max_level")) opt.max_level = static_cast<int>(integer("max_level", 0, kMaxLevel));
+    if (given("drop_background")) {
+      if (!o["drop_background"].is_boolean()) throw InputError(where + " \"drop_background\" must be true or false");
+      opt.drop_background = o["drop_background"].get<bool>();
+    }
+    if (given("grid")) opt.grid = parse_grid(text("grid"));
+    if (given("balance")) opt.balance = balance_from_name(text("balance"));
+    if (given("strategy")) opt.strategy = strategy_from_name(text("strategy"));
   } catch (const InputError& e) {
     throw InputError(source + ": bad \"options\": " + e.what());
   }
