@@ -26,7 +26,7 @@ def path(name):
 ref = json.load(open(os.path.join(args.source, "tests", "reference", "basin3.json")))
 spec, opt = ref["model"], ref["mesh"]
 run([GEN, spec["kind"], "--layers", str(spec["layers"]), "--resolution", str(spec["resolution"]), "-o", path("basin")])
-run([CLI, "mesh", path("basin/model.json"), "--cells", str(opt["cells"]), "--initial-refinement",
+run([CLI, "mesh", path("basin/model.json"), "--strategy", opt["strategy"], "--cells", str(opt["cells"]), "--initial-refinement",
      str(opt["initial_refinement"]), "--cycles", str(opt["cycles"]), "-o", path("a.vtu"), "-o", path("a.vtk"), "-q"])
 # The stored reference digest, reproduced through the command line.
 run([CLI, "compare", os.path.join(args.source, "tests", "reference", "basin3.json"), path("a.vtu")])
@@ -62,7 +62,7 @@ for e in d["a.vtu"]["materials"]:
 run([CLI, "compare", path("a.vtu"), path("a.vtk")])
 run([CLI, "compare", path("a.vtu"), path("shuffled.vtu")])
 # Points rounded to float32: the generated models sit on a float32 lattice, so use an odd box.
-run([CLI, "mesh", path("basin/model.json"), "--cells", str(opt["cells"]), "--cycles", "1",
+run([CLI, "mesh", path("basin/model.json"), "--strategy", opt["strategy"], "--cells", str(opt["cells"]), "--cycles", "1",
      "--box", "0.1,0.3,-2000.7,4000.3,3000.1,0.9", "-o", path("odd.vtu"), "-q"])
 o = meshio.read(path("odd.vtu"))
 p32 = o.points.astype(np.float32)
@@ -92,7 +92,7 @@ check(j["difference_box"] == box, "changed: the difference box is that cell")
 run([CLI, "compare", os.path.join(args.source, "tests", "reference", "basin3.json"), path("changed.vtu")], expect=1)
 
 # Different refinement of the same model: covering analysis, no material volume without cause.
-run([CLI, "mesh", path("basin/model.json"), "--cells", str(opt["cells"]), "--cycles", str(opt["cycles"] + 1),
+run([CLI, "mesh", path("basin/model.json"), "--strategy", opt["strategy"], "--cells", str(opt["cells"]), "--cycles", str(opt["cycles"] + 1),
      "-o", path("finer.vtu"), "-q"])
 j = json.loads(run([CLI, "compare", path("a.vtu"), path("finer.vtu"), "--json"], expect=1).stdout)
 check(j["coverage"] == "full" and j["size"]["max_level_difference"] >= 1, "finer: level difference reported")

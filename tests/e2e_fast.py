@@ -163,7 +163,7 @@ def scenario(name, c, mesh_args, min_on_plane):
     out = {}
     for tag, cli in (("robust", CLI), ("fast", FAST)):
         out[tag] = os.path.join(W, f"{name}-{tag}.vtu")
-        run([cli, "mesh", model, "--box", "0,0,0,1024,1024,1024", *mesh_args, "-o", out[tag], "-q"])
+        run([cli, "mesh", model, "--strategy", "paper", "--box", "0,0,0,1024,1024,1024", *mesh_args, "-o", out[tag], "-q"])
     A, B = cells(out["robust"]), cells(out["fast"])
     oracle = {b: (1 if plane_offset(b, c) <= 0 else 2) for b in A}
     on_plane = [b for b in A if plane_offset(b, c) == 0]

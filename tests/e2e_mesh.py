@@ -114,8 +114,8 @@ run([CLI, "compare", dig1, out2])
 dike = os.path.join(args.source, "data", "dike", "model.json")
 full_rep = os.path.join(args.work, "dike_full.json")
 drop_vtu = os.path.join(args.work, "dike_drop.vtu")
-run([CLI, "mesh", dike, "--cycles", "2", "--report", full_rep, "-o", os.path.join(args.work, "dike_full.vtu"), "-q"])
-run([CLI, "mesh", dike, "--cycles", "2", "--drop-background", "-o", drop_vtu, "-q"])
+run([CLI, "mesh", dike, "--strategy", "paper", "--cycles", "2", "--report", full_rep, "-o", os.path.join(args.work, "dike_full.vtu"), "-q"])
+run([CLI, "mesh", dike, "--strategy", "paper", "--cycles", "2", "--drop-background", "-o", drop_vtu, "-q"])
 with open(full_rep) as f:
     full = json.load(f)
 dike_cells = [m for m in full["cycles"][-1]["materials"] if m["material"] == 1][0]["cells"]
@@ -124,11 +124,17 @@ dmat = np.asarray(dm.cell_data_dict["MaterialIDs"]["hexahedron"]).ravel()
 check(len(dmat) == dike_cells and bool((dmat == 1).all()), f"--drop-background: {dike_cells} dike cells only")
 budget = full["cycles"][1]["cells"] + 1
 cap_rep = os.path.join(args.work, "dike_cap.json")
-run([CLI, "mesh", dike, "--cycles", "4", "--max-cells", str(budget), "--report", cap_rep,
+run([CLI, "mesh", dike, "--strategy", "paper", "--cycles", "4", "--max-cells", str(budget), "--report", cap_rep,
      "-o", os.path.join(args.work, "dike_cap.vtu"), "-q"])
 with open(cap_rep) as f:
     cap = json.load(f)
 check(cap["stop_reason"] == "max-cells" and cap["written_cells"] <= budget, "--max-cells stops within the budget")
+# adaptive spends the budget (largest errors first) instead of stopping before it, never above it
+run([CLI, "mesh", dike, "--cycles", "4", "--max-cells", str(budget), "--report", cap_rep,
+     "-o", os.path.join(args.work, "dike_cap.vtu"), "-q"])
+with open(cap_rep) as f:
+    cap = json.load(f)
+check(cap["written_cells"] <= budget, f"adaptive stays within --max-cells ({cap['written_cells']} <= {budget})")
 
 # 3. Every simulator format from one run (the cycles run once), read back independently.
 multi = os.path.join(args.work, "multi")
@@ -164,7 +170,7 @@ with open(grd) as f:
 check("SPECGRID" in g and "16 12 8" in g and "SATNUM" in g, "GRDECL with SPECGRID 16 12 8 and SATNUM")
 # An adaptive mesh cannot be GRDECL: clear refusal, exit 1, nothing written.
 bad_grd = os.path.join(multi, "adaptive.grdecl")
-p = run([CLI, "mesh", os.path.join(args.source, "data", "basin", "model.json"), "--cycles", "1", "-o", bad_grd, "-q"], expect=1)
+p = run([CLI, "mesh", os.path.join(args.source, "data", "basin", "model.json"), "--strategy", "paper", "--cycles", "1", "-o", bad_grd, "-q"], expect=1)
 check(not os.path.exists(bad_grd), "no GRDECL file for an adaptive mesh")
 
 # 3b. The repair pre-pass: an inverted dike with a small hole is repaired (one summary line)

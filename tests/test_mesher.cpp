@@ -27,7 +27,10 @@ void check_cycles(const Model& model, MeshOptions opt, int cycles) {
     for (std::size_t n = 0; n < r.forest.size(); ++n)
       wrong += r.material[n] != model.material_at(r.forest.centre(n));
     CHECK(wrong == 0);
-    REQUIRE(r.cycles.size() == static_cast<std::size_t>(c + 1));
+    // adaptive may stop before the last cycle (targets met); paper always runs them all
+    REQUIRE(r.cycles.size() <= static_cast<std::size_t>(c + 1));
+    if (opt.strategy == Strategy::Paper || r.stop_reason == "cycles")
+      REQUIRE(r.cycles.size() == static_cast<std::size_t>(c + 1));
     const CycleReport& last = r.cycles.back();
     CHECK(last.cells == r.forest.size());
     double total = 0;
@@ -52,21 +55,29 @@ TEST_CASE("dike: invariants and exact materials on every cycle, both balance mod
   Model model = model_of(make_dike(24));
   MeshOptions opt;
   opt.cells = 4096;
-  check_cycles(model, opt, 3);
-  opt.balance = Balance::Face;
-  check_cycles(model, opt, 3);
+  for (Strategy s : {Strategy::Paper, Strategy::Adaptive}) {
+    opt.strategy = s;
+    opt.balance = Balance::Vertex;
+    check_cycles(model, opt, 3);
+    opt.balance = Balance::Face;
+    check_cycles(model, opt, 3);
+  }
 }
 
 TEST_CASE("basin and faulted: invariants and exact materials on every cycle") {
   MeshOptions opt;
   opt.cells = 2048;
-  check_cycles(model_of(make_basin(4, 16)), opt, 3);
-  check_cycles(model_of(make_faulted(3, 16)), opt, 3);
+  for (Strategy s : {Strategy::Paper, Strategy::Adaptive}) {
+    opt.strategy = s;
+    check_cycles(model_of(make_basin(4, 16)), opt, 3);
+    check_cycles(model_of(make_faulted(3, 16)), opt, 3);
+  }
 }
 
 TEST_CASE("dike: volume deviation and mean interface distance fall from cycle 1 to the last") {
   Model model = model_of(make_dike(48));
   MeshOptions opt;  // the paper's defaults: 32768 cells, R = 2, 4 cycles
+  opt.strategy = Strategy::Paper;
   opt.threads = 2;
   MeshResult r = run_mesher(model, opt);
   REQUIRE(r.cycles.size() == 5);
@@ -86,6 +97,7 @@ TEST_CASE("dike: volume deviation and mean interface distance fall from cycle 1 
 TEST_CASE("coarsening after cycle 0 lowers the cell count (the paper's Table 2 shape)") {
   Model model = model_of(make_dike(24));
   MeshOptions opt;  // 32768 background cells from 8^3 roots, as in the paper
+  opt.strategy = Strategy::Paper;
   opt.cycles = 1;
   MeshResult r = run_mesher(model, opt);
   REQUIRE(r.cycles.size() == 2);
@@ -99,6 +111,7 @@ TEST_CASE("coarsening after cycle 0 lowers the cell count (the paper's Table 2 s
 TEST_CASE("max-cells stops before a cycle that would exceed the budget") {
   Model model = model_of(make_dike(24));
   MeshOptions opt;
+  opt.strategy = Strategy::Paper;
   opt.cells = 4096;
   opt.cycles = 6;
   MeshResult full = run_mesher(model, opt);
@@ -127,16 +140,20 @@ TEST_CASE("uniform strategy refines every interface cell and never coarsens") {
 
 TEST_CASE("results do not depend on the thread count") {
   Model model = model_of(make_faulted(3, 16));
-  MeshOptions opt;
-  opt.cells = 4096;
-  opt.cycles = 3;
-  opt.threads = 1;
-  MeshResult a = run_mesher(model, opt);
-  opt.threads = 2;
-  MeshResult b = run_mesher(model, opt);
-  CHECK(a.forest.leaves() == b.forest.leaves());
-  CHECK(a.material == b.material);
-  CHECK(a.cycles.back().mean_interface_distance == b.cycles.back().mean_interface_distance);
+  for (Strategy s : {Strategy::Paper, Strategy::Adaptive}) {
+    MeshOptions opt;
+    opt.strategy = s;
+    opt.cells = 4096;
+    opt.cycles = 3;
+    opt.threads = 1;
+    MeshResult a = run_mesher(model, opt);
+    opt.threads = 2;
+    MeshResult b = run_mesher(model, opt);
+    CHECK(a.forest.leaves() == b.forest.leaves());
+    CHECK(a.material == b.material);
+    CHECK(a.cycles.back().mean_interface_distance == b.cycles.back().mean_interface_distance);
+    CHECK(a.cycles.back().misassigned_box_percent == b.cycles.back().misassigned_box_percent);
+  }
 }
 
 TEST_CASE("points exactly on lattice-aligned interfaces follow the closed-set rule") {

@@ -16,44 +16,17 @@
 #include "hulk/io/vtu.hpp"
 #include "hulk/mesh/mesher.hpp"
 #include "hulk/model/model.hpp"
+#include "slab_model.hpp"
 
 using namespace hulk;
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+using test::slabs;
+
 namespace {
 
-// Closed box [lo, hi] as 12 outward-oriented triangles.
-TriangleSoup box_soup(const Box3& b, const std::string& name) {
-  TriangleSoup s;
-  s.name = name;
-  for (int k = 0; k < 8; ++k) s.points.push_back({k & 1 ? b.hi.x : b.lo.x, k & 2 ? b.hi.y : b.lo.y, k & 4 ? b.hi.z : b.lo.z});
-  const std::uint32_t q[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
-  for (auto& f : q) {
-    s.triangles.push_back({f[0], f[1], f[2]});
-    s.triangles.push_back({f[0], f[2], f[3]});
-  }
-  s.patch.assign(s.triangles.size(), 0);
-  s.patch_names = {name};
-  return s;
-}
-
 Box3 box_of(const json& a) { return Box3{{a[0], a[1], a[2]}, {a[3], a[4], a[5]}}; }
-
-// Horizontal slabs tiling the box, cut at the given depths (material 1 at the bottom).
-Model slabs(const Box3& box, const std::vector<double>& cuts) {
-  std::vector<SolidInput> solids;
-  std::vector<double> z{box.lo.z};
-  z.insert(z.end(), cuts.begin(), cuts.end());
-  z.push_back(box.hi.z);
-  for (std::size_t i = 0; i + 1 < z.size(); ++i) {
-    const std::string name = "slab" + std::to_string(i + 1);
-    solids.push_back({name, int(i + 1), {box_soup(Box3{{box.lo.x, box.lo.y, z[i]}, {box.hi.x, box.hi.y, z[i + 1]}}, name)}});
-  }
-  Model m = Model::from_solids(std::move(solids), {}, 0);
-  m.set_box(box);
-  return m;
-}
 
 Model build_model(const json& spec) {
   const std::string kind = spec.at("kind");
@@ -69,7 +42,10 @@ HexMesh build_mesh(const Model& model, const json& o) {
   opt.eps_factor = o.value("eps_factor", 0.005);
   opt.max_level = o.value("max_level", -1);
   opt.balance = o.value("balance", std::string("vertex")) == "face" ? Balance::Face : Balance::Vertex;
-  opt.strategy = o.value("strategy", std::string("paper")) == "uniform" ? Strategy::Uniform : Strategy::Paper;
+  // The reference is the paper's Algorithm 1 (pinned in every file): adaptive is checked elsewhere.
+  const std::string strategy = o.value("strategy", std::string("paper"));
+  REQUIRE((strategy == "paper" || strategy == "uniform"));
+  opt.strategy = strategy == "uniform" ? Strategy::Uniform : Strategy::Paper;
   opt.threads = 2;
   MeshResult r = run_mesher(model, opt);
   std::vector<std::uint8_t> keep;

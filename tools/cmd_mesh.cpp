@@ -1,4 +1,5 @@
-// hulk-robust mesh: solids in, adaptive hex mesh out (the paper's Algorithm 1), with its report.
+// hulk-robust mesh: solids in, adaptive hex mesh out (adaptive strategy or the paper's Algorithm 1),
+// with its report and end-of-run accuracy warnings.
 #include <chrono>
 #include <exception>
 #include <cstdio>
@@ -25,9 +26,9 @@ struct MeshArgs {
   std::string manifest;
   std::vector<std::string> outputs;
   std::string report_path, digest_path;
-  std::string box, grid, balance = "vertex", strategy = "paper";
+  std::string box, grid, balance = "vertex", strategy = "adaptive";
   hulk::MeshOptions mesh;
-  bool drop_background = false, quiet = false, zlib = false, no_material_sidesets = false;
+  bool drop_background = false, quiet = false, strict = false, zlib = false, no_material_sidesets = false;
   std::string format, grdecl_keyword = "SATNUM", command_line, vtk_legacy = "4.2";
 };
 
@@ -52,13 +53,18 @@ void apply_manifest_options(const nlohmann::json& o, CLI::App& app, MeshArgs& a)
     if (o.contains("max_level") && unset("--max-level")) a.mesh.max_level = o["max_level"].get<int>();
     if (o.contains("balance") && unset("--balance")) a.balance = o["balance"].get<std::string>();
     if (o.contains("strategy") && unset("--strategy")) a.strategy = o["strategy"].get<std::string>();
+    if (o.contains("tolerance") && unset("--tolerance"))
+      a.mesh.targets.tolerance_percent = o["tolerance"].get<double>();
+    if (o.contains("misassigned") && unset("--misassigned"))
+      a.mesh.targets.misassigned_percent = o["misassigned"].get<double>();
     if (o.contains("drop_background") && unset("--drop-background"))
       a.drop_background = o["drop_background"].get<bool>();
   } catch (const nlohmann::json::exception& e) {
     throw hulk::InputError(a.manifest + ": bad \"options\": " + e.what());
   }
   if (a.balance != "vertex" && a.balance != "face") throw hulk::InputError("balance must be vertex or face");
-  if (a.strategy != "paper" && a.strategy != "uniform") throw hulk::InputError("strategy must be paper or uniform");
+  if (a.strategy != "paper" && a.strategy != "uniform" && a.strategy != "adaptive")
+    throw hulk::InputError("strategy must be adaptive, paper or uniform");
 }
 
 // What the options make, for the output checks: structured when no cycle adapts the grid (the
@@ -131,7 +137,9 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   if (!a.box.empty()) spec.box = hulk::parse_box(a.box);
   if (!a.grid.empty()) a.mesh.grid = parse_grid(a.grid);
   a.mesh.balance = a.balance == "face" ? hulk::Balance::Face : hulk::Balance::Vertex;
-  a.mesh.strategy = a.strategy == "uniform" ? hulk::Strategy::Uniform : hulk::Strategy::Paper;
+  a.mesh.strategy = a.strategy == "uniform" ? hulk::Strategy::Uniform
+                    : a.strategy == "paper"  ? hulk::Strategy::Paper
+                                             : hulk::Strategy::Adaptive;
   // Every output is checked before the solids are read, so a bad -o costs no meshing time.
   hulk::io::check_outputs(a.outputs, wo, mesh_kind(a));
   for (const std::string* p : {&a.report_path, &a.digest_path})
@@ -152,6 +160,7 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   auto t_mesh = Clock::now();
   hulk::MeshResult result = hulk::run_mesher(model, a.mesh, progress);
   double mesh_s = seconds(t_mesh);
+  for (const auto& w : result.warnings) std::cerr << "warning: " << w << std::endl;
   auto t_write = Clock::now();
 
   std::vector<std::uint8_t> keep;
@@ -206,6 +215,10 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
                 triangles, bsp_nodes, load_s, mesh_s, write_s);
   }
   if (write_error) std::rethrow_exception(write_error);
+  if (a.strict && !result.warnings.empty()) {
+    std::cerr << "--strict: " << result.warnings.size() << " formation(s) out of target, exit 1" << std::endl;
+    return 1;
+  }
   return 0;
 }
 
@@ -231,17 +244,31 @@ hulk::cli::Registrar reg("mesh", 10, [](CLI::App& app) {
                  "write the mesh digest (JSON, as `hulk-robust digest` gives for the written mesh)");
   app.add_option("--box", a->box, "domain box xmin,ymin,zmin,xmax,ymax,zmax (default: the solids' bounding box)");
   app.add_option("--grid", a->grid, "background grid NXxNYxNZ");
-  app.add_option("--cells", a->mesh.cells, "background cell count when no --grid (default 32768)");
+  app.add_option("--cells", a->mesh.cells,
+                 "background cell count, near-cubic cells (default 32768; adaptive: chosen from the "
+                 "formations' thickness, flat cells in layered models)");
   app.add_option("--initial-refinement", a->mesh.initial_refinement,
                  "roots = background grid coarsened R times, refined back before cycle 0 (default 2)");
-  app.add_option("--cycles", a->mesh.cycles, "refinement cycles (default 4)");
-  app.add_option("--max-cells", a->mesh.max_cells, "stop before a cycle would exceed this many cells");
+  app.add_option("--cycles", a->mesh.cycles, "refinement cycles at most (default 8 adaptive, 4 paper/uniform)");
+  app.add_option("--max-cells", a->mesh.max_cells,
+                 "cell budget: adaptive refines the largest errors first within it (default 2000000); "
+                 "paper/uniform stop before a cycle would exceed it (default none)");
+  app.add_option("--tolerance", a->mesh.targets.tolerance_percent,
+                 "adaptive target: every formation's |volume deviation| in % (default 1)");
+  app.add_option("--misassigned", a->mesh.targets.misassigned_percent,
+                 "adaptive target: every formation's estimated misassigned volume in % of it (default 10)");
+  app.add_option("--samples", a->mesh.samples_per_axis,
+                 "misassigned-volume estimate: N^3 exact samples per cell a surface meets (default 4)")
+      ->check(CLI::Range(1, 16));
+  app.add_flag("--strict", a->strict, "exit 1 when a formation is out of target or has no cells");
   app.add_option("--eps-factor", a->mesh.eps_factor, "eps = factor x max box extent (default 0.005)");
   app.add_option("--max-level", a->mesh.max_level, "finest refinement level (default R + cycles)");
   app.add_option("--balance", a->balance, "2:1 balance across vertices (default) or faces only")
       ->check(CLI::IsMember({"vertex", "face"}));
-  app.add_option("--strategy", a->strategy, "paper (default) or uniform (refine all interface cells)")
-      ->check(CLI::IsMember({"paper", "uniform"}));
+  app.add_option("--strategy", a->strategy,
+                 "adaptive (default: error-driven, to --tolerance/--misassigned), paper (Algorithm 1) or "
+                 "uniform (refine all interface cells)")
+      ->check(CLI::IsMember({"adaptive", "paper", "uniform"}));
   app.add_option("--threads", a->mesh.threads, "worker threads (default: all cores)");
   app.add_flag("--drop-background", a->drop_background, "leave cells of the background material out");
   app.add_flag("--zlib", a->zlib, "zlib-compress VTU data arrays");

@@ -1,7 +1,13 @@
-// Algorithm 1 of the HULK paper on the linear octree. Cost follows the interface: a new leaf takes
-// its material from its origin without a query whenever no surface triangle meets the origin's
-// box (exact AABB test), because then the whole closed box is on one side of every solid.
+// The refinement cycles on the linear octree (Algorithm 1 of the HULK paper, or the adaptive
+// strategy). Cost follows the interface: a new leaf takes its material from its origin without a
+// query whenever no surface triangle meets the origin's box (exact AABB test), because then the
+// whole closed box is on one side of every solid.
 #include "hulk/mesh/mesher.hpp"
+
+#include "hulk/mesh/accuracy.hpp"
+#include "hulk/mesh/auto_grid.hpp"
+#include "hulk/mesh/criteria.hpp"
+#include "hulk/mesh/warnings.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -72,10 +78,13 @@ void fill_report(CycleReport& r, const Forest& f, const std::vector<std::int32_t
   // Volumes summed exactly in lattice units (leaf volume = edge^3 of the finest lattice).
   std::map<int, unsigned __int128> units;
   std::map<int, std::size_t> cells;
+  std::map<int, int> finest_level;
   for (std::size_t n = 0; n < f.size(); ++n) {
     unsigned __int128 e = f.edge(f.level(n));
     units[mat[n]] += e * e * e;
     ++cells[mat[n]];
+    int& fl = finest_level[mat[n]];
+    fl = std::max(fl, f.level(n));
   }
   Vec3 h = f.lattice_spacing();
   double unit_volume = h.x * h.y * h.z;
@@ -99,6 +108,8 @@ void fill_report(CycleReport& r, const Forest& f, const std::vector<std::int32_t
     MaterialFigures& fig = figures(m);
     fig.cells = cells[m];
     fig.volume = static_cast<double>(static_cast<long double>(u) * unit_volume);
+    Vec3 c = f.cell_size(finest_level[m]);
+    fig.finest_cell = std::min({c.x, c.y, c.z});
   }
   for (auto& [m, fig] : r.materials)
     fig.deviation_percent = std::isfinite(fig.exact_volume) && fig.exact_volume != 0
@@ -123,7 +134,38 @@ void fill_report(CycleReport& r, const Forest& f, const std::vector<std::int32_t
   r.max_interface_distance = mx;
 }
 
+void add_accuracy(CycleReport& r, const AccuracyEstimate& acc, double box_volume) {
+  r.cut_cells = acc.cut_cells;
+  r.misassigned_box_percent = 100.0 * acc.misassigned / box_volume;
+  for (auto& [m, fig] : r.materials) {
+    auto it = acc.per_material.find(m);
+    MisassignedVolume v = it == acc.per_material.end() ? MisassignedVolume{} : it->second;
+    if (has_target(fig)) {
+      fig.wrongly_in_percent = 100.0 * v.wrongly_in / fig.exact_volume;
+      fig.wrongly_out_percent = 100.0 * v.wrongly_out / fig.exact_volume;
+      fig.misassigned_percent = fig.wrongly_in_percent + fig.wrongly_out_percent;
+    } else {
+      fig.wrongly_in_percent = fig.wrongly_out_percent = fig.misassigned_percent = std::nan("");
+    }
+  }
+}
+
+bool all_within(const CycleReport& r, const AccuracyTargets& t) {
+  for (const auto& [m, fig] : r.materials)
+    if (!within_targets(fig, t)) return false;
+  return true;
+}
+
 }  // namespace
+
+const char* strategy_name(Strategy s) {
+  switch (s) {
+    case Strategy::Paper: return "paper";
+    case Strategy::Uniform: return "uniform";
+    case Strategy::Adaptive: return "adaptive";
+  }
+  return "?";
+}
 
 std::array<int, 3> background_grid(const Box3& box, std::size_t cells) {
   Vec3 e = box.extent();
@@ -136,15 +178,27 @@ std::array<int, 3> background_grid(const Box3& box, std::size_t cells) {
 MeshResult run_mesher(const Model& model, const MeshOptions& opt, const ProgressFn& progress) {
   const unsigned threads = resolve_threads(opt.threads);
   const Box3 box = opt.box ? *opt.box : model.box();
+  const bool adaptive = opt.strategy == Strategy::Adaptive;
   if (box.empty() || !(box.volume() > 0)) throw ModelError("the domain box is empty or flat");
-  if (opt.cycles < 0) throw ModelError("--cycles must be >= 0");
+  if (opt.cycles < -1) throw ModelError("--cycles must be >= 0");
   if (opt.initial_refinement < 0) throw ModelError("--initial-refinement must be >= 0");
   if (!(opt.eps_factor >= 0)) throw ModelError("--eps-factor must be >= 0");
+  if (!(opt.targets.tolerance_percent >= 0) || !(opt.targets.misassigned_percent >= 0))
+    throw ModelError("--tolerance and --misassigned must be >= 0");
+  const int cycles = opt.cycles >= 0 ? opt.cycles : adaptive ? 8 : 4;
+  const std::size_t max_cells = opt.max_cells ? opt.max_cells : adaptive ? kAdaptiveDefaultMaxCells : 0;
 
   MeshResult res;
+  res.strategy = opt.strategy;
+  res.targets = opt.targets;
+  res.cycles_allowed = cycles;
+  res.max_cells = max_cells;
+  res.samples_per_axis = opt.samples_per_axis;
+  res.thickness = formation_thickness(model);
   // Roots: the background grid coarsened R times, so coarsening can merge back up to them.
   int R = opt.initial_refinement;
   std::array<int, 3> roots{};
+  const int levels_after_background = opt.max_level >= 0 ? std::max(0, opt.max_level - R) : cycles;
   if (opt.grid) {
     for (int i = 0; i < 3; ++i)
       if ((*opt.grid)[i] < 1) throw ModelError("--grid needs at least one cell per axis");
@@ -155,18 +209,26 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
       --R;  // a grid that does not coarsen R times starts from fewer levels
     }
     for (int i = 0; i < 3; ++i) roots[i] = (*opt.grid)[i] >> R;
+    res.grid_choice = "grid given (--grid)";
+  } else if (adaptive && opt.cells == 0) {
+    GridChoice g = automatic_roots(box, model, res.thickness, 32768, R, levels_after_background, max_cells);
+    roots = g.roots;
+    res.grid_choice = g.reason;
   } else {
-    std::size_t root_cells = std::max<std::size_t>(1, opt.cells >> (3 * R));
+    std::size_t cells = opt.cells ? opt.cells : 32768;
+    std::size_t root_cells = std::max<std::size_t>(1, cells >> (3 * R));
     roots = background_grid(box, root_cells);
+    res.grid_choice = "near-cubic cells, about " + std::to_string(cells) + " (--cells)";
   }
   for (int i = 0; i < 3; ++i) res.grid[i] = roots[i] << R;
   res.roots = roots;
   res.initial_refinement = R;
-  int max_level = opt.max_level >= 0 ? opt.max_level : R + opt.cycles;
+  int max_level = opt.max_level >= 0 ? opt.max_level : R + cycles;
   if (max_level < R)
     throw ModelError("--max-level " + std::to_string(max_level) + " is below the initial refinement " +
                      std::to_string(R));
   if (max_level > 20) throw ModelError("--max-level above 20 is not supported");
+  res.max_level = max_level;
   res.eps = opt.eps_factor * box.max_extent();
   const double eps2 = res.eps * res.eps;
 
@@ -185,6 +247,8 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
   Counters counters{forest.size(), 0};
   double classify_time = since(t0);
   res.stop_reason = "cycles";
+  AccuracyEstimate previous;           // the last cycle's estimate, reused for unchanged leaves
+  std::vector<Provenance> provenance;  // of the current forest from the previous one
 
   for (int cycle = 0;; ++cycle) {
     auto tc = Clock::now();
@@ -202,39 +266,49 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
     fill_report(rep, forest, mat, differs, model, exact, box.volume(), box_holds_solids, threads);
     rep.times.report = since(tr);
 
-    bool last = cycle == opt.cycles;
+    auto tacc = Clock::now();
+    AccuracyEstimate acc = estimate_misassigned(forest, mat, model, opt.samples_per_axis, threads,
+                                                cycle ? &previous : nullptr, cycle ? &provenance : nullptr);
+    add_accuracy(rep, acc, box.volume());
+    rep.times.accuracy = since(tacc);
+
+    bool last = cycle == cycles;
+    if (!last && adaptive && all_within(rep, opt.targets)) {
+      last = true;
+      res.stop_reason = "targets met";
+    }
     std::vector<std::int8_t> flags;
     std::size_t predicted = forest.size();
+    bool over_budget = false;
     if (!last) {
       tf = Clock::now();
-      flags.assign(forest.size(), kKeep);
-      const bool paper = opt.strategy == Strategy::Paper;
-      std::vector<std::uint8_t> stopped(forest.size(), 0);
-      parallel_for(forest.size(), threads, [&](std::size_t b, std::size_t e) {
-        for (std::size_t n = b; n < e; ++n) {
-          if (differs[n]) {
-            if (paper && forest.level(n) < max_level && model.surface_within(mat[n], forest.centre(n), eps2)) {
-              stopped[n] = 1;
-            } else {
-              flags[n] = kRefine;
-            }
-          } else if (paper) {
-            flags[n] = kCoarsen;
-          }
-        }
-      }, 256);
-      for (std::size_t n = 0; n < forest.size(); ++n) {
-        rep.eps_stopped += stopped[n];
-        rep.flagged_refine += flags[n] == kRefine;
-        rep.flagged_coarsen += flags[n] == kCoarsen;
-      }
+      FlagInput in{forest, mat, differs, model, eps2, max_level, threads};
+      FlagResult fr = adaptive ? adaptive_flags(in, acc, rep, opt.targets)
+                               : paper_flags(in, opt.strategy == Strategy::Uniform);
+      flags = std::move(fr.flags);
+      rep.eps_stopped = fr.eps_stopped;
+      rep.at_max_level = fr.at_max_level;
       rep.times.flag += since(tf);
 
       auto tb = Clock::now();
-      predicted = forest.adapted_size(flags, aopt);
+      if (adaptive && max_cells) {
+        bool fits = true;
+        predicted = trim_to_budget(forest, flags, aopt, max_cells, acc, rep, mat, fits);
+        over_budget = !fits;
+      } else {
+        predicted = forest.adapted_size(flags, aopt);
+        over_budget = max_cells && predicted > max_cells;
+      }
       rep.times.balance = since(tb);
+      for (auto fl : flags) {
+        rep.flagged_refine += fl == kRefine;
+        rep.flagged_coarsen += fl == kCoarsen;
+      }
+      if (adaptive && !over_budget && rep.flagged_refine == 0 && rep.at_max_level > 0) {
+        last = true;
+        res.stop_reason = "max-level";
+      }
     }
-    bool over_budget = !last && opt.max_cells && predicted > opt.max_cells;
     rep.seconds = since(tc) + classify_time;
     if (last || over_budget) {
       res.cycles.push_back(rep);
@@ -260,11 +334,14 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
     counters = Counters{};
     mat = classify_adapted(forest, mat, next, from, model, threads, counters);
     forest = std::move(next);
+    previous = std::move(acc);
+    provenance = std::move(from);
     classify_time = since(t0);
   }
   // The final report already describes `forest`: cycle k's report covers the mesh after k adapts.
   res.forest = std::move(forest);
   res.material = std::move(mat);
+  res.warnings = accuracy_warnings(res);
   return res;
 }
 

@@ -30,16 +30,18 @@ std::string progress_line(const CycleReport& r) {
 
 std::string format_report(const MeshResult& res) {
   std::ostringstream out;
-  out << "grid " << res.grid[0] << "x" << res.grid[1] << "x" << res.grid[2] << " (roots " << res.roots[0]
-      << "x" << res.roots[1] << "x" << res.roots[2] << ", initial refinement " << res.initial_refinement
-      << "), eps " << fmt("%.6g", res.eps) << ", stopped by " << res.stop_reason << "\n\n";
-  out << "cycle       cells   interface  mean dist    max dist   queries  inherited  classify     flag  balance   refine   report\n";
+  out << "strategy " << strategy_name(res.strategy) << ", grid " << res.grid[0] << "x" << res.grid[1] << "x"
+      << res.grid[2] << " (roots " << res.roots[0] << "x" << res.roots[1] << "x" << res.roots[2]
+      << ", initial refinement " << res.initial_refinement << "), eps " << fmt("%.6g", res.eps) << ", stopped by "
+      << res.stop_reason << "\n" << res.grid_choice << "\n\n";
+  out << "cycle       cells   interface  mean dist    max dist   queries  inherited  classify     flag  balance   refine   report accuracy\n";
   for (const auto& r : res.cycles) {
     char line[256];
-    std::snprintf(line, sizeof line, "%5d %11s %11s %10.4g %11.4g %9s %10s %8.3f %8.3f %8.3f %8.3f %8.3f\n", r.cycle,
+    std::snprintf(line, sizeof line, "%5d %11s %11s %10.4g %11.4g %9s %10s %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f\n", r.cycle,
                   grouped(r.cells).c_str(), grouped(r.interface_cells).c_str(), r.mean_interface_distance,
                   r.max_interface_distance, grouped(r.queries).c_str(), grouped(r.inherited).c_str(),
-                  r.times.classify, r.times.flag, r.times.balance, r.times.refine, r.times.report);
+                  r.times.classify, r.times.flag, r.times.balance, r.times.refine, r.times.report,
+                  r.times.accuracy);
     out << line;
   }
   out << "\nvolume deviation per material (%, meshed vs exact)\n";
@@ -53,12 +55,30 @@ std::string format_report(const MeshResult& res) {
     for (const auto& [m, f] : r.materials) out << "  " << (std::isfinite(f.deviation_percent) ? fmt("%+.4f", f.deviation_percent) : "n/a");
     out << "\n";
   }
+  out << "\nmisassigned volume per material (%, estimate: wrongly in + wrongly out, "
+      << res.samples_per_axis << "^3 exact samples in each cell a surface meets), and of the box\n";
+  if (!res.cycles.empty()) {
+    out << "cycle";
+    for (const auto& [m, f] : res.cycles.front().materials) out << "  " << m << ":" << f.name;
+    out << "  box\n";
+  }
+  for (const auto& r : res.cycles) {
+    out << fmt("%5.0f", r.cycle);
+    for (const auto& [m, f] : r.materials)
+      out << "  " << (std::isfinite(f.misassigned_percent) ? fmt("%.4f", f.misassigned_percent) : "n/a");
+    out << "  " << fmt("%.4f", r.misassigned_box_percent) << "\n";
+  }
   out << "\ncells per level\n";
   for (const auto& r : res.cycles) {
     out << fmt("%5.0f", r.cycle) << " ";
     for (std::size_t l = 0; l < r.cells_per_level.size(); ++l)
       out << " L" << l << "=" << grouped(r.cells_per_level[l]);
     out << "\n";
+  }
+  if (!res.warnings.empty()) {
+    out << "\nwarnings (targets: volume deviation " << res.targets.tolerance_percent << "%, misassigned "
+        << res.targets.misassigned_percent << "%)\n";
+    for (const auto& w : res.warnings) out << "  " << w << "\n";
   }
   return out.str();
 }
@@ -70,6 +90,17 @@ nlohmann::json report_json(const MeshResult& res) {
   j["initial_refinement"] = res.initial_refinement;
   j["eps"] = res.eps;
   j["stop_reason"] = res.stop_reason;
+  j["strategy"] = strategy_name(res.strategy);
+  j["grid_choice"] = res.grid_choice;
+  j["targets"] = {{"tolerance_percent", res.targets.tolerance_percent},
+                  {"misassigned_percent", res.targets.misassigned_percent}};
+  j["max_level"] = res.max_level;
+  j["max_cells"] = res.max_cells;
+  j["misassigned_samples_per_axis"] = res.samples_per_axis;
+  j["warnings"] = res.warnings;
+  nlohmann::json thick = nlohmann::json::object();
+  for (const auto& [m, t] : res.thickness) thick[std::to_string(m)] = t;
+  j["mean_thickness"] = thick;
   j["cycles"] = nlohmann::json::array();
   for (const auto& r : res.cycles) {
     nlohmann::json c;
@@ -84,14 +115,22 @@ nlohmann::json report_json(const MeshResult& res) {
     c["flagged_refine"] = r.flagged_refine;
     c["flagged_coarsen"] = r.flagged_coarsen;
     c["eps_stopped"] = r.eps_stopped;
+    c["at_max_level"] = r.at_max_level;
+    c["cut_cells"] = r.cut_cells;
+    c["misassigned_box_percent"] = r.misassigned_box_percent;
     c["seconds"] = r.seconds;
     c["times"] = {{"classify", r.times.classify}, {"flag", r.times.flag}, {"balance", r.times.balance},
-                  {"refine", r.times.refine}, {"report", r.times.report}};
+                  {"refine", r.times.refine}, {"report", r.times.report},
+                  {"accuracy", r.times.accuracy}};
     nlohmann::json mats = nlohmann::json::array();
     for (const auto& [m, f] : r.materials)
       mats.push_back({{"material", m}, {"name", f.name}, {"cells", f.cells}, {"volume", f.volume},
                       {"exact_volume", number_or_null(f.exact_volume)},
-                      {"deviation_percent", number_or_null(f.deviation_percent)}});
+                      {"deviation_percent", number_or_null(f.deviation_percent)},
+                      {"wrongly_in_percent", number_or_null(f.wrongly_in_percent)},
+                      {"wrongly_out_percent", number_or_null(f.wrongly_out_percent)},
+                      {"misassigned_percent", number_or_null(f.misassigned_percent)},
+                      {"finest_cell", f.finest_cell}});
     c["materials"] = mats;
     j["cycles"].push_back(c);
   }

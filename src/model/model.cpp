@@ -39,6 +39,15 @@ double soup_volume(const TriangleSoup& soup) {
   return sum + comp;
 }
 
+double soup_area(const TriangleSoup& soup) {
+  double sum = 0;
+  for (std::size_t t = 0; t < soup.size(); ++t) {
+    Vec3 n = cross(soup.corner(t, 1) - soup.corner(t, 0), soup.corner(t, 2) - soup.corner(t, 0));
+    sum += 0.5 * std::sqrt(dot(n, n));
+  }
+  return sum;
+}
+
 std::size_t Solid::triangles() const {
   std::size_t n = 0;
   for (const auto& p : parts) n += p.soup.size();
@@ -132,6 +141,39 @@ Classification Model::classify(Vec3 p) const {
     if (side != Side::Outside) return {s.material, static_cast<int>(i), side};
   }
   return {background_, -1, Side::Outside};
+}
+
+void Model::materials_in_box(const Box3& box, std::span<const Vec3> points, std::span<std::int32_t> out) const {
+  auto disjoint = [&](const Box3& b) {
+    return b.hi.x < box.lo.x || b.lo.x > box.hi.x || b.hi.y < box.lo.y || b.lo.y > box.hi.y ||
+           b.hi.z < box.lo.z || b.lo.z > box.hi.z;
+  };
+  // Per part: -1 = ask per point, 0 = the whole box is outside, 1 = inside (no surface meets it).
+  std::vector<std::int8_t> fixed;
+  for (const Solid& s : solids_)
+    for (const SolidPart& part : s.parts) {
+      if (disjoint(part.bbox)) fixed.push_back(0);
+      else if (part.surface->meets(box)) fixed.push_back(-1);
+      else fixed.push_back(part.bsp->side(points.empty() ? box.lo : points[0]) == Side::Outside ? 0 : 1);
+    }
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const Vec3 p = points[k];
+    std::int32_t m = background_;
+    std::size_t i = 0;
+    for (const Solid& s : solids_) {
+      bool in = false;
+      for (const SolidPart& part : s.parts) {
+        std::int8_t f = fixed[i++];
+        if (in) continue;
+        in = f == 1 || (f < 0 && part.bbox.contains(p) && part.bsp->side(p) != Side::Outside);
+      }
+      if (in) {
+        m = s.material;
+        break;
+      }
+    }
+    out[k] = m;
+  }
 }
 
 bool Model::surface_within(int material, Vec3 p, double eps_squared) const {

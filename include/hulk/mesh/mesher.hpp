@@ -1,6 +1,6 @@
-// The refinement cycles of the paper (Algorithm 1): classify leaves by their centres, flag
-// refine/coarsen by face-neighbour materials, stop refining within eps of the surface, balance,
-// adapt; with a quality report per cycle.
+// The refinement cycles: classify leaves by their centres, flag refine/coarsen with a strategy
+// (the paper's Algorithm 1, or error-driven `adaptive`), balance, adapt; with a quality report
+// per cycle (volume deviation and the misassigned-volume estimate per formation).
 #pragma once
 #include <array>
 #include <cstdint>
@@ -15,19 +15,30 @@
 
 namespace hulk {
 
-enum class Strategy { Paper, Uniform };
+enum class Strategy { Paper, Uniform, Adaptive };
+
+// What `adaptive` aims for on every formation (also what the end-of-run warnings check).
+struct AccuracyTargets {
+  double tolerance_percent = 1;     // |volume deviation|
+  double misassigned_percent = 10;  // wrongly in + wrongly out, as % of the exact volume
+};
+
+constexpr std::size_t kAdaptiveDefaultMaxCells = 2'000'000;
 
 struct MeshOptions {
   std::optional<Box3> box;                   // default: the model's bounding box
   std::optional<std::array<int, 3>> grid;    // background grid (before coarsening to roots)
-  std::size_t cells = 32768;                 // background cell count when no grid is given
+  std::size_t cells = 0;                     // background cell count when no grid; 0: 32768
+                                             // (adaptive: chosen from the formations' thickness)
   int initial_refinement = 2;                // roots = grid coarsened this many times
-  int cycles = 4;
-  std::size_t max_cells = 0;                 // 0: no budget
+  int cycles = -1;                           // -1: 4 (paper, uniform), 8 (adaptive)
+  std::size_t max_cells = 0;                 // 0: none (paper, uniform), 2M (adaptive)
   double eps_factor = 0.005;                 // eps = factor * max extent of the box
   int max_level = -1;                        // -1: initial_refinement + cycles
   Balance balance = Balance::Vertex;
-  Strategy strategy = Strategy::Paper;
+  Strategy strategy = Strategy::Adaptive;
+  AccuracyTargets targets;
+  int samples_per_axis = 4;                  // misassigned-volume estimate: s^3 points per cut leaf
   unsigned threads = 1;                      // 0: all hardware threads
 };
 
@@ -37,6 +48,7 @@ struct PhaseTimes {
   double balance = 0;   // planning the adapt with the 2:1 ripple (also gives the predicted count)
   double refine = 0;    // building the adapted forest
   double report = 0;    // volumes and distances of interface cells
+  double accuracy = 0;  // the misassigned-volume estimate
 };
 
 struct MaterialFigures {
@@ -45,6 +57,9 @@ struct MaterialFigures {
   double volume = 0;         // meshed volume
   double exact_volume = 0;   // from the solids (NaN when unknown, e.g. background of a cut box)
   double deviation_percent = 0;
+  // Misassigned-volume estimate (see accuracy.hpp), as % of the exact volume (NaN when unknown).
+  double wrongly_in_percent = 0, wrongly_out_percent = 0, misassigned_percent = 0;
+  double finest_cell = 0;  // smallest edge of its cells
 };
 
 struct CycleReport {
@@ -58,6 +73,9 @@ struct CycleReport {
   std::size_t queries = 0;    // BSP classifications this cycle
   std::size_t inherited = 0;  // leaves that took their material without a query
   std::size_t flagged_refine = 0, flagged_coarsen = 0, eps_stopped = 0;
+  std::size_t at_max_level = 0;      // adaptive: leaves that wanted refinement at the finest level
+  std::size_t cut_cells = 0;         // leaves whose box meets a surface (sampled by the estimate)
+  double misassigned_box_percent = 0;  // estimated misassigned volume as % of the box
   PhaseTimes times;
   double seconds = 0;  // wall time of the cycle
 };
@@ -66,7 +84,16 @@ struct MeshResult {
   Forest forest;
   std::vector<std::int32_t> material;  // per leaf
   std::vector<CycleReport> cycles;     // cycle 0 = the initial mesh, then one per adapt
-  std::string stop_reason;             // "cycles", "max-cells", "no change"
+  std::string stop_reason;  // "cycles", "max-cells", "max-level", "no change", "targets met"
+  Strategy strategy = Strategy::Adaptive;
+  AccuracyTargets targets;
+  int cycles_allowed = 0;
+  int max_level = 0;
+  std::size_t max_cells = 0;
+  int samples_per_axis = 0;
+  std::string grid_choice;             // how the background grid was chosen, and why
+  std::map<int, double> thickness;     // per material: 2 x volume / surface area
+  std::vector<std::string> warnings;   // formations out of target, one line each
   std::array<int, 3> grid{};           // background grid actually used
   std::array<int, 3> roots{};
   int initial_refinement = 0;
@@ -79,5 +106,7 @@ MeshResult run_mesher(const Model& model, const MeshOptions& options, const Prog
 
 // Background grid for a box: near-cubic cells, about `cells` in total (at least 1 per axis).
 std::array<int, 3> background_grid(const Box3& box, std::size_t cells);
+
+const char* strategy_name(Strategy s);
 
 }  // namespace hulk

@@ -1,9 +1,11 @@
 // The model: solids in priority order with material ids and names, the domain box, and the
 // material lookup (first containing solid wins; solids are closed sets).
 #pragma once
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -73,6 +75,9 @@ class Model {
 
   Classification classify(Vec3 p) const;
   int material_at(Vec3 p) const { return classify(p).material; }
+  // material_at for points that all lie in the closed box `box`: a part whose surface misses the
+  // box has one answer for the whole box, so only the parts the box meets are queried per point.
+  void materials_in_box(const Box3& box, std::span<const Vec3> points, std::span<std::int32_t> out) const;
 
   // Exact: some triangle of a solid with this material (any solid for the background) lies
   // within sqrt(eps_squared) of p.
@@ -110,5 +115,7 @@ Model model_of(const GeneratedModel& g, const ModelOptions& options = {});
 
 // Divergence-theorem volume of a closed, oriented soup (compensated summation, centred).
 double soup_volume(const TriangleSoup& soup);
+// Surface area of a soup (sum of triangle areas).
+double soup_area(const TriangleSoup& soup);
 
 }  // namespace hulk

@@ -1,0 +1,109 @@
+#!/usr/bin/env python3
+"""Accuracy against cells: `paper` at 2-5 cycles against `adaptive` at its defaults.
+
+For each model: cells, seconds (meshing cycles, from --report), worst and mean |volume
+deviation| per formation, worst and mean misassigned volume per formation (the 4^3 estimate),
+and the misassigned share of the box; then whether adaptive meets the issue's targets against
+paper at 4 cycles (every formation within 1%, mean misassigned at most half, at most 2x the cells
+and 2x the time). One run per configuration (the figures other than seconds are deterministic).
+
+  bench/accuracy_bench.py --build build [--models faulted,ring_A1,...] [--threads 2] [--json out.json]
+
+Models: the bundled faulted basin, ../shared/realdata ring_A1/A2/A4 (skipped when absent), and
+the generator's models named with --gen KIND (run through hulk-gen into a temporary directory).
+"""
+import argparse
+import glob
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SOURCE = os.path.dirname(HERE)
+REALDATA = os.path.join(os.path.dirname(SOURCE), "shared", "realdata")
+
+
+def model_args(name, gen, work):
+    if name == "faulted":
+        return [os.path.join(SOURCE, "data", "faulted", "model.json")]
+    if name.startswith("ring_"):
+        files = sorted(glob.glob(os.path.join(REALDATA, name, "region_*.stl")))
+        if not files:
+            return None
+        args = []
+        for f in files:
+            args += ["--solid", os.path.splitext(os.path.basename(f))[0] + "=" + f]
+        return args
+    out = os.path.join(work, name)  # a hulk-gen model kind
+    if not os.path.exists(os.path.join(out, "model.json")):
+        subprocess.run([gen, name, "-o", out], check=True, stdout=subprocess.DEVNULL)
+    return [os.path.join(out, "model.json")]
+
+
+def run(cli, margs, extra, work, threads):
+    rep = os.path.join(work, "report.json")
+    cmd = [cli, "mesh", *margs, "-o", os.path.join(work, "out.vtu"), "--report", rep, "-q",
+           "--threads", str(threads), *extra]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        sys.exit(f"failed ({p.returncode}): {' '.join(cmd)}\n{p.stderr}")
+    with open(rep) as f:
+        r = json.load(f)
+    last = r["cycles"][-1]
+    mats = [m for m in last["materials"] if m["exact_volume"]]
+    dev = [abs(m["deviation_percent"]) for m in mats]
+    mis = [m["misassigned_percent"] for m in mats]
+    return {
+        "cells": last["cells"], "seconds": r["timing"]["mesh"], "stop": r["stop_reason"],
+        "cycles": len(r["cycles"]) - 1,
+        "worst_dev": max(dev), "mean_dev": sum(dev) / len(dev),
+        "worst_mis": max(mis), "mean_mis": sum(mis) / len(mis),
+        "box_mis": last["misassigned_box_percent"], "warnings": len(r["warnings"]),
+    }
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--build", default="build")
+    ap.add_argument("--models", default="faulted,ring_A1,ring_A2,ring_A4")
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--json")
+    a = ap.parse_args()
+    cli = os.path.join(a.build, "hulk-robust")
+    gen = os.path.join(a.build, "hulk-gen")
+    results = {}
+    with tempfile.TemporaryDirectory() as work:
+        for name in a.models.split(","):
+            margs = model_args(name, gen, work)
+            if margs is None:
+                print(f"{name}: not found, skipped", file=sys.stderr)
+                continue
+            rows = {}
+            for c in (2, 3, 4, 5):
+                rows[f"paper {c}"] = run(cli, margs, ["--strategy", "paper", "--cycles", str(c)], work, a.threads)
+            rows["adaptive"] = run(cli, margs, [], work, a.threads)
+            results[name] = rows
+            print(f"{name} done", file=sys.stderr)
+    print("| model | run | cycles | cells | s | worst dev % | mean dev % | worst mis % | mean mis % | box mis % | stop |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for name, rows in results.items():
+        for run_name, r in rows.items():
+            print(f"| {name} | {run_name} | {r['cycles']} | {r['cells']:,} | {r['seconds']:.2f} | {r['worst_dev']:.3f} | "
+                  f"{r['mean_dev']:.3f} | {r['worst_mis']:.2f} | {r['mean_mis']:.2f} | {r['box_mis']:.3f} | {r['stop']} |")
+    print()
+    print("| model | every formation within 1% | mean mis <= half paper-4 | cells / paper-4 | time / paper-4 |")
+    print("|---|---|---|---|---|")
+    for name, rows in results.items():
+        ad, p4 = rows["adaptive"], rows["paper 4"]
+        print(f"| {name} | {'yes' if ad['worst_dev'] <= 1 else 'NO'} ({ad['worst_dev']:.3f}%) | "
+              f"{'yes' if ad['mean_mis'] <= 0.5 * p4['mean_mis'] else 'NO'} ({ad['mean_mis']:.2f} vs {p4['mean_mis']:.2f}) | "
+              f"{ad['cells'] / p4['cells']:.2f} | {ad['seconds'] / p4['seconds']:.2f} |")
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump(results, f, indent=2)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,48 @@
+// The misassigned-volume estimate: in every leaf whose closed box meets a surface (exact box
+// test), the materials of a fixed s x s x s sub-lattice of points (sub-cell midpoints) are
+// classified exactly and compared with the leaf's material. A leaf whose box meets no surface
+// lies on one side of every solid, so its material is exact over the whole box and it adds
+// nothing. The estimate is the midpoint rule for the volume where the mesh's material differs
+// from the true one: as s grows it converges to that volume, and its error is at most the volume
+// of the sub-cells the surfaces cross (O(surface area x cell size / s)).
+#pragma once
+#include <cstdint>
+#include <map>
+#include <vector>
+
+#include "hulk/forest/forest.hpp"
+#include "hulk/model/model.hpp"
+
+namespace hulk {
+
+struct MisassignedVolume {
+  double wrongly_in = 0;   // volume meshed as this material whose true material is another
+  double wrongly_out = 0;  // volume of this material meshed as another
+};
+
+struct AccuracyEstimate {
+  int samples_per_axis = 0;
+  std::map<int, MisassignedVolume> per_material;
+  double misassigned = 0;          // total misassigned volume (each wrong sample counted once)
+  std::size_t cut_cells = 0;       // leaves whose box meets a surface
+  std::size_t samples = 0;         // points classified
+  // Per leaf: box meets a surface; sub-samples whose true material differs from the leaf's; the
+  // most frequent such true material (the leaf's own when none differs).
+  std::vector<std::uint8_t> cut;
+  std::vector<std::uint16_t> disagree;
+  std::vector<std::int32_t> other;
+  // Per leaf: (true material, samples) for each material its samples found other than its own.
+  std::vector<std::vector<std::pair<std::int32_t, std::uint16_t>>> wrong;
+  std::size_t reused = 0;  // leaves whose samples were taken over from the previous cycle
+};
+
+// samples_per_axis in 1..16. Deterministic: sums are exact integers (sample weights in units of
+// the finest lattice cell / s^3), whatever the thread count. With the previous cycle's estimate
+// (same s) and the adapt's provenance, leaves that the adapt kept as they were reuse their
+// samples: same box, same material, same answers.
+AccuracyEstimate estimate_misassigned(const Forest& forest, const std::vector<std::int32_t>& material,
+                                      const Model& model, int samples_per_axis, unsigned threads,
+                                      const AccuracyEstimate* previous = nullptr,
+                                      const std::vector<Provenance>* from = nullptr);
+
+}  // namespace hulk

@@ -1,0 +1,54 @@
+// The refinement decision of one cycle, as a strategy over (forest, materials, model):
+// `paper` is Algorithm 1 (frozen: the reference), `adaptive` spends cells where the estimated
+// misassigned volume is.
+#pragma once
+#include <cstdint>
+#include <map>
+#include <vector>
+
+#include "hulk/forest/forest.hpp"
+#include "hulk/mesh/accuracy.hpp"
+#include "hulk/mesh/mesher.hpp"
+#include "hulk/model/model.hpp"
+
+namespace hulk {
+
+struct FlagInput {
+  const Forest& forest;
+  const std::vector<std::int32_t>& material;
+  const std::vector<std::uint8_t>& differs;  // a face neighbour has another material
+  const Model& model;
+  double eps_squared = 0;
+  int max_level = 0;
+  unsigned threads = 1;
+};
+
+struct FlagResult {
+  std::vector<std::int8_t> flags;
+  std::size_t eps_stopped = 0;
+  std::size_t at_max_level = 0;  // cells that wanted refinement but are at the finest level
+};
+
+// Paper: refine on face-neighbour mismatch unless a surface of the cell's solid is within eps,
+// coarsen where all neighbours match. Uniform: refine every mismatch, never coarsen.
+FlagResult paper_flags(const FlagInput& in, bool uniform);
+
+// A material counts against the targets when its exact volume is known and positive.
+bool has_target(const MaterialFigures& f);
+bool within_targets(const MaterialFigures& f, const AccuracyTargets& t);
+
+// Adaptive: refine leaves whose box meets a surface and whose sub-samples disagree with their
+// material (thin-feature lookahead); the eps rule only stops leaves whose material and sampled
+// other material are both within target. Coarsen only leaves whose box meets no surface: their
+// material is exact over the box, so a merged family keeps every formation's volume.
+FlagResult adaptive_flags(const FlagInput& in, const AccuracyEstimate& acc, const CycleReport& report,
+                          const AccuracyTargets& targets);
+
+// Drops the lowest-priority refine flags (formations with the smallest misassigned share last,
+// then leaves with fewer disagreeing samples) until the adapted forest has at most `max_cells`
+// leaves. Returns the predicted leaf count; false in `fits` when not even one refinement fits.
+std::size_t trim_to_budget(const Forest& forest, std::vector<std::int8_t>& flags, const AdaptOptions& aopt,
+                           std::size_t max_cells, const AccuracyEstimate& acc, const CycleReport& report,
+                           const std::vector<std::int32_t>& material, bool& fits);
+
+}  // namespace hulk

@@ -1,0 +1,153 @@
+// The misassigned-volume estimate against brute-force sampling, its zero on lattice-aligned
+// interfaces, and the adaptive strategy's volume-preserving coarsening.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "hulk/generate/generate.hpp"
+#include "hulk/mesh/accuracy.hpp"
+#include "hulk/mesh/criteria.hpp"
+#include "hulk/mesh/mesher.hpp"
+#include "hulk/model/model.hpp"
+#include "slab_model.hpp"
+
+using namespace hulk;
+
+namespace {
+
+struct Sums {
+  std::map<int, double> in, out;
+  double total = 0;
+};
+
+// Every leaf (cut by a surface or not), s^3 sub-cell midpoints, each classified on its own.
+Sums brute_force(const Forest& f, const std::vector<std::int32_t>& mat, const Model& model, int s) {
+  Sums r;
+  for (std::size_t n = 0; n < f.size(); ++n) {
+    Box3 b = f.cell_box(n);
+    Vec3 e = b.extent();
+    double w = f.volume(n) / (s * s * s);
+    for (int k = 0; k < s; ++k)
+      for (int j = 0; j < s; ++j)
+        for (int i = 0; i < s; ++i) {
+          Vec3 p{b.lo.x + (i + 0.5) * e.x / s, b.lo.y + (j + 0.5) * e.y / s, b.lo.z + (k + 0.5) * e.z / s};
+          int t = model.material_at(p);
+          if (t == mat[n]) continue;
+          r.in[mat[n]] += w;
+          r.out[t] += w;
+          r.total += w;
+        }
+  }
+  return r;
+}
+
+// The estimate's error bound: volume of the s^3 sub-cells that a surface meets.
+double crossed_subcell_volume(const Forest& f, const Model& model, int s) {
+  double v = 0;
+  for (std::size_t n = 0; n < f.size(); ++n) {
+    Box3 b = f.cell_box(n);
+    if (!model.surface_meets(b)) continue;
+    Vec3 e = b.extent();
+    for (int k = 0; k < s; ++k)
+      for (int j = 0; j < s; ++j)
+        for (int i = 0; i < s; ++i) {
+          Box3 c{{b.lo.x + i * e.x / s, b.lo.y + j * e.y / s, b.lo.z + k * e.z / s},
+                 {b.lo.x + (i + 1) * e.x / s, b.lo.y + (j + 1) * e.y / s, b.lo.z + (k + 1) * e.z / s}};
+          if (model.surface_meets(c)) v += c.volume();
+        }
+  }
+  return v;
+}
+
+std::map<int, unsigned __int128> lattice_volumes(const Forest& f, const std::vector<std::int32_t>& mat) {
+  std::map<int, unsigned __int128> u;
+  for (std::size_t n = 0; n < f.size(); ++n) {
+    unsigned __int128 e = f.edge(f.level(n));
+    u[mat[n]] += e * e * e;
+  }
+  return u;
+}
+
+}  // namespace
+
+TEST_CASE("misassigned estimate equals brute-force sampling on the same points, and is within its bound of a finer one") {
+  Model model = model_of(make_faulted(3, 12));
+  MeshOptions opt;
+  opt.strategy = Strategy::Paper;
+  opt.cells = 512;
+  opt.cycles = 1;
+  MeshResult r = run_mesher(model, opt);
+  const Forest& f = r.forest;
+
+  // Same sub-lattice, every leaf queried: skipping uncut leaves and answering uncut parts once
+  // per box must change nothing.
+  AccuracyEstimate e8 = estimate_misassigned(f, r.material, model, 8, 2);
+  Sums b8 = brute_force(f, r.material, model, 8);
+  REQUIRE(e8.misassigned > 0);
+  CHECK(e8.misassigned == Approx(b8.total).epsilon(1e-12));
+  for (const auto& [m, v] : e8.per_material) {
+    CHECK(v.wrongly_in == Approx(b8.in[m]).epsilon(1e-12).margin(1e-9));
+    CHECK(v.wrongly_out == Approx(b8.out[m]).epsilon(1e-12).margin(1e-9));
+  }
+  // The 4^3 estimate and the 8^3 sampling both lie within their crossed sub-cell volume of the
+  // true misassigned volume, so they differ by at most the sum of the two bounds.
+  AccuracyEstimate e4 = estimate_misassigned(f, r.material, model, 4, 1);
+  const double bound4 = crossed_subcell_volume(f, model, 4);
+  const double bound = bound4 + crossed_subcell_volume(f, model, 8);
+  INFO("4^3 " << e4.misassigned << ", 8^3 " << b8.total << ", bound " << bound);
+  CHECK(std::abs(e4.misassigned - b8.total) <= bound);
+  double cut_volume = 0;  // the bound is tighter than "every cut cell may be wrong"
+  for (std::size_t n = 0; n < f.size(); ++n)
+    if (e4.cut[n]) cut_volume += f.volume(n);
+  CHECK(bound4 < 0.75 * cut_volume);
+  // The run's own report (samples of unchanged leaves reused from cycle 0) carries the same figures.
+  CHECK(r.cycles.back().misassigned_box_percent == 100.0 * e4.misassigned / f.box().volume());
+}
+
+TEST_CASE("misassigned estimate is exactly 0 when every interface lies on cell faces") {
+  // 8^3 roots over [0,8]^3: cuts at z = 2 and 5 are faces of level-0 cells.
+  Model model = test::slabs(Box3{{0, 0, 0}, {8, 8, 8}}, {2, 5});
+  Forest f = Forest(model.box(), 8, 8, 8, 3).refined_all(1);
+  std::vector<std::int32_t> mat(f.size());
+  for (std::size_t n = 0; n < f.size(); ++n) mat[n] = model.material_at(f.centre(n));
+  AccuracyEstimate e = estimate_misassigned(f, mat, model, 4, 2);
+  CHECK(e.cut_cells > 0);  // boxes touching the interfaces are sampled...
+  CHECK(e.misassigned == 0);  // ...and agree everywhere
+  for (const auto& [m, v] : e.per_material) {
+    CHECK(v.wrongly_in == 0);
+    CHECK(v.wrongly_out == 0);
+  }
+}
+
+TEST_CASE("adaptive coarsening never changes a formation's exact lattice volume") {
+  std::size_t merged = 0;
+  for (const GeneratedModel& g : {make_faulted(3, 16), make_dike(24)}) {
+    Model model = model_of(g);
+    MeshOptions opt;
+    opt.strategy = Strategy::Adaptive;
+    opt.cells = 4096;
+    opt.threads = 2;
+    for (int c = 0; c <= 3; ++c) {
+      opt.cycles = c;
+      MeshResult r = run_mesher(model, opt);
+      const Forest& f = r.forest;
+      AccuracyEstimate acc = estimate_misassigned(f, r.material, model, opt.samples_per_axis, 2);
+      // The run reused unchanged leaves' samples from cycle to cycle: same figures as afresh.
+      CHECK(r.cycles.back().misassigned_box_percent == 100.0 * acc.misassigned / f.box().volume());
+      std::vector<std::uint8_t> differs = f.face_neighbor_differs(r.material, 2);
+      FlagInput in{f, r.material, differs, model, r.eps * r.eps, r.max_level, 2};
+      FlagResult fr = adaptive_flags(in, acc, r.cycles.back(), opt.targets);
+      for (auto& fl : fr.flags)
+        if (fl == kRefine) fl = kKeep;  // coarsening alone
+      AdaptOptions aopt;
+      aopt.max_level = r.max_level;
+      Forest next = f.adapt(fr.flags, aopt);
+      INFO("cycle " << c << ": " << f.size() << " -> " << next.size() << " leaves");
+      merged += f.size() - next.size();
+      std::vector<std::int32_t> mat(next.size());
+      for (std::size_t n = 0; n < next.size(); ++n) mat[n] = model.material_at(next.centre(n));
+      CHECK(lattice_volumes(next, mat) == lattice_volumes(f, r.material));
+    }
+  }
+  CHECK(merged > 0);  // the property was exercised
+}
