@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Accuracy against cells: `paper` at 2-5 cycles against `adaptive` at its defaults.
 
-For each model: cells, seconds (meshing cycles, from --report), worst and mean |volume
+For each model: cells, seconds (meshing cycles from --report, wall; and CPU seconds of the whole run), worst and mean |volume
 deviation| per formation, worst and mean misassigned volume per formation (the 4^3 estimate),
 and the misassigned share of the box; then whether adaptive meets the issue's targets against
 paper at 4 cycles (every formation within 1%, mean misassigned at most half, at most 2x the cells
@@ -16,6 +16,7 @@ import argparse
 import glob
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -46,7 +47,10 @@ def run(cli, margs, extra, work, threads):
     rep = os.path.join(work, "report.json")
     cmd = [cli, "mesh", *margs, "-o", os.path.join(work, "out.vtu"), "--report", rep, "-q",
            "--threads", str(threads), *extra]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     p = subprocess.run(cmd, capture_output=True, text=True)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     if p.returncode != 0:
         sys.exit(f"failed ({p.returncode}): {' '.join(cmd)}\n{p.stderr}")
     with open(rep) as f:
@@ -56,7 +60,7 @@ def run(cli, margs, extra, work, threads):
     dev = [abs(m["deviation_percent"]) for m in mats]
     mis = [m["misassigned_percent"] for m in mats]
     return {
-        "cells": last["cells"], "seconds": r["timing"]["mesh"], "stop": r["stop_reason"],
+        "cells": last["cells"], "seconds": r["timing"]["mesh"], "cpu": cpu, "stop": r["stop_reason"],
         "cycles": len(r["cycles"]) - 1,
         "worst_dev": max(dev), "mean_dev": sum(dev) / len(dev),
         "worst_mis": max(mis), "mean_mis": sum(mis) / len(mis),
@@ -81,25 +85,32 @@ def main():
                 print(f"{name}: not found, skipped", file=sys.stderr)
                 continue
             rows = {}
+            results[name] = rows
             for c in (2, 3, 4, 5):
                 rows[f"paper {c}"] = run(cli, margs, ["--strategy", "paper", "--cycles", str(c)], work, a.threads)
+                print(name, f"paper {c}", rows[f"paper {c}"], file=sys.stderr, flush=True)
             rows["adaptive"] = run(cli, margs, [], work, a.threads)
-            results[name] = rows
-            print(f"{name} done", file=sys.stderr)
-    print("| model | run | cycles | cells | s | worst dev % | mean dev % | worst mis % | mean mis % | box mis % | stop |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+            print(name, "adaptive", rows["adaptive"], file=sys.stderr, flush=True)
+            # The issue's comparison: every formation at most half paper-4's mean misassigned share.
+            half = 0.5 * rows["paper 4"]["mean_mis"]
+            rows[f"adaptive --misassigned {half:.2f}"] = run(cli, margs, ["--misassigned", f"{half:.4f}"], work, a.threads)
+            print(name, list(rows)[-1], rows[list(rows)[-1]], file=sys.stderr, flush=True)
+    print("| model | run | cycles | cells | wall s | CPU s | worst dev % | mean dev % | worst mis % | mean mis % | box mis % | stop |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name, rows in results.items():
         for run_name, r in rows.items():
-            print(f"| {name} | {run_name} | {r['cycles']} | {r['cells']:,} | {r['seconds']:.2f} | {r['worst_dev']:.3f} | "
+            print(f"| {name} | {run_name} | {r['cycles']} | {r['cells']:,} | {r['seconds']:.1f} | {r['cpu']:.1f} | {r['worst_dev']:.3f} | "
                   f"{r['mean_dev']:.3f} | {r['worst_mis']:.2f} | {r['mean_mis']:.2f} | {r['box_mis']:.3f} | {r['stop']} |")
     print()
-    print("| model | every formation within 1% | mean mis <= half paper-4 | cells / paper-4 | time / paper-4 |")
+    print("Last adaptive run (--misassigned = half paper-4's mean) against paper at 4 cycles:")
+    print()
+    print("| model | every formation within 1% | mean mis <= half paper-4 | cells / paper-4 | CPU time / paper-4 |")
     print("|---|---|---|---|---|")
     for name, rows in results.items():
-        ad, p4 = rows["adaptive"], rows["paper 4"]
+        ad, p4 = list(rows.values())[-1], rows["paper 4"]
         print(f"| {name} | {'yes' if ad['worst_dev'] <= 1 else 'NO'} ({ad['worst_dev']:.3f}%) | "
               f"{'yes' if ad['mean_mis'] <= 0.5 * p4['mean_mis'] else 'NO'} ({ad['mean_mis']:.2f} vs {p4['mean_mis']:.2f}) | "
-              f"{ad['cells'] / p4['cells']:.2f} | {ad['seconds'] / p4['seconds']:.2f} |")
+              f"{ad['cells'] / p4['cells']:.2f} | {ad['cpu'] / p4['cpu']:.2f} |")
     if a.json:
         with open(a.json, "w") as f:
             json.dump(results, f, indent=2)

@@ -89,4 +89,61 @@ p = run([CLI, "mesh", *solid_args, "-o", os.path.join(args.work, "paper.vtu"), "
 warn = [w for w in p.stderr.splitlines() if w.startswith("warning:")]
 check(any("'thin'" in w and "--strategy adaptive" in w for w in warn), "paper misses the thin layer and says so")
 
+# 4. The generator's geology models (thin layers, a pinch-out, a fault wedge; UTM coordinates,
+#    10:1 box, multi-part). Within a test-sized budget adaptive either meets both targets or
+#    names exactly the formations it could not, with what limited it; its meshed volumes (meshio)
+#    are the report's.
+GEN = os.path.join(os.path.dirname(CLI), "hulk-gen")
+
+
+def out_of_target(materials):
+    return {m["name"] for m in materials if m["exact_volume"] and (
+        abs(m["deviation_percent"]) > 1 or m["misassigned_percent"] > 10 or m["cells"] == 0)}
+
+
+for kind in ("thin", "pinchout", "wedge"):
+    d = os.path.join(args.work, kind)
+    run([GEN, kind, "-o", d])
+    out = os.path.join(args.work, kind + ".vtu")
+    p = run([CLI, "mesh", os.path.join(d, "model.json"), "-o", out, "--report", rep, "--max-cells", "60000",
+             "--threads", "2", "-q"])
+    with open(rep) as f:
+        r = json.load(f)
+    mats = r["cycles"][-1]["materials"]
+    warned = {w.split("'")[1] for w in r["warnings"]}
+    check(warned == out_of_target(mats), f"{kind}: stopped by {r['stop_reason']}, warnings name exactly the "
+          f"formations out of target ({len(warned)} of {len(mats)})")
+    check(all("limited by" in w for w in r["warnings"]), f"{kind}: every warning says what limited it")
+    vols, ncells = material_volumes(out)
+    check(ncells <= 60000, f"{kind}: within --max-cells ({ncells})")
+    check(all(abs(vols.get(m["material"], 0.0) - m["volume"]) <= 1e-6 * m["volume"] for m in mats if m["volume"]),
+          f"{kind}: meshio volumes = report volumes")
+
+# 5. Optional: a real faulted model (../shared/realdata, skipped when absent). Whatever the budget
+#    allows, the warnings name exactly the formations out of target, and the meshed volumes
+#    (meshio) match the report; exact volumes from the STL files by the divergence theorem.
+ring = os.path.join(os.path.dirname(os.path.abspath(args.source)), "shared", "realdata", "ring_A2")
+if os.path.isdir(ring):
+    files = sorted(f for f in os.listdir(ring) if f.startswith("region_") and f.endswith(".stl"))
+    real_args = []
+    for f in files:
+        real_args += ["--solid", f[:-4] + "=" + os.path.join(ring, f)]
+    out = os.path.join(args.work, "ring.vtu")
+    p = run([CLI, "mesh", *real_args, "-o", out, "--report", rep, "--max-cells", "100000", "--threads", "2", "-q"])
+    with open(rep) as f:
+        r = json.load(f)
+    vols, ncells = material_volumes(out)
+    check(ncells <= 100000, f"ring_A2: within --max-cells ({ncells})")
+    for mid, f in enumerate(files, start=1):
+        tri = np.fromfile(os.path.join(ring, f), dtype=np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")]),
+                          offset=84)["v"].astype(np.float64)
+        exact_v = float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6)
+        m = [x for x in r["cycles"][-1]["materials"] if x["material"] == mid][0]
+        dev = 100 * (vols.get(mid, 0.0) - exact_v) / exact_v
+        check(abs(dev - m["deviation_percent"]) < 1e-3, f"ring_A2 {f[:-4]}: meshio deviation {dev:+.3f}% = report")
+    warned = {w.split("'")[1] for w in r["warnings"]}
+    check(warned == out_of_target(r["cycles"][-1]["materials"]), f"ring_A2: warnings name exactly the formations out of target ({sorted(warned)})")
+else:
+    print("skip ring_A2: ../shared/realdata absent")
+
 finish()
