@@ -1,4 +1,5 @@
-// hulk-robust mesh: solids in, adaptive hex mesh out (the paper's Algorithm 1), with its report.
+// hulk-robust mesh: solids in, adaptive hex mesh out (adaptive strategy or the paper's Algorithm 1),
+// with its report and end-of-run accuracy warnings.
 #include <algorithm>
 #include <chrono>
 #include <exception>
@@ -34,7 +35,7 @@ struct MeshArgs {
   std::string balance = hulk::balance_name(hulk::MeshOptions{}.balance);
   std::string strategy = hulk::strategy_name(hulk::MeshOptions{}.strategy);
   hulk::MeshOptions mesh;
-  bool quiet = false, zlib = false, no_material_sidesets = false, allow_overlap = false;
+  bool quiet = false, zlib = false, no_material_sidesets = false, allow_overlap = false, strict = false;
   std::string format, grdecl_keyword = hulk::io::WriteOptions{}.grdecl_keyword, command_line, vtk_legacy = "4.2",
       max_memory;
 };
@@ -162,6 +163,7 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   auto t_mesh = Clock::now();
   hulk::MeshResult result = hulk::run_mesher(model, a.mesh, progress);
   double mesh_s = seconds(t_mesh);
+  for (const auto& w : result.warnings) std::cerr << "warning: " << w << std::endl;
   auto t_write = Clock::now();
 
   const std::vector<double> lost =
@@ -221,6 +223,10 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
                 triangles, bsp_nodes, load_s, mesh_s, write_s);
   }
   if (write_error) std::rethrow_exception(write_error);
+  if (a.strict && !result.warnings.empty()) {
+    std::cerr << "--strict: " << result.warnings.size() << " formation(s) out of target, exit 1" << std::endl;
+    return 1;
+  }
   return 0;
 }
 
@@ -247,21 +253,31 @@ hulk::cli::Registrar reg("mesh", 10, [](CLI::App& app) {
                  "write the mesh digest (JSON, as `hulk-robust digest` gives for the written mesh)");
   app.add_option("--box", a->box, "domain box xmin,ymin,zmin,xmax,ymax,zmax (default: the solids' bounding box)");
   app.add_option("--grid", a->grid, "background grid NXxNYxNZ");
-  app.add_option("--cells", a->mesh.cells, "background cell count when no --grid")
-      ->capture_default_str();
+  app.add_option("--cells", a->mesh.cells,
+                 "background cell count, near-cubic cells (default 32768; adaptive: chosen from the "
+                 "formations' thickness, flat cells in layered models)");
   app.add_option("--initial-refinement", a->mesh.initial_refinement,
-                 "roots = background grid coarsened R times, refined back before cycle 0")
-      ->capture_default_str();
-  app.add_option("--cycles", a->mesh.cycles, "refinement cycles")->capture_default_str();
-  app.add_option("--max-cells", a->mesh.max_cells, "stop before a cycle would exceed this many cells");
-  app.add_option("--eps-factor", a->mesh.eps_factor, "eps = factor x max box extent")->capture_default_str();
+                 "roots = background grid coarsened R times, refined back before cycle 0 (default 2)");
+  app.add_option("--cycles", a->mesh.cycles, "refinement cycles at most (default 8 adaptive, 4 paper/uniform)");
+  app.add_option("--max-cells", a->mesh.max_cells,
+                 "cell budget: adaptive refines the largest errors first within it (default 2000000); "
+                 "paper/uniform stop before a cycle would exceed it (default none)");
+  app.add_option("--tolerance", a->mesh.targets.tolerance_percent,
+                 "adaptive target: every formation's |volume deviation| in % (default 1)");
+  app.add_option("--misassigned", a->mesh.targets.misassigned_percent,
+                 "adaptive target: every formation's estimated misassigned volume in % of it (default 10)");
+  app.add_option("--samples", a->mesh.samples_per_axis,
+                 "misassigned-volume estimate: N^3 exact samples per cell a surface meets (default 4)")
+      ->check(CLI::Range(1, 16));
+  app.add_flag("--strict", a->strict, "exit 1 when a formation is out of target or has no cells");
+  app.add_option("--eps-factor", a->mesh.eps_factor, "eps = factor x max box extent (default 0.005)");
   app.add_option("--max-level", a->mesh.max_level, "finest refinement level (default R + cycles)");
-  app.add_option("--balance", a->balance, "2:1 balance across vertices or faces only")
-      ->check(CLI::IsMember({"vertex", "face"}))
-      ->capture_default_str();
-  app.add_option("--strategy", a->strategy, "paper or uniform (refine all interface cells)")
-      ->check(CLI::IsMember({"paper", "uniform"}))
-      ->capture_default_str();
+  app.add_option("--balance", a->balance, "2:1 balance across vertices (default) or faces only")
+      ->check(CLI::IsMember({"vertex", "face"}));
+  app.add_option("--strategy", a->strategy,
+                 "adaptive (default: error-driven, to --tolerance/--misassigned), paper (Algorithm 1) or "
+                 "uniform (refine all interface cells)")
+      ->check(CLI::IsMember({"adaptive", "paper", "uniform"}));
   app.add_option("--threads", a->mesh.threads, "worker threads (default: all cores)");
   app.add_option("--max-memory", a->max_memory,
                  "refuse a run whose predicted peak memory exceeds this (8G, 512M; default 80% of physical memory)");

@@ -13,7 +13,9 @@
 namespace hulk {
 
 const char* balance_name(Balance b) { return b == Balance::Face ? "face" : "vertex"; }
-const char* strategy_name(Strategy s) { return s == Strategy::Uniform ? "uniform" : "paper"; }
+const char* strategy_name(Strategy s) {
+  return s == Strategy::Uniform ? "uniform" : s == Strategy::Adaptive ? "adaptive" : "paper";
+}
 
 Balance balance_from_name(const std::string& name) {
   if (name == "vertex") return Balance::Vertex;
@@ -24,7 +26,8 @@ Balance balance_from_name(const std::string& name) {
 Strategy strategy_from_name(const std::string& name) {
   if (name == "paper") return Strategy::Paper;
   if (name == "uniform") return Strategy::Uniform;
-  throw InputError("strategy '" + name + "': must be paper or uniform");
+  if (name == "adaptive") return Strategy::Adaptive;
+  throw InputError("strategy '" + name + "': must be adaptive, paper or uniform");
 }
 
 std::array<int, 3> parse_grid(const std::string& text) {
@@ -48,7 +51,8 @@ void apply_mesh_options(const nlohmann::json& o, MeshOptions& opt, const std::st
   if (!o.is_object()) throw InputError(where + " must be an object");
   // Unknown keys are refused: a typo would otherwise silently mesh with the default.
   static const char* const known[] = {"cycles",    "cells",     "grid",    "initial_refinement", "max_cells",
-                                      "eps_factor", "max_level", "balance", "strategy",           "drop_background"};
+                                      "eps_factor", "max_level", "balance", "strategy",           "drop_background",
+                                      "tolerance", "misassigned"};
   for (const auto& [key, value] : o.items())
     if (std::find(std::begin(known), std::end(known), key) == std::end(known)) {
       std::string list;
@@ -70,6 +74,9 @@ void apply_mesh_options(const nlohmann::json& o, MeshOptions& opt, const std::st
     if (given("max_cells")) opt.max_cells = static_cast<std::size_t>(integer("max_cells", 0, INT64_MAX));
     if (given("eps_factor")) opt.eps_factor = json_real(o["eps_factor"], 0, 1e6, where + " \"eps_factor\"");
     if (given("max_level")) opt.max_level = static_cast<int>(integer("max_level", 0, kMaxLevel));
+    if (given("tolerance")) opt.targets.tolerance_percent = json_real(o["tolerance"], 0, 1e6, where + " \"tolerance\"");
+    if (given("misassigned"))
+      opt.targets.misassigned_percent = json_real(o["misassigned"], 0, 1e6, where + " \"misassigned\"");
     if (given("drop_background")) {
       if (!o["drop_background"].is_boolean()) throw InputError(where + " \"drop_background\" must be true or false");
       opt.drop_background = o["drop_background"].get<bool>();

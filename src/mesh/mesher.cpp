@@ -1,11 +1,17 @@
-// Algorithm 1 of the HULK paper on the linear octree. Cost follows the interface: a new leaf takes
-// its material from its origin without a query whenever no surface triangle meets the origin's
-// box (exact AABB test), because then the whole closed box is on one side of every solid.
+// The refinement cycles on the linear octree (Algorithm 1 of the HULK paper, or the adaptive
+// strategy). Cost follows the interface: a new leaf takes its material from its origin without a
+// query whenever no surface triangle meets the origin's box (exact AABB test), because then the
+// whole closed box is on one side of every solid.
 #include "hulk/mesh/mesher.hpp"
 
 #include <unistd.h>
 
 #include <algorithm>
+#include "hulk/mesh/accuracy.hpp"
+#include "hulk/mesh/auto_grid.hpp"
+#include "hulk/mesh/criteria.hpp"
+#include "hulk/mesh/warnings.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -76,10 +82,13 @@ void fill_report(CycleReport& r, const Forest& f, const std::vector<std::int32_t
   // Volumes summed exactly in lattice units (leaf volume = edge^3 of the finest lattice).
   std::map<int, unsigned __int128> units;
   std::map<int, std::size_t> cells;
+  std::map<int, int> finest_level;
   for (std::size_t n = 0; n < f.size(); ++n) {
     unsigned __int128 e = f.edge(f.level(n));
     units[mat[n]] += e * e * e;
     ++cells[mat[n]];
+    int& fl = finest_level[mat[n]];
+    fl = std::max(fl, f.level(n));
   }
   Vec3 h = f.lattice_spacing();
   double unit_volume = h.x * h.y * h.z;
@@ -103,6 +112,8 @@ void fill_report(CycleReport& r, const Forest& f, const std::vector<std::int32_t
     MaterialFigures& fig = figures(m);
     fig.cells = cells[m];
     fig.volume = static_cast<double>(static_cast<long double>(u) * unit_volume);
+    Vec3 c = f.cell_size(finest_level[m]);
+    fig.finest_cell = std::min({c.x, c.y, c.z});
   }
   for (auto& [m, fig] : r.materials)
     fig.deviation_percent = std::isfinite(fig.exact_volume) && fig.exact_volume != 0
@@ -127,7 +138,38 @@ void fill_report(CycleReport& r, const Forest& f, const std::vector<std::int32_t
   r.max_interface_distance = mx;
 }
 
+void add_accuracy(CycleReport& r, const AccuracyEstimate& acc, double box_volume) {
+  r.cut_cells = acc.cut_cells;
+  r.misassigned_box_percent = 100.0 * acc.misassigned / box_volume;
+  for (auto& [m, fig] : r.materials) {
+    auto it = acc.per_material.find(m);
+    MisassignedVolume v = it == acc.per_material.end() ? MisassignedVolume{} : it->second;
+    if (has_target(fig)) {
+      fig.wrongly_in_percent = 100.0 * v.wrongly_in / fig.exact_volume;
+      fig.wrongly_out_percent = 100.0 * v.wrongly_out / fig.exact_volume;
+      fig.misassigned_percent = fig.wrongly_in_percent + fig.wrongly_out_percent;
+    } else {
+      fig.wrongly_in_percent = fig.wrongly_out_percent = fig.misassigned_percent = std::nan("");
+    }
+  }
+}
+
+bool all_within(const CycleReport& r, const AccuracyTargets& t) {
+  for (const auto& [m, fig] : r.materials)
+    if (!within_targets(fig, t)) return false;
+  return true;
+}
+
 }  // namespace
+
+const char* strategy_name(Strategy s) {
+  switch (s) {
+    case Strategy::Paper: return "paper";
+    case Strategy::Uniform: return "uniform";
+    case Strategy::Adaptive: return "adaptive";
+  }
+  return "?";
+}
 
 std::array<int, 3> background_grid(const Box3& box, std::size_t cells) {
   Vec3 e = box.extent();
@@ -182,7 +224,7 @@ void check_leaves(unsigned __int128 leaves, const MeshOptions& opt, const std::s
 void check_mesh_options(const MeshOptions& opt) {
   if (opt.threads > kMaxThreads)
     throw InputError("--threads " + std::to_string(opt.threads) + " is above " + std::to_string(kMaxThreads));
-  if (opt.cycles < 0 || opt.cycles > 1000)
+  if (opt.cycles < -1 || opt.cycles > 1000)  // -1: the strategy's default
     throw InputError("--cycles " + std::to_string(opt.cycles) + " is outside 0..1000");
   if (opt.initial_refinement < 0 || opt.initial_refinement > kMaxLevel)
     throw InputError("--initial-refinement " + std::to_string(opt.initial_refinement) + " is outside 0.." +
@@ -195,8 +237,9 @@ void check_mesh_options(const MeshOptions& opt) {
   if (opt.box && !std::isfinite(opt.box->volume()))
     throw InputError("--box: the domain box is too large for double arithmetic (its volume overflows)");
   // The start grid (before any model is read): --grid exactly, --cells about that many.
-  unsigned __int128 start = opt.cells;
-  std::string what = "--cells " + std::to_string(opt.cells);
+  // --cells 0 is the default 32768 (adaptive: an automatic grid, checked when it is chosen).
+  unsigned __int128 start = opt.cells ? opt.cells : 32768;
+  std::string what = "--cells " + std::to_string(static_cast<unsigned long long>(start));
   if (opt.grid) {
     start = 1;
     for (int i = 0; i < 3; ++i) {
@@ -216,16 +259,28 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
   check_mesh_options(opt);
   const unsigned threads = resolve_threads(opt.threads);
   const Box3 box = opt.box ? *opt.box : model.box();
+  const bool adaptive = opt.strategy == Strategy::Adaptive;
   if (box.empty() || !(box.volume() > 0)) throw ModelError("the domain box is empty or flat");
   if (!std::isfinite(box.volume()) || !std::isfinite(box.max_extent()))
     throw InputError("the domain box is too large for double arithmetic (its volume overflows)");
+  if (!(opt.targets.tolerance_percent >= 0) || !(opt.targets.misassigned_percent >= 0))
+    throw InputError("--tolerance and --misassigned must be >= 0");
+  const int cycles = opt.cycles >= 0 ? opt.cycles : adaptive ? 8 : 4;
+  const std::size_t max_cells = opt.max_cells ? opt.max_cells : adaptive ? kAdaptiveDefaultMaxCells : 0;
 
   MeshResult res;
+  res.strategy = opt.strategy;
+  res.targets = opt.targets;
+  res.cycles_allowed = cycles;
+  res.max_cells = max_cells;
+  res.samples_per_axis = opt.samples_per_axis;
+  res.thickness = formation_thickness(model);
   // Roots: the background grid coarsened R times, so coarsening can merge back up to them.
   int R = opt.initial_refinement;
   std::array<int, 3> roots{};
   unsigned __int128 start_cells = 1;
   std::string start_what;
+  const int levels_after_background = opt.max_level >= 0 ? std::max(0, opt.max_level - R) : cycles;
   if (opt.grid) {
     for (int i = 0; i < 3; ++i)
       if ((*opt.grid)[i] < 1) throw InputError("--grid needs at least one cell per axis");
@@ -239,12 +294,22 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
     for (int i = 0; i < 3; ++i) start_cells *= static_cast<unsigned>((*opt.grid)[i]);
     start_what = "--grid " + std::to_string((*opt.grid)[0]) + "x" + std::to_string((*opt.grid)[1]) + "x" +
                  std::to_string((*opt.grid)[2]);
+    res.grid_choice = "grid given (--grid)";
+  } else if (adaptive && opt.cells == 0) {
+    GridChoice g = automatic_roots(box, model, res.thickness, 32768, R, levels_after_background, max_cells);
+    roots = g.roots;
+    res.grid_choice = g.reason;
+    for (int i = 0; i < 3; ++i) start_cells *= static_cast<unsigned>(roots[i]);
+    start_cells <<= 3 * R;
+    start_what = "the automatic start grid";
   } else {
-    std::size_t root_cells = std::max<std::size_t>(1, opt.cells >> (3 * R));
+    std::size_t cells = opt.cells ? opt.cells : 32768;
+    std::size_t root_cells = std::max<std::size_t>(1, cells >> (3 * R));
     roots = background_grid(box, root_cells);
     for (int i = 0; i < 3; ++i) start_cells *= static_cast<unsigned>(roots[i]);
     start_cells <<= 3 * R;
-    start_what = "--cells " + std::to_string(opt.cells) + " (start grid)";
+    start_what = "--cells " + std::to_string(cells) + " (start grid)";
+    res.grid_choice = "near-cubic cells, about " + std::to_string(cells) + " (--cells)";
   }
   if (opt.max_cells && start_cells > opt.max_cells)
     throw InputError(start_what + " already has " + std::to_string(static_cast<unsigned long long>(start_cells)) +
@@ -253,7 +318,7 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
   for (int i = 0; i < 3; ++i) res.grid[i] = roots[i] << R;
   res.roots = roots;
   res.initial_refinement = R;
-  int max_level = opt.max_level >= 0 ? opt.max_level : R + opt.cycles;
+  int max_level = opt.max_level >= 0 ? opt.max_level : R + cycles;
   if (max_level < R)
     throw InputError("--max-level " + std::to_string(max_level) + " is below the initial refinement " +
                      std::to_string(R));
@@ -264,6 +329,7 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
       throw InputError(start_what + ": " + std::to_string(roots[i]) + " root cells along an axis with " +
                        std::to_string(max_level) + " levels exceed the 2^" + std::to_string(Forest::kMaxLattice) +
                        " lattice (fewer cells or a lower --max-level)");
+  res.max_level = max_level;
   res.eps = opt.eps_factor * box.max_extent();
   const double eps2 = res.eps * res.eps;
 
@@ -282,6 +348,8 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
   Counters counters{forest.size(), 0};
   double classify_time = since(t0);
   res.stop_reason = "cycles";
+  AccuracyEstimate previous;           // the last cycle's estimate, reused for unchanged leaves
+  std::vector<Provenance> provenance;  // of the current forest from the previous one
 
   for (int cycle = 0;; ++cycle) {
     auto tc = Clock::now();
@@ -299,41 +367,50 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
     fill_report(rep, forest, mat, differs, model, exact, box.volume(), box_holds_solids, threads);
     rep.times.report = since(tr);
 
-    bool last = cycle == opt.cycles;
+    auto tacc = Clock::now();
+    AccuracyEstimate acc = estimate_misassigned(forest, mat, model, opt.samples_per_axis, threads,
+                                                cycle ? &previous : nullptr, cycle ? &provenance : nullptr);
+    add_accuracy(rep, acc, box.volume());
+    rep.times.accuracy = since(tacc);
+
+    bool last = cycle == cycles;
+    if (!last && adaptive && all_within(rep, opt.targets)) {
+      last = true;
+      res.stop_reason = "targets met";
+    }
     std::vector<std::int8_t> flags;
     Forest::AdaptPlan plan;
     std::size_t predicted = forest.size();
+    bool over_budget = false;
     if (!last) {
       tf = Clock::now();
-      flags.assign(forest.size(), kKeep);
-      const bool paper = opt.strategy == Strategy::Paper;
-      std::vector<std::uint8_t> stopped(forest.size(), 0);
-      parallel_for(forest.size(), threads, [&](std::size_t b, std::size_t e) {
-        for (std::size_t n = b; n < e; ++n) {
-          if (differs[n]) {
-            if (paper && forest.level(n) < max_level && model.surface_within(mat[n], forest.centre(n), eps2)) {
-              stopped[n] = 1;
-            } else {
-              flags[n] = kRefine;
-            }
-          } else if (paper) {
-            flags[n] = kCoarsen;
-          }
-        }
-      }, 256);
-      for (std::size_t n = 0; n < forest.size(); ++n) {
-        rep.eps_stopped += stopped[n];
-        rep.flagged_refine += flags[n] == kRefine;
-        rep.flagged_coarsen += flags[n] == kCoarsen;
-      }
+      FlagInput in{forest, mat, differs, model, eps2, max_level, threads};
+      FlagResult fr = adaptive ? adaptive_flags(in, acc, rep, opt.targets)
+                               : paper_flags(in, opt.strategy == Strategy::Uniform);
+      flags = std::move(fr.flags);
+      rep.eps_stopped = fr.eps_stopped;
+      rep.at_max_level = fr.at_max_level;
       rep.times.flag += since(tf);
 
       auto tb = Clock::now();
+      if (adaptive && max_cells) {
+        bool fits = true;
+        trim_to_budget(forest, flags, aopt, max_cells, acc, rep, mat, fits);
+        over_budget = !fits;
+      }
       plan = forest.plan_adapt(flags, aopt);
       predicted = plan.count;
+      if (!adaptive) over_budget = max_cells && predicted > max_cells;
       rep.times.balance = since(tb);
+      for (auto fl : flags) {
+        rep.flagged_refine += fl == kRefine;
+        rep.flagged_coarsen += fl == kCoarsen;
+      }
+      if (adaptive && !over_budget && rep.flagged_refine == 0 && rep.at_max_level > 0) {
+        last = true;
+        res.stop_reason = "max-level";
+      }
     }
-    bool over_budget = !last && opt.max_cells && predicted > opt.max_cells;
     if (!last && !over_budget) check_leaves(predicted, opt, "cycle " + std::to_string(cycle + 1));
     rep.seconds = since(tc) + classify_time;
     if (last || over_budget) {
@@ -360,11 +437,14 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
     counters = Counters{};
     mat = classify_adapted(forest, mat, next, from, model, threads, counters);
     forest = std::move(next);
+    previous = std::move(acc);
+    provenance = std::move(from);
     classify_time = since(t0);
   }
   // The final report already describes `forest`: cycle k's report covers the mesh after k adapts.
   res.forest = std::move(forest);
   res.material = std::move(mat);
+  res.warnings = accuracy_warnings(res);
   return res;
 }
 

@@ -13,7 +13,7 @@
 namespace hulk {
 
 const char* balance_name(Balance b);      // "vertex", "face"
-const char* strategy_name(Strategy s);    // "paper", "uniform"
+const char* strategy_name(Strategy s);    // "paper", "uniform", "adaptive"
 // Inverses of the above; throw InputError naming the accepted values.
 Balance balance_from_name(const std::string& name);
 Strategy strategy_from_name(const std::string& name);
@@ -22,7 +22,7 @@ std::array<int, 3> parse_grid(const std::string& text);
 
 // Applies a manifest's "options" object onto `options`. Keys: cycles, cells, grid
 // ("NXxNYxNZ"), initial_refinement, max_cells, eps_factor, max_level, balance, strategy,
-// drop_background; other keys are ignored. A key for which `keep(key)` returns true is left as
+// drop_background, tolerance, misassigned; other keys are refused. A key for which `keep(key)` returns true is left as
 // it is (the command line set it). Throws InputError naming `source` on a value of the wrong
 // type or out of range.
 void apply_mesh_options(const nlohmann::json& object, MeshOptions& options, const std::string& source,
