@@ -105,3 +105,38 @@ TEST_CASE("generated dike: every splitter order gives the same answers", "[bsp][
   // The hybrid's point: the paper's input order chains on a convex-ish body.
   CHECK(th.stats().mean_leaf_depth < ti.stats().mean_leaf_depth);
 }
+
+TEST_CASE("parallel build: subtrees as tasks give the same tree for any thread count", "[bsp][models]") {
+  hulk::GeneratedModel m = hulk::make_dike(100);  // 40,800 triangles: built as a top and tasks
+  const TriangleSoup& dike = m.solids.at(0).parts.at(0).soup;
+  BspOptions one, two, three;
+  two.threads = 2;
+  three.threads = 3;
+  BspTree t1 = BspTree::build(dike, one), t2 = BspTree::build(dike, two), t3 = BspTree::build(dike, three);
+  const hulk::BspStats &s1 = t1.stats(), &s2 = t2.stats(), &s3 = t3.stats();
+  CHECK(s1.subtree_tasks > 4);
+  for (const hulk::BspStats* s : {&s2, &s3}) {
+    CHECK(s->nodes == s1.nodes);
+    CHECK(s->leaves == s1.leaves);
+    CHECK(s->split_fragments == s1.split_fragments);
+    CHECK(s->split_vertices == s1.split_vertices);
+    CHECK(s->point_predicates.calls == s1.point_predicates.calls);
+    CHECK(s->subtree_tasks == s1.subtree_tasks);
+  }
+  // Every node is reached from the root exactly once: leaves = inner nodes + 1.
+  CHECK(s1.leaves == s1.nodes + 1);
+  Oracle oracle(dike);
+  auto pts = random_points(m.box, 30000, 9);
+  auto on = surface_points(dike, 5000, 10, false);
+  pts.insert(pts.end(), on.begin(), on.end());
+  std::size_t diff = 0, shape = 0, bad = 0;
+  for (const Vec3& p : pts) {
+    Side a = t1.side(p);
+    diff += a != t2.side(p) || a != t3.side(p);
+    shape += t1.query_nodes_visited(p) != t3.query_nodes_visited(p);
+    bad += a != oracle(p);
+  }
+  CHECK(diff == 0);
+  CHECK(shape == 0);
+  CHECK(bad == 0);
+}

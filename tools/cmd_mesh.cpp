@@ -1,4 +1,5 @@
 // hulk-robust mesh: solids in, adaptive hex mesh out (the paper's Algorithm 1), with its report.
+#include <algorithm>
 #include <chrono>
 #include <exception>
 #include <cstdio>
@@ -19,6 +20,35 @@
 #include "model_options.hpp"
 
 namespace {
+
+// The BSP figures of a solid's trees, summed over its parts: size, cuts, depth, and per
+// build-time predicate its calls and the exact fallbacks the floating-point filter left.
+nlohmann::json bsp_json(const hulk::Solid& s) {
+  std::size_t nodes = 0, free_splits = 0, cuts = 0, split_vertices = 0, max_depth = 0, leaves = 0, tasks = 0;
+  double depth_sum = 0;
+  hulk::PredicateCount point, edge, three;
+  for (const auto& p : s.parts) {
+    const hulk::BspStats& st = p.bsp->stats();
+    nodes += st.nodes;
+    free_splits += st.free_splits;
+    cuts += st.split_fragments;
+    split_vertices += st.split_vertices;
+    max_depth = std::max(max_depth, st.max_depth);
+    leaves += st.leaves;
+    depth_sum += st.mean_leaf_depth * static_cast<double>(st.leaves);
+    tasks += st.subtree_tasks;
+    point += st.point_predicates;
+    edge += st.edge_predicates;
+    three += st.three_plane_predicates;
+  }
+  auto pred = [](const hulk::PredicateCount& c) {
+    return nlohmann::json{{"calls", c.calls}, {"exact_fallbacks", c.fallbacks}};
+  };
+  return {{"nodes", nodes}, {"free_splits", free_splits}, {"cut_fragments", cuts}, {"split_vertices", split_vertices},
+          {"max_depth", max_depth}, {"mean_leaf_depth", leaves ? depth_sum / static_cast<double>(leaves) : 0.0},
+          {"subtree_tasks", tasks}, {"point_predicates", pred(point)}, {"edge_point_predicates", pred(edge)},
+          {"three_plane_predicates", pred(three)}};
+}
 
 struct MeshArgs {
   hulk::cli::ModelArgs model;
@@ -188,7 +218,7 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
       double bsp_s = 0;
       for (const auto& p : s.parts) bsp_s += p.bsp->stats().build_seconds;
       nlohmann::json js = {{"name", s.name}, {"material", s.material}, {"parts", s.parts.size()},
-                           {"triangles", s.triangles()}, {"bsp_build_seconds", bsp_s}};
+                           {"triangles", s.triangles()}, {"bsp_build_seconds", bsp_s}, {"bsp", bsp_json(s)}};
       if (s.repair) {
         js["repair_seconds"] = s.repair->seconds_repair;
         js["check_seconds"] = s.repair->seconds_check;

@@ -1,9 +1,14 @@
 // BSP construction: plane classes, splitter choice, and the depth-first partition loop.
 // Fragment storage and cutting live in bsp_fragment.cpp (FragmentStore).
 #include <algorithm>
+#include <atomic>
+#include <exception>
+#include <memory>
+#include <thread>
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <optional>
 
 #include "bsp_fragment.hpp"
 #include "hulk/common/error.hpp"
@@ -16,6 +21,17 @@ constexpr std::uint32_t kNone = 0xFFFFFFFFu;
 // Hybrid: below this many fragments a random splitter is as good as the best of k (measured:
 // about 1-6 % more nodes, 10-25 % less build time than scoring from 8 fragments up).
 constexpr std::size_t kScoreMin = 12;
+// Free splits: candidate planes per axis between the quartiles of the fragment centres.
+constexpr int kFreeBins = 32;
+constexpr std::size_t kQuartileSample = 512;
+// Solids of at least kParallelMin triangles are built as a top part and subtrees of about
+// 1/kTaskShare of the triangles each (enough tasks to balance two to eight workers).
+constexpr std::size_t kParallelMin = 20000;
+constexpr std::size_t kTaskShare = 32;
+
+std::uint64_t builder_seed(unsigned seed, std::size_t task) {
+  return seed * 0x9E3779B97F4A7C15ull + 7 + task * 0xD1B54A32D192ED03ull;
+}
 
 // Pending subtree: its fragments and where to hook it into the tree.
 struct Item {
@@ -26,65 +42,81 @@ struct Item {
   bool back = false;             // which child of parent
 };
 
+// Where one builder puts its part of the tree: nodes (children: local node indices or leaf
+// labels), the free planes its store appends to, and its share of the statistics.
+struct Subtree {
+  std::vector<Node> nodes;
+  std::uint32_t root = kLeafOut;
+  std::size_t leaves = 0, depth_sum = 0, max_depth = 0, free_splits = 0, peak_bytes = 0;
+};
+
+// Builds the subtree of one item depth-first. With defer_at > 0, items of at most defer_at (and
+// at least defer_at / kTaskShare) fragments are not built but handed back in `deferred`, to be
+// built as independent tasks; which items those are depends on the input only.
 class Builder {
  public:
-  Builder(BspTree::Impl& d, const BspOptions& o) : D(d), opt(o), F(d), rng(o.seed * 0x9E3779B97F4A7C15ull + 7) {}
+  Builder(const BspTree::Impl& d, const BspOptions& o, FragmentStore& f, std::vector<FreePlane>& free_planes,
+          Subtree& out, std::uint64_t seed, std::size_t defer_at = 0)
+      : D(d), opt(o), F(f), free_(free_planes), out_(out), rng(seed), defer_at_(defer_at) {}
 
-  void run() {
-    F.prepare();
-    peak_bytes_ = F.prepare_bytes + D.points.capacity() * sizeof(Vec3) + D.tris.capacity() * (sizeof(Tri) + 1);
-    Item root;
-    root.buf.reserve(8 * D.tris.size());
-    for (std::uint32_t t = 0; t < D.tris.size(); ++t) F.push_triangle(root.buf, t);
-    root.count = static_cast<std::uint32_t>(D.tris.size());
+  std::vector<Item> deferred;
+
+  // `base_bytes`: what the caller holds besides this builder (for the high-water mark).
+  void run(Item root, std::size_t base_bytes) {
+    base_bytes_ = base_bytes;
     std::vector<Item> stack;
     live_ = root.buf.size();
     stack.push_back(std::move(root));
     while (!stack.empty()) {
       Item it = std::move(stack.back());
       stack.pop_back();
+      if (defer_at_ && it.count <= defer_at_ && it.count >= defer_at_ / kTaskShare && it.count > 0) {
+        deferred.push_back(std::move(it));  // still counted in live_: it is held until its task runs
+        continue;
+      }
       process(it, stack);
       live_ -= it.buf.size();
       std::vector<std::uint32_t>().swap(it.buf);
     }
-    BspStats& s = D.stats;
-    s.nodes = D.nodes.size();
-    s.mean_leaf_depth = s.leaves ? static_cast<double>(depth_sum_) / static_cast<double>(s.leaves) : 0;
-    s.exact_fallbacks = F.fallbacks;
-    s.split_vertices = F.split_vertex_count();
-    s.peak_transient_bytes = peak_bytes_;
   }
+  std::size_t live_bytes() const { return live_ * 4; }
 
  private:
-  BspTree::Impl& D;
+  const BspTree::Impl& D;
   const BspOptions& opt;
-  FragmentStore F;
+  FragmentStore& F;
+  std::vector<FreePlane>& free_;
+  Subtree& out_;
   SplitMix rng;
-  std::size_t live_ = 0, peak_bytes_ = 0, depth_sum_ = 0;
+  std::size_t defer_at_ = 0, live_ = 0, base_bytes_ = 0;
   std::vector<std::uint32_t> offsets_;
+  std::vector<Box3> boxes_;
+  std::vector<double> vals_;
 
   void link(const Item& it, std::uint32_t v) {
     if (it.parent == kNone)
-      D.root = v;
+      out_.root = v;
     else if (it.back)
-      D.nodes[it.parent].back = v;
+      out_.nodes[it.parent].back = v;
     else
-      D.nodes[it.parent].front = v;
+      out_.nodes[it.parent].front = v;
   }
 
   void process(Item& it, std::vector<Item>& stack) {
-    BspStats& st = D.stats;
     if (it.count == 0) {
       link(it, it.back ? kLeafIn : kLeafOut);
-      ++st.leaves;
-      depth_sum_ += it.depth;
-      st.max_depth = std::max<std::size_t>(st.max_depth, it.depth);
+      ++out_.leaves;
+      out_.depth_sum += it.depth;
+      out_.max_depth = std::max<std::size_t>(out_.max_depth, it.depth);
       return;
     }
-    auto id = static_cast<std::uint32_t>(D.nodes.size());
-    D.nodes.push_back({0, kLeafOut, kLeafIn});
+    auto id = static_cast<std::uint32_t>(out_.nodes.size());
+    out_.nodes.push_back({0, kLeafOut, kLeafIn});
     link(it, id);
     Item front, back;
+    // Each side gets about half the fragments plus the cut pieces.
+    front.buf.reserve(it.buf.size() * 5 / 8 + 16);
+    back.buf.reserve(it.buf.size() * 5 / 8 + 16);
     front.parent = back.parent = id;
     back.back = true;
     front.depth = back.depth = it.depth + 1;
@@ -92,55 +124,54 @@ class Builder {
     if (opt.order == BspOrder::Hybrid && it.count > opt.free_split_threshold) done = free_split(it, front, back, id);
     if (!done) {
       std::uint32_t s = choose(it);
-      D.nodes[id].plane = s;
+      out_.nodes[id].plane = s;
       Partition p = F.partition(it.buf, s, front.buf, back.buf);
       front.count = p.front;
       back.count = p.back;
     }
     live_ += front.buf.size() + back.buf.size();
-    // Everything the build holds beyond the caller's soup: fragments, cut vertices, classes and
-    // memos, the tree's own geometry copy and its nodes.
-    std::size_t held = live_ * 4 + F.bytes() + D.points.capacity() * sizeof(Vec3) +
-                       D.tris.capacity() * (sizeof(Tri) + 1) + D.nodes.capacity() * sizeof(Node) +
+    // Everything this builder holds: fragments, cut vertices, classes and memos, its nodes.
+    std::size_t held = base_bytes_ + live_ * 4 + F.bytes() + out_.nodes.capacity() * sizeof(Node) +
                        stack.capacity() * sizeof(Item);
-    peak_bytes_ = std::max(peak_bytes_, held);
+    out_.peak_bytes = std::max(out_.peak_bytes, held);
     stack.push_back(std::move(back));
     stack.push_back(std::move(front));
   }
 
-  // Free axis-aligned split near the median of fragment centroids, tried along the axes by
-  // decreasing extent; accepted only when both sides receive fragments and none lies in it.
+  // Free axis-aligned split. Along each axis, kFreeBins planes between the quartiles of the
+  // fragments' box centres are scored like splitters (3 x cuts + imbalance, from the fragments'
+  // rounded extents: a heuristic, the partition itself is exact); long thin triangles make a
+  // plain median split cut far more. The best plane is moved between two input vertex
+  // coordinates and accepted only when both sides receive fragments and none lies in it.
   bool free_split(Item& it, Item& front, Item& back, std::uint32_t id) {
     F.offsets(it.buf, offsets_);
-    Box3 box;
-    std::vector<Vec3> cen(offsets_.size());
-    for (std::size_t i = 0; i < offsets_.size(); ++i) {
-      cen[i] = F.centroid(&it.buf[offsets_[i]]);
-      box.add(cen[i]);
-    }
-    Vec3 ext = box.extent();
-    int axes[3] = {0, 1, 2};
-    std::sort(axes, axes + 3, [&](int a, int b) { return ext[a] > ext[b]; });
-    std::vector<double> vals(cen.size());
-    for (int axis : axes) {
-      if (!(ext[axis] > 0)) break;
-      for (std::size_t i = 0; i < cen.size(); ++i) vals[i] = cen[i][axis];
-      auto mid = vals.begin() + static_cast<std::ptrdiff_t>(vals.size() / 2);
-      std::nth_element(vals.begin(), mid, vals.end());
-      double m = *mid;
+    const std::size_t m = offsets_.size();
+    boxes_.resize(m);
+    for (std::size_t i = 0; i < m; ++i) boxes_[i] = F.fragment_box(&it.buf[offsets_[i]]);
+    struct Pick {
+      double score, x;
+      int axis;
+    };
+    std::vector<Pick> picks;
+    for (int axis = 0; axis < 3; ++axis)
+      if (auto p = best_free_plane(axis)) picks.push_back({p->first, p->second, axis});
+    std::sort(picks.begin(), picks.end(), [](const Pick& a, const Pick& b) {
+      return a.score < b.score || (a.score == b.score && a.axis < b.axis);
+    });
+    for (const Pick& pk : picks) {
       double lo, hi;
-      F.coordinate_bracket(it.buf, axis, m, lo, hi);
+      F.coordinate_bracket(it.buf, pk.axis, pk.x, lo, hi);
       if (!std::isfinite(lo) || !std::isfinite(hi)) continue;
       double c = lo + (hi - lo) * 0.5;
       if (!(lo < c && c < hi)) c = hi;
       front.buf.clear();
       back.buf.clear();
-      Partition p = F.partition_free(it.buf, axis, c, front.buf, back.buf);
+      Partition p = F.partition_free(it.buf, pk.axis, c, front.buf, back.buf);
       if (p.front > 0 && p.back > 0 && p.coplanar == 0) {
-        D.nodes[id].plane = kFreeBit | static_cast<std::uint32_t>(D.free_planes.size() - 1);
+        out_.nodes[id].plane = kFreeBit | static_cast<std::uint32_t>(free_.size() - 1);
         front.count = p.front;
         back.count = p.back;
-        ++D.stats.free_splits;
+        ++out_.free_splits;
         return true;
       }
       F.undo_free();
@@ -150,6 +181,56 @@ class Builder {
     return false;
   }
 
+  // Lowest-scoring of the binned planes along `axis` over boxes_: (score, position).
+  std::optional<std::pair<double, double>> best_free_plane(int axis) {
+    const std::size_t m = boxes_.size();
+    // Quartiles of a strided sample of at most kQuartileSample centres (a heuristic window).
+    const std::size_t stride = std::max<std::size_t>(1, m / kQuartileSample);
+    vals_.clear();
+    for (std::size_t i = 0; i < m; i += stride) vals_.push_back(0.5 * (boxes_[i].lo[axis] + boxes_[i].hi[axis]));
+    const std::size_t n = vals_.size();
+    auto q1 = vals_.begin() + static_cast<std::ptrdiff_t>(n / 4);
+    std::nth_element(vals_.begin(), q1, vals_.end());
+    double a = *q1;
+    auto q3 = vals_.begin() + static_cast<std::ptrdiff_t>((3 * n) / 4);
+    std::nth_element(q1, q3, vals_.end());
+    double b = *q3;
+    if (!(a < b)) {  // half the centres share one coordinate: widen to all of them
+      a = *std::min_element(vals_.begin(), vals_.end());
+      b = *std::max_element(vals_.begin(), vals_.end());
+      if (!(a < b)) return std::nullopt;
+    }
+    // Plane j (1..kFreeBins-1) at a + (b - a) j / kFreeBins. For each fragment: kl planes at or
+    // below its low end, kh planes below its high end; it is cut by planes kl+1..kh.
+    const double scale = kFreeBins / (b - a);
+    auto planes_below = [&](double x, bool strict) {
+      double t = (x - a) * scale;
+      if (!(t > 0)) return 0;
+      if (t >= kFreeBins) return kFreeBins - 1;
+      int k = static_cast<int>(t);  // planes 1..k are at or below x (k == t: plane k at x)
+      if (strict && k == t) --k;
+      return std::min(k, kFreeBins - 1);
+    };
+    std::array<int, kFreeBins + 1> cut_start{}, cut_end{}, right{};
+    for (const Box3& fb : boxes_) {
+      int kl = planes_below(fb.lo[axis], false), kh = planes_below(fb.hi[axis], true);
+      if (kh > kl) {
+        ++cut_start[kl + 1];
+        ++cut_end[kh + 1];
+      }
+      ++right[kl];  // wholly at or above planes 1..kl
+    }
+    std::optional<std::pair<double, double>> best;
+    int cuts = 0, above = static_cast<int>(m);
+    for (int j = 1; j < kFreeBins; ++j) {
+      cuts += cut_start[j] - cut_end[j];
+      above -= right[j - 1];
+      int below = static_cast<int>(m) - above - cuts;
+      double score = 3.0 * cuts + std::abs(above - below);
+      if (!best || score < best->first) best = std::make_pair(score, a + (b - a) * j / kFreeBins);
+    }
+    return best;
+  }
   std::uint32_t choose(const Item& it) {
     F.offsets(it.buf, offsets_);
     const std::size_t m = offsets_.size();
@@ -180,6 +261,130 @@ class Builder {
   }
 };
 
+// The top of the tree on this thread, then the deferred subtrees as tasks (biggest first) on
+// opt.threads workers, each with a fork of the fragment store; the results are stitched in task
+// order, so the tree does not depend on the thread count or on scheduling.
+void build_tree(BspTree::Impl& D, const BspOptions& opt) {
+  FragmentStore F(D, D.free_planes);
+  F.prepare();
+  const std::size_t fixed =
+      F.prepare_bytes + D.points.capacity() * sizeof(Vec3) + D.tris.capacity() * (sizeof(Tri) + 1);
+  const std::size_t n = D.tris.size();
+  Item root;
+  root.buf.reserve(8 * n);
+  for (std::uint32_t t = 0; t < n; ++t) F.push_triangle(root.buf, t);
+  root.count = static_cast<std::uint32_t>(n);
+  Subtree top;
+  Builder main(D, opt, F, D.free_planes, top, builder_seed(opt.seed, 0), n >= kParallelMin ? n / kTaskShare : 0);
+  main.run(std::move(root), fixed);
+  const std::size_t at_fork = fixed + main.live_bytes() + F.bytes() + top.nodes.capacity() * sizeof(Node);
+
+  std::vector<Item> tasks = std::move(main.deferred);
+  std::vector<std::pair<std::uint32_t, bool>> hooks;
+  for (Item& it : tasks) {
+    hooks.emplace_back(it.parent, it.back);
+    it.parent = kNone;  // a task's root is its subtree's root; the stitch hooks it in
+  }
+  std::vector<std::size_t> order(tasks.size());
+  std::iota(order.begin(), order.end(), std::size_t(0));
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return tasks[a].count > tasks[b].count; });
+  const auto F0 = static_cast<std::uint32_t>(D.free_planes.size());
+  std::vector<Subtree> sub(tasks.size());
+  std::vector<std::vector<FreePlane>> sub_free(tasks.size());
+  std::vector<std::size_t> sub_vertices(tasks.size(), 0);
+  struct Worker {
+    std::vector<FreePlane> free;
+    std::optional<FragmentStore> store;
+  };
+  const unsigned workers = static_cast<unsigned>(std::min<std::size_t>(std::max(1u, opt.threads), tasks.size()));
+  std::vector<std::unique_ptr<Worker>> ws;
+  for (unsigned k = 0; k < workers; ++k) ws.push_back(std::make_unique<Worker>());
+  std::vector<std::exception_ptr> errors(workers);
+  std::atomic<std::size_t> next{0};
+  auto work = [&](unsigned k) {
+    try {
+      Worker& me = *ws[k];
+      me.store.emplace(F.fork(me.free));
+      for (std::size_t i; (i = next++) < order.size();) {
+        std::size_t t = order[i];
+        Builder b(D, opt, *me.store, me.free, sub[t], builder_seed(opt.seed, t + 1));
+        b.run(std::move(tasks[t]), 0);
+        sub_free[t].assign(me.free.begin() + F0, me.free.end());
+        sub_vertices[t] = me.store->own_split_vertices();
+        me.store->rewind();
+      }
+    } catch (...) {
+      errors[k] = std::current_exception();
+    }
+  };
+  if (workers <= 1) {
+    if (!tasks.empty()) work(0);
+  } else {
+    std::vector<std::thread> pool;
+    for (unsigned k = 0; k < workers; ++k) pool.emplace_back(work, k);
+    for (auto& th : pool) th.join();
+  }
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
+
+  // Stitch: task nodes after the top's, free planes renumbered past the top's.
+  BspStats& st = D.stats;
+  D.nodes = std::move(top.nodes);
+  D.root = top.root;
+  std::size_t leaves = top.leaves, depth_sum = top.depth_sum, max_depth = top.max_depth;
+  std::size_t free_splits = top.free_splits, split_vertices = F.split_vertex_count();
+  std::vector<std::size_t> task_peaks;
+  for (std::size_t t = 0; t < sub.size(); ++t) {
+    const auto offset = static_cast<std::uint32_t>(D.nodes.size());
+    const auto fbase = static_cast<std::uint32_t>(D.free_planes.size());
+    auto relink = [&](std::uint32_t v) { return v >= kLeafOut ? v : v + offset; };
+    for (Node nd : sub[t].nodes) {
+      if ((nd.plane & kFreeBit) && (nd.plane & ~kFreeBit) >= F0) nd.plane = kFreeBit | ((nd.plane & ~kFreeBit) - F0 + fbase);
+      nd.front = relink(nd.front);
+      nd.back = relink(nd.back);
+      D.nodes.push_back(nd);
+    }
+    D.free_planes.insert(D.free_planes.end(), sub_free[t].begin(), sub_free[t].end());
+    auto [parent, back] = hooks[t];
+    std::uint32_t r = relink(sub[t].root);
+    if (parent == kNone)
+      D.root = r;
+    else
+      (back ? D.nodes[parent].back : D.nodes[parent].front) = r;
+    leaves += sub[t].leaves;
+    depth_sum += sub[t].depth_sum;
+    max_depth = std::max(max_depth, sub[t].max_depth);
+    free_splits += sub[t].free_splits;
+    split_vertices += sub_vertices[t];
+    task_peaks.push_back(sub[t].peak_bytes);
+  }
+  st.nodes = D.nodes.size();
+  st.leaves = leaves;
+  st.max_depth = max_depth;
+  st.mean_leaf_depth = leaves ? static_cast<double>(depth_sum) / static_cast<double>(leaves) : 0;
+  st.free_splits = free_splits;
+  st.plane_classes = F.plane_classes();
+  st.split_vertices = split_vertices;
+  st.subtree_tasks = tasks.size();
+  st.split_fragments = F.splits;
+  st.point_predicates = F.point_count;
+  st.edge_predicates = F.edge_count;
+  st.three_plane_predicates = F.three_count;
+  for (const auto& w : ws) {
+    if (!w->store) continue;
+    st.split_fragments += w->store->splits;
+    st.point_predicates += w->store->point_count;
+    st.edge_predicates += w->store->edge_count;
+    st.three_plane_predicates += w->store->three_count;
+  }
+  st.exact_fallbacks = st.point_predicates.fallbacks + st.edge_predicates.fallbacks + st.three_plane_predicates.fallbacks;
+  // Tasks run `workers` at a time: bound the high-water mark by the largest ones together.
+  std::sort(task_peaks.rbegin(), task_peaks.rend());
+  std::size_t concurrent = at_fork;
+  for (std::size_t k = 0; k < task_peaks.size() && k < std::max(1u, workers); ++k) concurrent += task_peaks[k];
+  st.peak_transient_bytes = std::max(top.peak_bytes, tasks.empty() ? 0 : concurrent);
+}
+
 }  // namespace
 
 BspTree BspTree::build(const TriangleSoup& solid, const BspOptions& options) {
@@ -205,7 +410,7 @@ BspTree BspTree::build(const TriangleSoup& solid, const BspOptions& options) {
   }
   if (d.tris.size() >= kFreeBit) throw ModelError("bsp: too many triangles in solid '" + solid.name + "'");
   d.stats.triangles = d.tris.size();
-  Builder(d, options).run();
+  build_tree(d, options);
   d.finalize();
   d.stats.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return tree;

@@ -35,15 +35,15 @@ void FragmentStore::prepare() {
     std::sort(e.begin(), e.end());
     prepare_bytes = e.capacity() * sizeof(e[0]) + uf.capacity() * 4 + 3 * 4 * static_cast<std::size_t>(nT_) +
                     2 * 4 * static_cast<std::size_t>(nT_);  // edges, union-find, neighbours, class ids
-    nbr_.assign(3 * static_cast<std::size_t>(nT_), kNoNbr);
+    nbr_own_.assign(3 * static_cast<std::size_t>(nT_), kNoNbr);
     for (std::size_t i = 0; i < e.size();) {
       std::size_t j = i;
       while (j < e.size() && e[j].first == e[i].first) ++j;
       for (std::size_t x = i; x < j; ++x)
         for (std::size_t y = x + 1; y < j; ++y) {
           std::uint32_t tx = e[x].second / 3, ty = e[y].second / 3;
-          if (nbr_[e[x].second] == kNoNbr) nbr_[e[x].second] = ty;
-          if (nbr_[e[y].second] == kNoNbr) nbr_[e[y].second] = tx;
+          if (nbr_own_[e[x].second] == kNoNbr) nbr_own_[e[x].second] = ty;
+          if (nbr_own_[e[y].second] == kNoNbr) nbr_own_[e[y].second] = tx;
           std::int8_t sx = D.shape[tx], sy = D.shape[ty];
           bool coplanar;
           if (sx >= 0 || sy >= 0) {
@@ -53,30 +53,66 @@ void FragmentStore::prepare() {
             const Tri& a = D.tris[tx];
             const Tri& b = D.tris[ty];
             int k = (e[y].second % 3 + 2) % 3;  // corner of ty opposite the shared edge
+            ++point_count.calls;
             coplanar = orient3d(D.points[a[0]], D.points[a[1]], D.points[a[2]], D.points[b[k]],
-                                fallbacks) == 0;
+                                point_count.fallbacks) == 0;
           }
           if (coplanar) uf[find(uf, tx)] = find(uf, ty);
         }
       i = j;
     }
   }
-  cls_.assign(nT_, 0);
+  cls_own_.assign(nT_, 0);
+  std::vector<std::uint32_t>& cls = cls_own_;
+  std::vector<std::uint32_t>& nbr = nbr_own_;
   std::vector<std::uint32_t> id(nT_, kNoNbr);
   nC_ = 0;
   for (std::uint32_t t = 0; t < nT_; ++t) {
     std::uint32_t r = find(uf, t);
     if (id[r] == kNoNbr) id[r] = nC_++;
-    cls_[t] = id[r];
+    cls[t] = id[r];
   }
   for (std::uint32_t t = 0; t < nT_; ++t)
     for (int k = 0; k < 3; ++k) {
-      std::uint32_t& n = nbr_[3 * t + k];
-      n = n == kNoNbr ? cls_[t] : cls_[n];
+      std::uint32_t& n = nbr[3 * t + k];
+      n = n == kNoNbr ? cls[t] : cls[n];
     }
-  D.stats.plane_classes = nC_;
+  cls_ = cls_own_.data();
+  nbr_ = nbr_own_.data();
+  // Cuts make about 1-4 vertices per triangle: reserving (address space only until used) spares
+  // the copies, and the page faults on fresh memory, of repeated growth.
+  const std::size_t expect = 3 * static_cast<std::size_t>(nT_);
+  sv_.reserve(expect);
+  approx_.reserve(expect);
+  stamp_.reserve(nP_ + expect);
+  memo_.reserve(nP_ + expect);
   stamp_.assign(nP_, 0);
   memo_.assign(nP_, 0);
+}
+
+FragmentStore FragmentStore::fork(std::vector<FreePlane>& free_planes) const {
+  FragmentStore f(D, free_planes);
+  free_planes = *free_;
+  f.nT_ = nT_;
+  f.nP_ = nP_;
+  f.nC_ = nC_;
+  f.cls_ = cls_;
+  f.nbr_ = nbr_;
+  f.sv_ = sv_;
+  f.approx_ = approx_;
+  f.stamp_.assign(stamp_.size(), 0);  // cur_ = 0: no memo is valid
+  f.memo_.assign(memo_.size(), 0);
+  f.base_sv_ = sv_.size();
+  f.base_free_ = free_planes.size();
+  return f;
+}
+
+void FragmentStore::rewind() {
+  sv_.resize(base_sv_);
+  approx_.resize(base_sv_);
+  stamp_.resize(nP_ + base_sv_);
+  memo_.resize(nP_ + base_sv_);
+  free_->resize(base_free_);
 }
 
 void FragmentStore::push_triangle(std::vector<std::uint32_t>& buf, std::uint32_t t) const {
@@ -89,10 +125,10 @@ void FragmentStore::offsets(const std::vector<std::uint32_t>& buf, std::vector<s
   for (std::size_t p = 0; p < buf.size(); p += 2 + 2 * buf[p + 1]) out.push_back(static_cast<std::uint32_t>(p));
 }
 
-Vec3 FragmentStore::centroid(const std::uint32_t* f) const {
-  Vec3 s;
-  for (std::uint32_t i = 0; i < f[1]; ++i) s = s + pos(f[2 + 2 * i]);
-  return (1.0 / f[1]) * s;
+Box3 FragmentStore::fragment_box(const std::uint32_t* f) const {
+  Box3 b;
+  for (std::uint32_t i = 0; i < f[1]; ++i) b.add(pos(f[2 + 2 * i]));
+  return b;
 }
 
 void FragmentStore::coordinate_bracket(const std::vector<std::uint32_t>& buf, int axis, double m,
@@ -167,9 +203,11 @@ int FragmentStore::vside(std::uint32_t v) {
   if (stamp_[v] == cur_) return memo_[v];
   int s;
   if (v < nP_) {
-    s = side_of_point(H_, D.points[v], fallbacks);
+    ++point_count.calls;
+    s = side_of_point(H_, D.points[v], point_count.fallbacks);
   } else if (!kExactKernel) {
-    s = side_of_point(H_, approx_[v - nP_], fallbacks);  // the rounded vertex, as is
+    ++point_count.calls;
+    s = side_of_point(H_, approx_[v - nP_], point_count.fallbacks);  // the rounded vertex, as is
   } else {
     const SplitVertex x = sv_[v - nP_];
     if (x.kind == 0) {
@@ -183,13 +221,16 @@ int FragmentStore::vside(std::uint32_t v) {
           s = sa;
         else if (sa == 0)
           s = sb;
-        else
-          s = side_of_edge_point(D.points[a], D.points[b], plane(x.h), H_, fallbacks);
+        else {
+          ++edge_count.calls;
+          s = side_of_edge_point(D.points[a], D.points[b], plane(x.h), H_, edge_count.fallbacks);
+        }
       }
     } else if (hcls_ == cls_[x.t] || hcls_ == class_of(x.r) || hcls_ == class_of(x.h)) {
       s = 0;
     } else {
-      s = side_of_three_point(plane(x.t), plane(x.r), plane(x.h), H_, fallbacks);
+      ++three_count.calls;
+      s = side_of_three_point(plane(x.t), plane(x.r), plane(x.h), H_, three_count.fallbacks);
     }
   }
   stamp_[v] = cur_;
@@ -304,7 +345,7 @@ Partition FragmentStore::run(const std::vector<std::uint32_t>& buf, bool absorb_
         cut(f, front, back);
         ++p.front;
         ++p.back;
-        ++D.stats.split_fragments;
+        ++splits;
         break;
     }
   }
@@ -320,25 +361,25 @@ Partition FragmentStore::partition(const std::vector<std::uint32_t>& buf, std::u
 Partition FragmentStore::partition_free(const std::vector<std::uint32_t>& buf, int axis, double value,
                                         std::vector<std::uint32_t>& front,
                                         std::vector<std::uint32_t>& back) {
-  D.free_planes.push_back({value, axis});
+  free_->push_back({value, axis});
   undo_sv_ = sv_.size();
-  undo_splits_ = D.stats.split_fragments;
-  set_plane(nT_ + static_cast<std::uint32_t>(D.free_planes.size() - 1));
+  undo_splits_ = splits;
+  set_plane(nT_ + static_cast<std::uint32_t>(free_->size() - 1));
   return run(buf, false, front, back);
 }
 
 void FragmentStore::undo_free() {
-  D.free_planes.pop_back();
+  free_->pop_back();
   sv_.resize(undo_sv_);
   approx_.resize(undo_sv_);
   stamp_.resize(nP_ + undo_sv_);
   memo_.resize(nP_ + undo_sv_);
-  D.stats.split_fragments = undo_splits_;
+  splits = undo_splits_;
 }
 
 std::size_t FragmentStore::bytes() const {
   return sv_.capacity() * sizeof(SplitVertex) + approx_.capacity() * sizeof(Vec3) +
-         stamp_.capacity() * 5 + cls_.capacity() * 4 + nbr_.capacity() * 4;
+         stamp_.capacity() * 5 + cls_own_.capacity() * 4 + nbr_own_.capacity() * 4;
 }
 
 }  // namespace hulk::bspi

@@ -41,11 +41,19 @@ class FragmentStore {
   static constexpr std::uint32_t kEdgeBit = 0x80000000u;
   static constexpr std::uint32_t kNoNbr = 0xFFFFFFFFu;
 
-  explicit FragmentStore(BspTree::Impl& d) : D(d) {}
+  // `free_planes`: the splitting planes that are not triangle planes, in plane-id order (this
+  // store appends to it).
+  FragmentStore(const BspTree::Impl& d, std::vector<FreePlane>& free_planes) : D(d), free_(&free_planes) {}
   void prepare();  // plane classes, edge neighbours, memo arrays
+  // A store for building subtrees on another thread: it shares the plane classes (read-only),
+  // starts from this store's vertices and appends its own to `free_planes` (which starts as a
+  // copy of this store's). rewind() drops what a subtree added, so one fork serves many subtrees.
+  FragmentStore fork(std::vector<FreePlane>& free_planes) const;
+  void rewind();
+  std::size_t own_split_vertices() const { return sv_.size() - base_sv_; }
   void push_triangle(std::vector<std::uint32_t>& buf, std::uint32_t t) const;
   void offsets(const std::vector<std::uint32_t>& buf, std::vector<std::uint32_t>& out) const;
-  Vec3 centroid(const std::uint32_t* f) const;  // approximate (heuristics only)
+  Box3 fragment_box(const std::uint32_t* f) const;  // approximate (heuristics only)
   // Largest input vertex coordinate <= m and smallest > m along axis among the fragments.
   void coordinate_bracket(const std::vector<std::uint32_t>& buf, int axis, double m, double& lo,
                           double& hi) const;
@@ -66,14 +74,19 @@ class FragmentStore {
 
   std::size_t split_vertex_count() const { return sv_.size(); }
   std::size_t bytes() const;
-  std::size_t fallbacks = 0;
+  PredicateCount point_count, edge_count, three_count;
+  std::size_t splits = 0;         // fragments cut in two
   std::size_t prepare_bytes = 0;  // high-water mark of prepare()
+  std::uint32_t plane_classes() const { return nC_; }
 
  private:
-  BspTree::Impl& D;
+  const BspTree::Impl& D;
+  std::vector<FreePlane>* free_;
   std::uint32_t nT_ = 0, nP_ = 0, nC_ = 0;
-  std::vector<std::uint32_t> cls_;  // plane class per triangle
-  std::vector<std::uint32_t> nbr_;  // 3 per triangle: class of the neighbour across edge k
+  std::vector<std::uint32_t> cls_own_, nbr_own_;  // filled by prepare(); forks share them
+  const std::uint32_t* cls_ = nullptr;  // plane class per triangle
+  const std::uint32_t* nbr_ = nullptr;  // 3 per triangle: class of the neighbour across edge k
+  std::size_t base_sv_ = 0, base_free_ = 0;  // what a fork started from
   std::vector<SplitVertex> sv_;
   std::vector<Vec3> approx_;        // approximate position of split vertices (heuristics only)
   std::vector<std::uint32_t> stamp_;
@@ -91,7 +104,7 @@ class FragmentStore {
 
   PlaneD plane(std::uint32_t id) const {
     return id < nT_ ? plane_of_triangle(D.points, D.tris[id], D.shape[id])
-                    : plane_of_free(D.free_planes[id - nT_]);
+                    : plane_of_free((*free_)[id - nT_]);
   }
   std::uint32_t class_of(std::uint32_t id) const { return id < nT_ ? cls_[id] : nC_ + (id - nT_); }
   Vec3 pos(std::uint32_t v) const { return v < nP_ ? D.points[v] : approx_[v - nP_]; }

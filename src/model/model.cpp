@@ -93,22 +93,36 @@ void Model::finish(const ModelOptions& options) {
     }
     box_.add(s.bbox);
   }
-  // Parts are independent: build their trees in parallel, one part per worker.
+  // Parts are independent. A part with at least 1/threads of all triangles is built alone with
+  // every thread on its BSP subtrees; the others one per worker, biggest first. The trees do not
+  // depend on the thread count, so neither does the schedule's result.
+  std::size_t total = 0;
+  for (const SolidPart* p : parts) total += p->soup.size();
+  std::vector<std::size_t> order(parts.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return parts[a]->soup.size() > parts[b]->soup.size(); });
+  const unsigned threads = std::max(1u, options.threads);
   std::vector<std::exception_ptr> errors(parts.size());
-  auto build = [&](std::size_t i) {
+  auto build = [&](std::size_t i, unsigned bsp_threads) {
     try {
-      parts[i]->bsp = std::make_unique<BspTree>(BspTree::build(parts[i]->soup, options.bsp));
+      BspOptions bo = options.bsp;
+      bo.threads = bsp_threads;
+      parts[i]->bsp = std::make_unique<BspTree>(BspTree::build(parts[i]->soup, bo));
       if (options.build_surfaces) parts[i]->surface = std::make_unique<SurfaceIndex>(parts[i]->soup);
     } catch (...) {
       errors[i] = std::current_exception();
     }
   };
-  unsigned workers = std::max(1u, std::min<unsigned>(options.threads, parts.size()));
+  std::size_t first_small = 0;
+  while (first_small < order.size() && threads > 1 && parts[order[first_small]]->soup.size() * threads >= total)
+    build(order[first_small++], threads);
+  unsigned workers = std::max<unsigned>(1, std::min<std::size_t>(threads, order.size() - first_small));
   std::vector<std::thread> pool;
-  std::atomic<std::size_t> next{0};
+  std::atomic<std::size_t> next{first_small};
   for (unsigned w = 0; w < workers; ++w)
     pool.emplace_back([&] {
-      for (std::size_t i; (i = next++) < parts.size();) build(i);
+      for (std::size_t i; (i = next++) < order.size();) build(order[i], 1);
     });
   for (auto& t : pool) t.join();
   for (auto& e : errors)

@@ -1,6 +1,8 @@
 // Reading a model: each solid's files, the repair pre-pass (or validation), and the split into
 // parts when every file is a closed surface by itself.
+#include <algorithm>
 #include <atomic>
+#include <filesystem>
 #include <thread>
 
 #include "hulk/common/error.hpp"
@@ -87,11 +89,23 @@ Model Model::load(const ModelSpec& spec_in, const ModelOptions& options) {
   std::vector<std::exception_ptr> errors(spec.solids.size());
   unsigned workers = std::max(1u, std::min<unsigned>(options.threads, spec.solids.size()));
   unsigned inner = std::max(1u, options.threads / workers);
+  // Biggest first (by file size), so the longest solid does not start last.
+  std::vector<std::uintmax_t> bytes(spec.solids.size(), 0);
+  for (std::size_t i = 0; i < bytes.size(); ++i)
+    for (const auto& f : spec.solids[i].files) {
+      std::error_code ec;
+      auto b = std::filesystem::file_size(f, ec);
+      if (!ec) bytes[i] += b;
+    }
+  std::vector<std::size_t> order(spec.solids.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return bytes[a] > bytes[b]; });
   std::atomic<std::size_t> next{0};
   std::vector<std::thread> pool;
   for (unsigned w = 0; w < workers; ++w)
     pool.emplace_back([&] {
-      for (std::size_t i; (i = next++) < solids.size();) {
+      for (std::size_t k; (k = next++) < solids.size();) {
+        const std::size_t i = order[k];
         try {
           solids[i] = load_solid(spec.solids[i], options, inner);
         } catch (...) {

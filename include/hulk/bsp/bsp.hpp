@@ -25,6 +25,20 @@ struct BspOptions {
   unsigned seed = 1;
   std::size_t free_split_threshold = 24;  // hybrid: free splits while a node holds more fragments
   int candidates = 8;                     // hybrid: random splitter candidates scored per node
+  // Build threads: the top of the tree is split into subtrees built as independent tasks. The
+  // subtrees and their order depend on the input only, so the tree is the same for any count.
+  unsigned threads = 1;
+};
+
+// Calls of one build-time predicate and how many the floating-point filter left to exact
+// arithmetic.
+struct PredicateCount {
+  std::size_t calls = 0, fallbacks = 0;
+  PredicateCount& operator+=(const PredicateCount& o) {
+    calls += o.calls;
+    fallbacks += o.fallbacks;
+    return *this;
+  }
 };
 
 struct BspStats {
@@ -39,6 +53,10 @@ struct BspStats {
   std::size_t max_depth = 0;
   double mean_leaf_depth = 0;
   std::size_t exact_fallbacks = 0;  // build-time predicates the floating-point filter could not decide
+  PredicateCount point_predicates;        // input point vs plane (orient3d or axis compare)
+  PredicateCount edge_predicates;         // input edge x plane vs plane
+  PredicateCount three_plane_predicates;  // three planes' common point vs plane
+  std::size_t subtree_tasks = 0;          // subtrees built as independent tasks
   double build_seconds = 0;
   std::size_t memory_bytes = 0;     // retained by the tree (20-byte nodes + the points they use)
   std::size_t peak_transient_bytes = 0;  // build high-water mark beyond the input soup
