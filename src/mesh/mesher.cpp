@@ -9,6 +9,7 @@
 
 #include "hulk/common/error.hpp"
 #include "hulk/common/parallel.hpp"
+#include "interface_distance.hpp"
 
 namespace hulk {
 namespace {
@@ -64,8 +65,7 @@ std::vector<std::int32_t> classify_adapted(const Forest& old, const std::vector<
 
 void fill_report(CycleReport& r, const Forest& f, const std::vector<std::int32_t>& mat,
                  const std::vector<std::uint8_t>& interface_cell, const Model& model,
-                 const std::map<int, double>& exact, double box_volume, bool box_holds_solids,
-                 unsigned threads) {
+                 const std::map<int, double>& exact, double box_volume, bool box_holds_solids) {
   r.cells = f.size();
   r.cells_per_level = f.count_per_level();
   while (r.cells_per_level.size() > 1 && r.cells_per_level.back() == 0) r.cells_per_level.pop_back();
@@ -104,23 +104,8 @@ void fill_report(CycleReport& r, const Forest& f, const std::vector<std::int32_t
     fig.deviation_percent = std::isfinite(fig.exact_volume) && fig.exact_volume != 0
                                 ? 100.0 * (fig.volume - fig.exact_volume) / fig.exact_volume
                                 : std::nan("");
-  // Real distances only for interface cells, in Morton order.
-  std::vector<std::uint32_t> ids;
-  for (std::size_t n = 0; n < f.size(); ++n)
-    if (interface_cell[n]) ids.push_back(static_cast<std::uint32_t>(n));
-  std::vector<double> dist(ids.size());
-  parallel_for(ids.size(), threads, [&](std::size_t b, std::size_t e) {
-    std::vector<std::optional<Vec3>> hints;  // Morton order keeps consecutive queries close
-    for (std::size_t i = b; i < e; ++i) dist[i] = model.surface_distance(mat[ids[i]], f.centre(ids[i]), hints);
-  }, 256);
-  r.interface_cells = ids.size();
-  double sum = 0, mx = 0;
-  for (double d : dist) {
-    sum += d;
-    mx = std::max(mx, d);
-  }
-  r.mean_interface_distance = ids.empty() ? 0 : sum / ids.size();
-  r.max_interface_distance = mx;
+  r.interface_cells = 0;
+  for (std::uint8_t i : interface_cell) r.interface_cells += i;
 }
 
 }  // namespace
@@ -186,6 +171,8 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
   double classify_time = since(t0);
   res.stop_reason = "cycles";
 
+  mesh_detail::InterfaceDistances distances;
+  std::vector<Provenance> from;  // of the current forest's leaves from the previous cycle's
   for (int cycle = 0;; ++cycle) {
     auto tc = Clock::now();
     CycleReport rep;
@@ -199,7 +186,13 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
     rep.times.flag = since(tf);
 
     auto tr = Clock::now();
-    fill_report(rep, forest, mat, differs, model, exact, box.volume(), box_holds_solids, threads);
+    fill_report(rep, forest, mat, differs, model, exact, box.volume(), box_holds_solids);
+    const mesh_detail::DistanceFigures dist =
+        distances.update(forest, mat, differs, cycle == 0 ? nullptr : &from, model, threads);
+    rep.mean_interface_distance = dist.mean;
+    rep.max_interface_distance = dist.max;
+    rep.distances_searched = dist.searched;
+    rep.distances_kept = dist.kept;
     rep.times.report = since(tr);
 
     bool last = cycle == opt.cycles;
@@ -244,7 +237,6 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
     }
 
     auto ta = Clock::now();
-    std::vector<Provenance> from;
     Forest next = forest.adapt(flags, aopt, &from);
     rep.times.refine = since(ta);
     bool unchanged = next.leaves() == forest.leaves();

@@ -79,6 +79,8 @@ nlohmann::json report_json(const MeshResult& res) {
     c["interface_cells"] = r.interface_cells;
     c["mean_interface_distance"] = r.mean_interface_distance;
     c["max_interface_distance"] = r.max_interface_distance;
+    c["distances_searched"] = r.distances_searched;
+    c["distances_kept"] = r.distances_kept;
     c["queries"] = r.queries;
     c["inherited"] = r.inherited;
     c["flagged_refine"] = r.flagged_refine;

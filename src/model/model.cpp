@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <thread>
 
 #include "hulk/common/error.hpp"
@@ -90,6 +91,7 @@ void Model::finish(const ModelOptions& options) {
       p.bbox = p.soup.bbox();
       s.bbox.add(p.bbox);
       parts.push_back(&p);
+      flat_parts_.emplace_back(&p, s.material);
     }
     box_.add(s.bbox);
   }
@@ -193,6 +195,33 @@ double Model::surface_distance(int material, Vec3 p, std::vector<std::optional<V
     }
   }
   return std::sqrt(best2);
+}
+
+Model::NearestSurfacePoint Model::nearest_surface_point(int material, Vec3 p, std::vector<std::optional<Vec3>>& hints,
+                                                        std::uint32_t seed_part, const Vec3* seed) const {
+  const auto& parts = flat_parts_;
+  if (hints.size() != parts.size()) hints.assign(parts.size(), std::nullopt);
+  NearestSurfacePoint best;
+  double best2 = std::numeric_limits<double>::infinity();
+  auto search = [&](std::size_t h, const Vec3* start) {
+    const auto [part, part_material] = parts[h];
+    if (!(material == background_ || part_material == material) || box_distance2(part->bbox, p) >= best2)
+      return;  // not its formation, or cannot be nearer
+    const SurfaceIndex& surface = *part->surface;
+    Vec3 c = start ? surface.closest_point(p, *start) : hints[h] ? surface.closest_point(p, *hints[h]) : surface.closest_point(p);
+    hints[h] = c;
+    Vec3 d = c - p;
+    if (dot(d, d) < best2) {
+      best2 = dot(d, d);
+      best.point = c;
+      best.part = static_cast<std::uint32_t>(h);
+    }
+  };
+  if (seed && seed_part < parts.size()) search(seed_part, seed);
+  for (std::size_t h = 0; h < parts.size(); ++h)
+    if (!(seed && h == seed_part)) search(h, nullptr);
+  best.distance = std::sqrt(best2);
+  return best;
 }
 
 Model model_of(const GeneratedModel& g, const ModelOptions& options) {

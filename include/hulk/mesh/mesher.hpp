@@ -55,6 +55,9 @@ struct CycleReport {
   std::size_t interface_cells = 0;
   double mean_interface_distance = 0;  // centres of interface cells to the nearest surface
   double max_interface_distance = 0;
+  // Of the interface cells: searched for their nearest surface point this cycle, or unchanged
+  // since the previous cycle (same cell, same material) and so keeping their distance.
+  std::size_t distances_searched = 0, distances_kept = 0;
   std::size_t queries = 0;    // BSP classifications this cycle
   std::size_t inherited = 0;  // leaves that took their material without a query
   std::size_t flagged_refine = 0, flagged_coarsen = 0, eps_stopped = 0;

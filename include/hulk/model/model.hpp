@@ -86,6 +86,17 @@ class Model {
   // The same for a sequence of nearby queries: `hints` (one per part, in solid/part order,
   // empty on the first call) carries the previous closest points between calls.
   double surface_distance(int material, Vec3 p, std::vector<std::optional<Vec3>>& hints) const;
+  // The nearest point itself, and its part (index in solid/part order). `seed`, a point on part
+  // seed_part near the answer (e.g. the previous cycle's answer for the parent cell), is searched
+  // first: its distance bounds the search of that part and prunes the other parts. The seed and
+  // hints only speed the search up; the answer is the nearest point either way (up to rounding).
+  struct NearestSurfacePoint {
+    double distance = 0;
+    Vec3 point;
+    std::uint32_t part = 0;
+  };
+  NearestSurfacePoint nearest_surface_point(int material, Vec3 p, std::vector<std::optional<Vec3>>& hints,
+                                            std::uint32_t seed_part, const Vec3* seed) const;
 
   const std::vector<Solid>& solids() const { return solids_; }
   const Box3& box() const { return box_; }
@@ -102,6 +113,7 @@ class Model {
   Box3 box_;
   int background_ = 0;
   std::map<int, std::string> names_;
+  std::vector<std::pair<const SolidPart*, int>> flat_parts_;  // every part in solid order, with its material
 };
 
 struct GeneratedModel;

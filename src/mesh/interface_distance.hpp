@@ -1,0 +1,41 @@
+// The report's distance figures: mean and max distance from interface-cell centres to the
+// surface of their own formation (to every solid for background cells), kept cheap across
+// cycles. A leaf that is the same cell with the same material as in the previous cycle keeps its
+// distance (same centre, same surface: the same number); every other interface cell is searched,
+// starting from the previous cycle's nearest point of the cell it came from (its parent, or the
+// first of the merged children), which bounds the search tightly. The hints change the cost only,
+// not the answer: the search always returns the nearest point (up to rounding).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "hulk/forest/forest.hpp"
+#include "hulk/model/model.hpp"
+
+namespace hulk::mesh_detail {
+
+struct DistanceFigures {
+  double mean = 0, max = 0;
+  std::size_t searched = 0;  // interface cells whose nearest point was searched this cycle
+  std::size_t kept = 0;      // unchanged interface cells that kept the previous cycle's distance
+};
+
+class InterfaceDistances {
+ public:
+  // `from`: provenance of f's leaves from the previous cycle's forest (nullptr on the first).
+  DistanceFigures update(const Forest& f, const std::vector<std::int32_t>& mat,
+                         const std::vector<std::uint8_t>& interface_cell, const std::vector<Provenance>* from,
+                         const Model& model, unsigned threads);
+
+ private:
+  static constexpr std::uint32_t kNoPart = 0xFFFFFFFFu;
+  struct Nearest {
+    double distance = 0;
+    Vec3 point;
+    std::uint32_t part = kNoPart;  // kNoPart: not computed (not an interface cell)
+    std::int32_t material = 0;
+  };
+  std::vector<Nearest> prev_;  // per leaf of the previous cycle's forest
+};
+
+}  // namespace hulk::mesh_detail
