@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <limits>
 
 #include "hulk/common/error.hpp"
 #include "hulk/common/parallel.hpp"
@@ -105,12 +106,29 @@ void Model::finish(const ModelOptions& options) {
     for (auto& p : s.parts) {
       s.bbox.add(p.bbox());
       parts.push_back(&p);
+      flat_parts_.emplace_back(&p, s.material);
     }
     box_.add(s.bbox);
   }
-  // Parts are independent: build their trees in parallel, one part per worker.
-  parallel_tasks(parts.size(), options.threads,
-                 [&](std::size_t i) { parts[i]->build(options.bsp, options.build_surfaces); });
+  // Parts are independent. A part with at least 1/threads of all triangles is built alone with
+  // every thread on its BSP subtrees; the others one per worker, biggest first. The trees do not
+  // depend on the thread count, so neither does the schedule's result.
+  std::size_t total = 0;
+  for (const SolidPart* p : parts) total += p->soup().size();
+  std::vector<std::size_t> order(parts.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return parts[a]->soup().size() > parts[b]->soup().size(); });
+  const unsigned threads = std::max(1u, options.threads);
+  auto build = [&](std::size_t i, unsigned bsp_threads) {
+    BspOptions bo = options.bsp;
+    bo.threads = bsp_threads;
+    parts[i]->build(bo, options.build_surfaces);
+  };
+  std::size_t first_small = 0;
+  while (first_small < order.size() && threads > 1 && parts[order[first_small]]->soup().size() * threads >= total)
+    build(order[first_small++], threads);
+  parallel_tasks(order.size() - first_small, threads, [&](std::size_t k) { build(order[first_small + k], 1); });
 }
 
 Classification Model::classify(Vec3 p) const {
@@ -210,6 +228,33 @@ double Model::surface_distance(int material, Vec3 p, std::vector<std::optional<V
     }
   }
   return std::sqrt(best2);
+}
+
+Model::NearestSurfacePoint Model::nearest_surface_point(int material, Vec3 p, std::vector<std::optional<Vec3>>& hints,
+                                                        std::uint32_t seed_part, const Vec3* seed) const {
+  const auto& parts = flat_parts_;
+  if (hints.size() != parts.size()) hints.assign(parts.size(), std::nullopt);
+  NearestSurfacePoint best;
+  double best2 = std::numeric_limits<double>::infinity();
+  auto search = [&](std::size_t h, const Vec3* start) {
+    const auto [part, part_material] = parts[h];
+    if (!(material == background_ || part_material == material) || box_distance2(part->bbox(), p) >= best2)
+      return;  // not its formation, or cannot be nearer
+    const SurfaceIndex& surface = part->surface();
+    Vec3 c = start ? surface.closest_point(p, *start) : hints[h] ? surface.closest_point(p, *hints[h]) : surface.closest_point(p);
+    hints[h] = c;
+    Vec3 d = c - p;
+    if (dot(d, d) < best2) {
+      best2 = dot(d, d);
+      best.point = c;
+      best.part = static_cast<std::uint32_t>(h);
+    }
+  };
+  if (seed && seed_part < parts.size()) search(seed_part, seed);
+  for (std::size_t h = 0; h < parts.size(); ++h)
+    if (!(seed && h == seed_part)) search(h, nullptr);
+  best.distance = std::sqrt(best2);
+  return best;
 }
 
 std::map<int, double> Model::material_volumes() const {

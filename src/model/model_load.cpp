@@ -1,5 +1,7 @@
 // Reading a model: each solid's files, the repair pre-pass (or validation), and the split into
 // parts when every file is a closed surface by itself.
+#include <algorithm>
+#include <filesystem>
 
 #include "hulk/common/error.hpp"
 #include "hulk/stl/stl.hpp"
@@ -86,7 +88,29 @@ Model Model::load(const ModelSpec& spec_in, const ModelOptions& options) {
   std::vector<Solid> solids(spec.solids.size());
   unsigned workers = std::max(1u, std::min<unsigned>(options.threads, spec.solids.size()));
   unsigned inner = std::max(1u, options.threads / workers);
-  parallel_tasks(solids.size(), workers, [&](std::size_t i) { solids[i] = load_solid(spec.solids[i], options, inner); });
+  // Biggest first (by file size), so the longest solid does not start last.
+  std::vector<std::uintmax_t> bytes(spec.solids.size(), 0);
+  for (std::size_t i = 0; i < bytes.size(); ++i)
+    for (const auto& f : spec.solids[i].files) {
+      std::error_code ec;
+      auto b = std::filesystem::file_size(f, ec);
+      if (!ec) bytes[i] += b;
+    }
+  std::vector<std::size_t> order(spec.solids.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return bytes[a] > bytes[b]; });
+  // parallel_tasks rethrows the lowest task index's error: map back to the first solid in user order.
+  std::vector<std::exception_ptr> errors(solids.size());
+  parallel_tasks(order.size(), workers, [&](std::size_t k) {
+    const std::size_t i = order[k];
+    try {
+      solids[i] = load_solid(spec.solids[i], options, inner);
+    } catch (...) {
+      errors[i] = std::current_exception();
+    }
+  });
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
   m.solids_ = std::move(solids);
   m.finish(options);
   if (spec.box) m.box_ = *spec.box;
