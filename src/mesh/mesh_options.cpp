@@ -52,7 +52,7 @@ void apply_mesh_options(const nlohmann::json& o, MeshOptions& opt, const std::st
   // Unknown keys are refused: a typo would otherwise silently mesh with the default.
   static const char* const known[] = {"cycles",    "cells",     "grid",    "initial_refinement", "max_cells",
                                       "eps_factor", "max_level", "balance", "strategy",           "drop_background",
-                                      "tolerance", "misassigned"};
+                                      "tolerance", "misassigned", "conforming"};
   for (const auto& [key, value] : o.items())
     if (std::find(std::begin(known), std::end(known), key) == std::end(known)) {
       std::string list;
@@ -77,6 +77,10 @@ void apply_mesh_options(const nlohmann::json& o, MeshOptions& opt, const std::st
     if (given("tolerance")) opt.targets.tolerance_percent = json_real(o["tolerance"], 0, 1e6, where + " \"tolerance\"");
     if (given("misassigned"))
       opt.targets.misassigned_percent = json_real(o["misassigned"], 0, 1e6, where + " \"misassigned\"");
+    if (given("conforming")) {
+      if (!o["conforming"].is_boolean()) throw InputError(where + " \"conforming\" must be true or false");
+      opt.conforming = o["conforming"].get<bool>();
+    }
     if (given("drop_background")) {
       if (!o["drop_background"].is_boolean()) throw InputError(where + " \"drop_background\" must be true or false");
       opt.drop_background = o["drop_background"].get<bool>();

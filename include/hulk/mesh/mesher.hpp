@@ -43,6 +43,7 @@ struct MeshOptions {
   int samples_per_axis = 4;                  // misassigned-volume estimate: s^3 points per cut leaf
   unsigned threads = 1;                      // 0: all hardware threads
   bool drop_background = false;              // make_hexmesh: leave background cells out
+  bool conforming = false;                   // write the conforming hex-dominant mesh (hexmesh/conforming)
   std::size_t max_memory = 0;                // bytes the run may reach (predicted); 0: no limit
 };
 
