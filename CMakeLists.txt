@@ -24,6 +24,9 @@ find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(TBB QUIET)
+# Cairo draws the pictures (render, plot): PNG and SVG with text.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 # Exodus II (Debian libexodusii-dev, API 6.02): no CMake config or pkg-config file, so by hand.
 find_path(EXODUS_INCLUDE_DIR exodusII.h)
 find_library(EXODUS_LIBRARY NAMES exodus exoIIv2c)
@@ -46,6 +49,9 @@ macro(hulk_filter var)
   endif()
 endmacro()
 hulk_filter(HULK_SOURCES)
+set(HULK_RENDER_SOURCES ${HULK_SOURCES})
+list(FILTER HULK_RENDER_SOURCES INCLUDE REGEX "/src/render/")
+set_source_files_properties(${HULK_RENDER_SOURCES} PROPERTIES INCLUDE_DIRECTORIES "${CAIRO_INCLUDE_DIRS}")
 # Kernel translation units: every sidedness and proximity decision of the mesher is made in
 # these. `hulk` compiles them with the exact kernel; `hulk_fast` compiles them again with
 # HULK_INEXACT (plain double predicates, rounded split vertices). All other sources are compiled
@@ -60,6 +66,8 @@ option(HULK_BUILD_FAST "also build hulk-fast: the same CLI with the inexact floa
 function(hulk_library_setup target)
   target_include_directories(${target} PUBLIC ${CMAKE_SOURCE_DIR}/include)
   target_link_libraries(${target} PUBLIC CGAL::CGAL Threads::Threads ZLIB::ZLIB nlohmann_json::nlohmann_json)
+  # Only the render sources see Cairo's headers: the other objects keep their flags (and ccache hits).
+  target_link_libraries(${target} PRIVATE ${CAIRO_LINK_LIBRARIES})
   # src/ for module-private headers shared across modules (src/common/).
   target_include_directories(${target} PRIVATE ${EXODUS_INCLUDE_DIR} ${CMAKE_SOURCE_DIR}/src)
   target_compile_options(${target} PRIVATE -Wall -Wextra)

@@ -16,7 +16,12 @@
 #include "hulk/model/model.hpp"
 #include "hulk/common/parallel.hpp"
 #include "hulk/mesh/report.hpp"
+#include "hulk/common/format.hpp"
+#include "hulk/common/progress.hpp"
+#include "hulk/io/read_mesh.hpp"
 #include "model_options.hpp"
+#include "plot_options.hpp"
+#include "render_options.hpp"
 
 namespace {
 
@@ -29,6 +34,9 @@ struct MeshArgs {
   hulk::MeshOptions mesh;
   bool drop_background = false, quiet = false, zlib = false, no_material_sidesets = false;
   std::string format, grdecl_keyword = "SATNUM", command_line, vtk_legacy = "4.2";
+  std::string render_path, plot_path;  // pictures of the result (render, plot)
+  hulk::cli::RenderArgs render;
+  hulk::cli::PlotArgs plot;
 };
 
 std::array<int, 3> parse_grid(const std::string& g) {
@@ -76,14 +84,18 @@ hulk::io::MeshKind mesh_kind(const MeshArgs& a) {
 // Writes every output even when one fails. Returns null, or one error (of the first failure's
 // kind) naming each failed output and the ones written, for the caller to throw at the end.
 std::exception_ptr write_outputs(const std::vector<std::string>& outputs, const hulk::HexMesh& mesh,
-                                 const hulk::io::WriteOptions& wo, std::vector<std::string>& written) {
+                                 const hulk::io::WriteOptions& wo, std::vector<std::string>& written,
+                                 hulk::Progress& progress) {
   std::vector<std::string> failed;
   std::exception_ptr first;
   for (const auto& o : outputs) {
     try {
+      progress.begin("writing " + o, 0);
       hulk::io::write_mesh(o, mesh, wo);
+      progress.end(hulk::grouped(mesh.num_cells()) + " cells");
       written.push_back(o);
     } catch (const std::exception& e) {
+      progress.end("FAILED");
       if (!first) first = std::current_exception();
       failed.push_back(o + " (" + hulk::io::format_name(hulk::io::resolve_format(o, wo)) + "): " + e.what());
     }
@@ -134,23 +146,44 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   a.mesh.strategy = a.strategy == "uniform" ? hulk::Strategy::Uniform : hulk::Strategy::Paper;
   // Every output is checked before the solids are read, so a bad -o costs no meshing time.
   hulk::io::check_outputs(a.outputs, wo, mesh_kind(a));
-  for (const std::string* p : {&a.report_path, &a.digest_path})
+  for (const std::string* p : {&a.report_path, &a.digest_path, &a.render_path, &a.plot_path})
     if (!p->empty()) hulk::io::check_output_file(*p);
   a.mesh.threads = hulk::resolve_threads(a.mesh.threads);
+  if (!a.render_path.empty()) a.render.image(a.render_path);  // reject a bad size or format before meshing
+  if (!a.render_path.empty() && !a.render.slice.empty()) hulk::render::parse_slice(a.render.slice);
+  if (!a.plot_path.empty()) hulk::render::resolve_format(a.plot_path, a.plot.format);
 
+  hulk::Progress progress(hulk::progress_mode(a.quiet), std::cerr);
   using Clock = std::chrono::steady_clock;
   auto seconds = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
   auto t_load = Clock::now();
-  hulk::Model model = hulk::Model::load(spec, a.model.model_options(a.mesh.threads, true));
+  hulk::ModelOptions model_options = a.model.model_options(a.mesh.threads, true);
+  model_options.progress = progress.hook();
+  progress.begin("read+repair+build", spec.solids.size());
+  hulk::Model model = hulk::Model::load(spec, model_options);
   double load_s = seconds(t_load);
+  std::size_t triangles = 0, bsp_nodes = 0, parts = 0;
+  for (const auto& s : model.solids())
+    for (const auto& p : s.parts) {
+      triangles += p.soup.size();
+      bsp_nodes += p.bsp->stats().nodes;
+      ++parts;
+    }
+  progress.end(std::to_string(model.solids().size()) + " solid(s), " + std::to_string(parts) + " part(s), " +
+               hulk::grouped(triangles) + " triangles, " + hulk::grouped(bsp_nodes) +
+               " BSP nodes");
   if (!a.quiet) a.model.print_repairs(model);
   if (spec.box) a.mesh.box = *spec.box;
 
-  auto progress = [&](const hulk::CycleReport& r) {
-    if (!a.quiet) std::cerr << hulk::progress_line(r) << std::endl;
+  const std::size_t cycles_planned = static_cast<std::size_t>(a.mesh.cycles) + 1;
+  auto on_cycle = [&](const hulk::CycleReport& r) {
+    progress.line(hulk::progress_line(r));
+    progress.hook()("cycle " + std::to_string(r.cycle) + " done", static_cast<std::size_t>(r.cycle) + 1, cycles_planned);
   };
   auto t_mesh = Clock::now();
-  hulk::MeshResult result = hulk::run_mesher(model, a.mesh, progress);
+  progress.begin("cycles", cycles_planned);
+  hulk::MeshResult result = hulk::run_mesher(model, a.mesh, on_cycle);
+  progress.end(std::to_string(result.cycles.size()) + " cycle(s), stopped by " + result.stop_reason);
   double mesh_s = seconds(t_mesh);
   auto t_write = Clock::now();
 
@@ -164,16 +197,15 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   hulk::HexMesh mesh(std::move(result.forest), result.material, keep, std::move(names));
   wo.threads = static_cast<int>(a.mesh.threads);
   std::vector<std::string> written;
-  const std::exception_ptr write_error = write_outputs(a.outputs, mesh, wo, written);
+  const std::exception_ptr write_error = write_outputs(a.outputs, mesh, wo, written, progress);
   double write_s = seconds(t_write);
-  std::size_t triangles = 0, bsp_nodes = 0;
-  for (const auto& s : model.solids())
-    for (const auto& p : s.parts) {
-      triangles += p.soup.size();
-      bsp_nodes += p.bsp->stats().nodes;
-    }
   if (!a.digest_path.empty()) write_json(a.digest_path, hulk::mesh_digest(mesh));
-  if (!a.report_path.empty()) {
+  if (!a.render_path.empty()) {
+    progress.begin("rendering " + a.render_path, 0);
+    const auto d = a.render.render(hulk::io::read_mesh_view(mesh, a.outputs.front()), a.render_path);
+    progress.end(hulk::grouped(d.cells_cut) + " cells cut");
+  }
+  if (!a.report_path.empty() || !a.plot_path.empty()) {
     nlohmann::json j = hulk::report_json(result);
     j["outputs"] = a.outputs;
     j["written_cells"] = mesh.num_cells();
@@ -196,7 +228,12 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
       }
       j["solids"].push_back(js);
     }
-    write_json(a.report_path, j);
+    if (!a.report_path.empty()) write_json(a.report_path, j);
+    if (!a.plot_path.empty()) {
+      progress.begin("plotting " + a.plot_path, 0);
+      const auto set = a.plot.render(j, a.plot_path);
+      progress.end(std::to_string(set.panels.size()) + " plot(s) in " + std::to_string(set.files.size()) + " file(s)");
+    }
   }
   if (!a.quiet) {
     std::cout << hulk::format_report(result);
@@ -245,6 +282,11 @@ hulk::cli::Registrar reg("mesh", 10, [](CLI::App& app) {
   app.add_option("--threads", a->mesh.threads, "worker threads (default: all cores)");
   app.add_flag("--drop-background", a->drop_background, "leave cells of the background material out");
   app.add_flag("--zlib", a->zlib, "zlib-compress VTU data arrays");
+  app.add_option("--render", a->render_path, "also draw a cross-section of the mesh (.png or .svg, as `render`)");
+  a->render.add_slice_options(app);
+  a->render.add_image_options(app, "render-");
+  app.add_option("--plot", a->plot_path, "also plot the run's quality figures (.png or .svg, as `plot`)");
+  a->plot.add_to(app, "plot-");
   app.add_flag("-q,--quiet", a->quiet, "no progress lines and no final table");
   return [a, &app]() {
     a->command_line = hulk::cli::command_line();

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "suggest.hpp"
 #include "hulk/bsp/bsp.hpp"
 #include "hulk/common/error.hpp"
 
@@ -34,7 +35,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    const int rc = app.exit(e);
+    if (rc != 0)
+      for (const auto& s : suggestions(app, argc, argv)) std::cerr << "hulk-robust: " << s << "\n";
+    return rc == 0 ? 0 : 2;
   }
   try {
     for (auto& [sub, run] : runners)

@@ -9,6 +9,7 @@ packages=(
   libexodusii-dev libnetcdf-dev netcdf-bin gmsh
   # examples/dealii (hulk_dealii_laplace) and tests/e2e_dealii.py
   libdeal.ii-dev
+  libcairo2-dev python3-pil
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -11,6 +11,7 @@
 #include <fstream>
 
 #include "hulk/common/error.hpp"
+#include "hulk/hexmesh/hexmesh.hpp"
 #include "read_mesh_common.hpp"
 
 namespace hulk::io {
@@ -259,6 +260,19 @@ void assemble(CellLists& L, const ReadMeshOptions& opts, ReadMesh& out) {
 }
 
 }  // namespace detail
+
+ReadMesh read_mesh_view(const HexMesh& mesh, const std::string& path) {
+  ReadMesh out;
+  out.path = path;
+  out.format = "memory";
+  out.points = mesh.nodes();
+  out.hex.assign(mesh.connectivity().begin(), mesh.connectivity().end());
+  out.material = mesh.material();
+  out.material_array = "MaterialIDs";
+  out.cell_arrays = {"MaterialIDs", "level"};
+  for (const Material& m : mesh.materials()) out.material_names.emplace(m.id, m.name);
+  return out;
+}
 
 ReadMesh read_mesh(const std::string& path, const ReadMeshOptions& opts) {
   std::string ext;

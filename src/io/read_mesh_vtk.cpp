@@ -16,6 +16,21 @@ using namespace detail;
 
 namespace {
 
+// Legacy VTK array names cannot hold spaces: the writer encodes other characters as %XX.
+std::string decode_name(const std::string& s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '%' && i + 2 < s.size() && std::isxdigit(static_cast<unsigned char>(s[i + 1])) &&
+        std::isxdigit(static_cast<unsigned char>(s[i + 2]))) {
+      out += static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16));
+      i += 2;
+    } else {
+      out += s[i];
+    }
+  }
+  return out;
+}
+
 struct ArrayAt {
   VType type;
   std::size_t count = 0;  // values
@@ -140,6 +155,7 @@ ReadMesh read_vtk_legacy(const std::string& path, const ReadMeshOptions& opts) {
 
   CellLists L;
   std::map<std::string, ArrayAt> cell_arrays;
+  std::map<int, std::string> material_names;
   enum { None, Cell, Point } mode = None;
   std::size_t count = 0;  // tuples of the current attribute section
   std::size_t ncells = 0;
@@ -239,7 +255,13 @@ ReadMesh read_vtk_legacy(const std::string& path, const ReadMeshOptions& opts) {
           cell_arrays[d[0]] = f.here(ty, tuples);
           L.cell_arrays.push_back(d[0]);
         }
-        f.values(ty, comps * tuples, nullptr, nullptr);
+        if (mode == None && comps == 1 && tuples == 1 && !vtype_is_float(ty)) {
+          std::vector<std::int64_t> id;  // a material name array of this project's writer
+          f.values(ty, 1, nullptr, &id);
+          material_names.emplace(static_cast<int>(id[0]), decode_name(d[0]));
+        } else {
+          f.values(ty, comps * tuples, nullptr, nullptr);
+        }
         if (f.next_line_starts("METADATA")) {
           f.line();
           while (!f.raw_line().empty()) {
@@ -263,6 +285,7 @@ ReadMesh read_vtk_legacy(const std::string& path, const ReadMeshOptions& opts) {
   out.path = path;
   out.format = "vtk";
   assemble(L, opts, out);
+  out.material_names = std::move(material_names);
   return out;
 }
 

@@ -45,6 +45,7 @@ class VtuFile {
   VtuFile(std::string path) : path_(std::move(path)), buf_(load_file(path_)) { scan(); }
 
   std::vector<PieceRef> pieces;
+  std::vector<Element> field_arrays;  // <FieldData> arrays, in file order
 
   // Bytes of an array (after decompression), checked against `expected` values of `t`.
   std::string bytes(const Element& e, VType t, std::size_t expected_values) const {
@@ -303,7 +304,8 @@ void VtuFile::scan() {
         i = end;
       }
       const std::string section = stack.empty() ? "" : stack.back();
-      if (!pieces.empty() && section != "FieldData") pieces.back().arrays.push_back({e, section});
+      if (section == "FieldData") field_arrays.push_back(e);
+      else if (!pieces.empty()) pieces.back().arrays.push_back({e, section});
       if (e.get("format") == "appended") {
         try {
           offsets_.push_back(std::stoull(e.get("offset")));
@@ -357,6 +359,45 @@ void values(const VtuFile& f, const Element& e, std::size_t expected, std::vecto
     convert(b.data(), b.size() / vtype_size(t), t, f.swap(), out);
   else
     convert(b.data(), b.size() / vtype_size(t), t, f.swap(), out, name);
+}
+
+// XML attribute text with the five predefined entities replaced (names are written escaped).
+std::string xml_unescape(const std::string& s) {
+  static const std::pair<const char*, char> entities[] = {
+      {"&amp;", '&'}, {"&lt;", '<'}, {"&gt;", '>'}, {"&quot;", '"'}, {"&apos;", '\''}};
+  std::string out;
+  for (std::size_t i = 0; i < s.size();) {
+    bool replaced = false;
+    if (s[i] == '&')
+      for (const auto& [ent, c] : entities)
+        if (s.compare(i, std::strlen(ent), ent) == 0) {
+          out += c;
+          i += std::strlen(ent);
+          replaced = true;
+          break;
+        }
+    if (!replaced) out += s[i++];
+  }
+  return out;
+}
+
+// Field data arrays holding a single integer: material id -> name.
+std::map<int, std::string> material_names(const VtuFile& f) {
+  std::map<int, std::string> names;
+  for (const Element& e : f.field_arrays) {
+    VType t;
+    if (!vtype_from_vtu(e.get("type"), t) || vtype_is_float(t) || e.get("NumberOfTuples", "1") != "1" ||
+        components(e) != 1)
+      continue;
+    std::vector<std::int64_t> v;
+    try {
+      values(f, e, 1, v);
+    } catch (const InputError&) {
+      continue;  // not a material name array: field data of another kind
+    }
+    if (v.size() == 1) names.emplace(static_cast<int>(v[0]), xml_unescape(e.get("Name")));
+  }
+  return names;
 }
 
 }  // namespace
@@ -429,6 +470,7 @@ ReadMesh read_vtu(const std::string& path, const ReadMeshOptions& opts) {
   out.path = path;
   out.format = "vtu";
   assemble(L, opts, out);
+  out.material_names = material_names(f);
   return out;
 }
 

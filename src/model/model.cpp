@@ -95,6 +95,8 @@ void Model::finish(const ModelOptions& options) {
   }
   // Parts are independent: build their trees in parallel, one part per worker.
   std::vector<std::exception_ptr> errors(parts.size());
+  std::atomic<std::size_t> built{0};
+  if (options.progress) options.progress("building trees of parts", 0, parts.size());
   auto build = [&](std::size_t i) {
     try {
       parts[i]->bsp = std::make_unique<BspTree>(BspTree::build(parts[i]->soup, options.bsp));
@@ -102,6 +104,7 @@ void Model::finish(const ModelOptions& options) {
     } catch (...) {
       errors[i] = std::current_exception();
     }
+    if (options.progress) options.progress("building trees of parts", ++built, parts.size());
   };
   unsigned workers = std::max(1u, std::min<unsigned>(options.threads, parts.size()));
   std::vector<std::thread> pool;

@@ -87,7 +87,8 @@ Model Model::load(const ModelSpec& spec_in, const ModelOptions& options) {
   std::vector<std::exception_ptr> errors(spec.solids.size());
   unsigned workers = std::max(1u, std::min<unsigned>(options.threads, spec.solids.size()));
   unsigned inner = std::max(1u, options.threads / workers);
-  std::atomic<std::size_t> next{0};
+  std::atomic<std::size_t> next{0}, loaded{0};
+  if (options.progress) options.progress("reading and repairing solids", 0, solids.size());
   std::vector<std::thread> pool;
   for (unsigned w = 0; w < workers; ++w)
     pool.emplace_back([&] {
@@ -97,6 +98,7 @@ Model Model::load(const ModelSpec& spec_in, const ModelOptions& options) {
         } catch (...) {
           errors[i] = std::current_exception();
         }
+        if (options.progress) options.progress("reading and repairing solids", ++loaded, solids.size());
       }
     });
   for (auto& t : pool) t.join();

@@ -13,6 +13,10 @@
 
 #include "hulk/common/geometry.hpp"
 
+namespace hulk {
+class HexMesh;
+}
+
 namespace hulk::io {
 
 struct ReadMeshOptions {
@@ -38,6 +42,9 @@ struct ReadMesh {
   std::vector<std::string> cell_arrays;  // names of all cell arrays in the file
   bool float32_points = false;         // points were stored in single precision
   std::map<int, std::size_t> skipped;  // VTK cell type -> count of non-hex cells ignored
+  // Material id -> name, from field data holding one integer per array, named after the
+  // material (as this project's VTU/VTK writers store them); other field data is ignored.
+  std::map<int, std::string> material_names;
   std::size_t num_cells() const { return material.size(); }
 };
 
@@ -45,5 +52,8 @@ struct ReadMesh {
 ReadMesh read_mesh(const std::string& path, const ReadMeshOptions& opts = {});
 ReadMesh read_vtu(const std::string& path, const ReadMeshOptions& opts = {});
 ReadMesh read_vtk_legacy(const std::string& path, const ReadMeshOptions& opts = {});
+
+// The same view of a mesh in memory (what a VTU of it would read back as), named `path`.
+ReadMesh read_mesh_view(const HexMesh& mesh, const std::string& path);
 
 }  // namespace hulk::io

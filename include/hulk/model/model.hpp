@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "hulk/bsp/bsp.hpp"
+#include "hulk/common/progress_hook.hpp"
 #include "hulk/distance/distance.hpp"
 #include "hulk/common/geometry.hpp"
 #include "hulk/repair/repair.hpp"
@@ -58,6 +59,7 @@ struct ModelOptions {
   // a BSP tree of an open surface answers nonsense.
   bool repair = true;
   RepairOptions repair_options;
+  ProgressHook progress;  // solids read and repaired, then trees built (done of total)
 };
 
 class Model {
