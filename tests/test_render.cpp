@@ -1,6 +1,6 @@
 // Slice rendering on hand-made meshes: material names read back from the writers' field data,
-// the in-memory view equals the file read back, cut cells against brute force, and the pixel
-// colours at cell centres decoded from the PNG by Cairo's reader-independent check in e2e_render.
+// the in-memory view equals the file read back, cut cells against brute force (pixel colours
+// are checked with an independent PNG decoder in e2e_render.py).
 #include <catch2/catch.hpp>
 
 #include <filesystem>

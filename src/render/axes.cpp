@@ -21,7 +21,7 @@ void Axes::draw(Canvas& cv, const std::string& title, const std::string& xlabel,
   }
   const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1;
   for (double t : xt) {
-    const double px = at(t, log_y ? y0 : y0).x;
+    const double px = at(t, y0).x;
     cv.line(px, y, px, y + h, grid, 1);
     cv.line(px, y + h, px, y + h + 4, black, 1);
     cv.text(px, y + h + 6, tick_label(t, xstep), font, Align::Centre, VAlign::Top);

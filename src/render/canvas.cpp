@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <stdexcept>
 
 #include "hulk/io/writer.hpp"
@@ -82,7 +83,7 @@ void Canvas::polyline(const std::vector<Point2>& pts, Rgb c, double line_width, 
 
 void Canvas::marker(double x, double y, Rgb c, double radius) {
   set_colour(c);
-  cairo_arc(cr_, x, y, radius, 0, 2 * M_PI);
+  cairo_arc(cr_, x, y, radius, 0, 2 * std::numbers::pi);
   cairo_fill(cr_);
 }
 
@@ -101,7 +102,7 @@ void Canvas::text(double x, double y, const std::string& s, double size, Align a
   cairo_font_extents(cr_, &fe);
   const double w = text_width(s, size);
   cairo_translate(cr_, x, y);
-  if (vertical) cairo_rotate(cr_, -M_PI / 2);
+  if (vertical) cairo_rotate(cr_, -std::numbers::pi / 2);
   double dx = a == Align::Left ? 0 : (a == Align::Centre ? -w / 2 : -w);
   double dy = v == VAlign::Bottom ? 0 : (v == VAlign::Top ? fe.ascent : fe.ascent / 2 - fe.descent / 2);
   cairo_move_to(cr_, dx, dy);

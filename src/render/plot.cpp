@@ -4,7 +4,6 @@
 #include <cmath>
 #include <functional>
 #include <map>
-#include <set>
 
 #include "axes.hpp"
 #include "hulk/common/error.hpp"

@@ -1,6 +1,7 @@
 #include "hulk/render/slice.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <map>
