@@ -24,7 +24,12 @@
 #include "hulk/model/overlap.hpp"
 #include "hulk/common/parallel.hpp"
 #include "hulk/mesh/report.hpp"
+#include "hulk/common/format.hpp"
+#include "hulk/common/progress.hpp"
+#include "hulk/io/read_mesh.hpp"
 #include "model_options.hpp"
+#include "plot_options.hpp"
+#include "render_options.hpp"
 
 namespace {
 
@@ -69,6 +74,9 @@ struct MeshArgs {
   bool quiet = false, zlib = false, no_material_sidesets = false, allow_overlap = false, strict = false;
   std::string format, grdecl_keyword = hulk::io::WriteOptions{}.grdecl_keyword, command_line, vtk_legacy = "4.2",
       max_memory;
+  std::string render_path, plot_path;  // pictures of the result (render, plot)
+  hulk::cli::RenderArgs render;
+  hulk::cli::PlotArgs plot;
 };
 
 // Command-line settings kept as text (grid, enums) into the options, then the manifest's
@@ -114,14 +122,18 @@ hulk::io::MeshKind mesh_kind(const MeshArgs& a) {
 // kind) naming each failed output and the ones written, for the caller to throw at the end.
 template <class Mesh>
 std::exception_ptr write_outputs(const std::vector<std::string>& outputs, const Mesh& mesh,
-                                 const hulk::io::WriteOptions& wo, std::vector<std::string>& written) {
+                                 const hulk::io::WriteOptions& wo, std::vector<std::string>& written,
+                                 hulk::Progress& progress) {
   std::vector<std::string> failed;
   std::exception_ptr first;
   for (const auto& o : outputs) {
     try {
+      progress.begin("writing " + o, 0);
       hulk::io::write_mesh(o, mesh, wo);
+      progress.end(hulk::grouped(mesh.num_cells()) + " cells");
       written.push_back(o);
     } catch (const std::exception& e) {
+      progress.end("FAILED");
       if (!first) first = std::current_exception();
       failed.push_back(o + " (" + hulk::io::format_name(hulk::io::resolve_format(o, wo)) + "): " + e.what());
     }
@@ -173,17 +185,34 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   if (!a.box.empty()) spec.box = hulk::parse_box(a.box);
   // Every output is checked before the solids are read, so a bad -o costs no meshing time.
   hulk::io::check_outputs(a.outputs, wo, mesh_kind(a));
-  for (const std::string* p : {&a.report_path, &a.digest_path})
+  for (const std::string* p : {&a.report_path, &a.digest_path, &a.render_path, &a.plot_path})
     if (!p->empty()) hulk::io::check_output_file(*p);
   a.mesh.max_memory = a.max_memory.empty() ? hulk::default_max_memory() : parse_memory(a.max_memory);
   if (spec.box) a.mesh.box = *spec.box;
   hulk::check_mesh_options(a.mesh);  // size bombs are refused before the model is read
+  if (!a.render_path.empty()) a.render.image(a.render_path);  // reject a bad size or format before meshing
+  if (!a.render_path.empty() && !a.render.slice.empty()) hulk::render::parse_slice(a.render.slice);
+  if (!a.plot_path.empty()) hulk::render::resolve_format(a.plot_path, a.plot.format);
 
+  hulk::Progress progress(hulk::progress_mode(a.quiet), std::cerr);
   using Clock = std::chrono::steady_clock;
   auto seconds = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
   auto t_load = Clock::now();
-  hulk::Model model = hulk::Model::load(spec, a.model.model_options(a.mesh.threads, true));
+  hulk::ModelOptions model_options = a.model.model_options(a.mesh.threads, true);
+  model_options.progress = progress.hook();
+  progress.begin("read+repair+build", spec.solids.size());
+  hulk::Model model = hulk::Model::load(spec, model_options);
   double load_s = seconds(t_load);
+  std::size_t triangles = 0, bsp_nodes = 0, parts = 0;
+  for (const auto& s : model.solids())
+    for (const auto& p : s.parts) {
+      triangles += p.soup().size();
+      bsp_nodes += p.bsp().stats().nodes;
+      ++parts;
+    }
+  progress.end(std::to_string(model.solids().size()) + " solid(s), " + std::to_string(parts) + " part(s), " +
+               hulk::grouped(triangles) + " triangles, " + hulk::grouped(bsp_nodes) +
+               " BSP nodes");
   if (!a.quiet) a.model.print_repairs(model);
   const std::vector<hulk::SolidOverlap> overlaps = hulk::find_overlaps(model, a.mesh.threads);
   for (const auto& o : overlaps) {
@@ -198,11 +227,15 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
     if (!a.quiet) std::cerr << "warning: " << msg << ": '" << s[o.a].name << "' takes the common volume\n";
   }
 
-  auto progress = [&](const hulk::CycleReport& r) {
-    if (!a.quiet) std::cerr << hulk::progress_line(r) << std::endl;
+  const std::size_t cycles_planned = static_cast<std::size_t>(a.mesh.cycles) + 1;
+  auto on_cycle = [&](const hulk::CycleReport& r) {
+    progress.line(hulk::progress_line(r));
+    progress.hook()("cycle " + std::to_string(r.cycle) + " done", static_cast<std::size_t>(r.cycle) + 1, cycles_planned);
   };
   auto t_mesh = Clock::now();
-  hulk::MeshResult result = hulk::run_mesher(model, a.mesh, progress);
+  progress.begin("cycles", cycles_planned);
+  hulk::MeshResult result = hulk::run_mesher(model, a.mesh, on_cycle);
+  progress.end(std::to_string(result.cycles.size()) + " cycle(s), stopped by " + result.stop_reason);
   double mesh_s = seconds(t_mesh);
   for (const auto& w : result.warnings) std::cerr << "warning: " << w << std::endl;
   auto t_write = Clock::now();
@@ -214,19 +247,18 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   std::optional<hulk::ConformingMesh> conforming;
   if (a.mesh.conforming) conforming = hulk::make_conforming(mesh, a.mesh.threads);
   std::vector<std::string> written;
-  const std::exception_ptr write_error = conforming ? write_outputs(a.outputs, *conforming, wo, written)
-                                                    : write_outputs(a.outputs, mesh, wo, written);
+  const std::exception_ptr write_error = conforming ? write_outputs(a.outputs, *conforming, wo, written, progress)
+                                                    : write_outputs(a.outputs, mesh, wo, written, progress);
   double write_s = seconds(t_write);
   const std::size_t written_cells = conforming ? conforming->num_cells() : mesh.num_cells();
   const std::size_t written_nodes = conforming ? conforming->num_nodes() : mesh.num_nodes();
-  std::size_t triangles = 0, bsp_nodes = 0;
-  for (const auto& s : model.solids())
-    for (const auto& p : s.parts) {
-      triangles += p.soup().size();
-      bsp_nodes += p.bsp().stats().nodes;
-    }
   if (!a.digest_path.empty()) write_json(a.digest_path, hulk::mesh_digest(mesh));
-  if (!a.report_path.empty()) {
+  if (!a.render_path.empty()) {
+    progress.begin("rendering " + a.render_path, 0);
+    const auto d = a.render.render(hulk::io::read_mesh_view(mesh, a.outputs.front()), a.render_path);
+    progress.end(hulk::grouped(d.cells_cut) + " cells cut");
+  }
+  if (!a.report_path.empty() || !a.plot_path.empty()) {
     nlohmann::json j = hulk::report_json(result);
     j["outputs"] = a.outputs;
     j["written_cells"] = written_cells;
@@ -256,7 +288,12 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
       }
       j["solids"].push_back(js);
     }
-    write_json(a.report_path, j);
+    if (!a.report_path.empty()) write_json(a.report_path, j);
+    if (!a.plot_path.empty()) {
+      progress.begin("plotting " + a.plot_path, 0);
+      const auto set = a.plot.render(j, a.plot_path);
+      progress.end(std::to_string(set.panels.size()) + " plot(s) in " + std::to_string(set.files.size()) + " file(s)");
+    }
   }
   if (!a.quiet) {
     std::cout << hulk::format_report(result);
@@ -337,6 +374,11 @@ hulk::cli::Registrar reg("mesh", 10, [](CLI::App& app) {
                "conforming hex-dominant output: cells with hanging nodes split into pyramids and "
                "tetrahedra (vtu, vtk, exodus, gmsh only)");
   app.add_flag("--zlib", a->zlib, "zlib-compress VTU data arrays");
+  app.add_option("--render", a->render_path, "also draw a cross-section of the mesh (.png or .svg, as `render`)");
+  a->render.add_slice_options(app);
+  a->render.add_image_options(app, "render-");
+  app.add_option("--plot", a->plot_path, "also plot the run's quality figures (.png or .svg, as `plot`)");
+  a->plot.add_to(app, "plot-");
   app.add_flag("-q,--quiet", a->quiet, "no progress lines and no final table");
   return [a, &app]() {
     a->command_line = hulk::cli::command_line();

@@ -10,6 +10,7 @@ packages=(
   # examples/dealii (hulk_dealii_laplace) and tests/e2e_dealii.py
   libdeal.ii-dev
   clang-14 libclang-rt-14-dev
+  libcairo2-dev python3-pil
 )
 missing=()
 for p in "${packages[@]}"; do

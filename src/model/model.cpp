@@ -1,6 +1,7 @@
 #include "hulk/model/model.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 #include <limits>
@@ -120,10 +121,13 @@ void Model::finish(const ModelOptions& options) {
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return parts[a]->soup().size() > parts[b]->soup().size(); });
   const unsigned threads = std::max(1u, options.threads);
+  std::atomic<std::size_t> built{0};
+  if (options.progress) options.progress("building trees of parts", 0, parts.size());
   auto build = [&](std::size_t i, unsigned bsp_threads) {
     BspOptions bo = options.bsp;
     bo.threads = bsp_threads;
     parts[i]->build(bo, options.build_surfaces);
+    if (options.progress) options.progress("building trees of parts", ++built, parts.size());
   };
   std::size_t first_small = 0;
   while (first_small < order.size() && threads > 1 && parts[order[first_small]]->soup().size() * threads >= total)

@@ -1,6 +1,7 @@
 // Reading a model: each solid's files, the repair pre-pass (or validation), and the split into
 // parts when every file is a closed surface by itself.
 #include <algorithm>
+#include <atomic>
 #include <filesystem>
 
 #include "hulk/common/error.hpp"
@@ -101,6 +102,8 @@ Model Model::load(const ModelSpec& spec_in, const ModelOptions& options) {
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return bytes[a] > bytes[b]; });
   // parallel_tasks rethrows the lowest task index's error: map back to the first solid in user order.
   std::vector<std::exception_ptr> errors(solids.size());
+  std::atomic<std::size_t> loaded{0};
+  if (options.progress) options.progress("reading and repairing solids", 0, solids.size());
   parallel_tasks(order.size(), workers, [&](std::size_t k) {
     const std::size_t i = order[k];
     try {
@@ -108,6 +111,7 @@ Model Model::load(const ModelSpec& spec_in, const ModelOptions& options) {
     } catch (...) {
       errors[i] = std::current_exception();
     }
+    if (options.progress) options.progress("reading and repairing solids", ++loaded, solids.size());
   });
   for (auto& e : errors)
     if (e) std::rethrow_exception(e);
