@@ -19,7 +19,7 @@
 
 #include "hulk/bsp/bsp.hpp"
 #include "hulk/generate/generate.hpp"
-#include "hulk/stl/stl.hpp"
+#include "hulk/surface_io/stl.hpp"
 
 using namespace hulk;
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "hulk/stl/stl.hpp"
+#include "hulk/surface_io/stl.hpp"
 
 using namespace hulk;
 using Clock = std::chrono::steady_clock;

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "hulk/bsp/bsp.hpp"
-#include "hulk/stl/stl.hpp"
+#include "hulk/surface_io/stl.hpp"
 
 namespace bsptest {
 

@@ -20,7 +20,7 @@
 
 #include "hulk/check/check.hpp"
 #include "hulk/generate/generate.hpp"
-#include "hulk/stl/stl.hpp"
+#include "hulk/surface_io/stl.hpp"
 
 using namespace hulk;
 namespace fs = std::filesystem;

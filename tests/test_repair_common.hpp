@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "hulk/generate/generate.hpp"
-#include "hulk/stl/stl.hpp"
+#include "hulk/surface_io/stl.hpp"
 
 namespace repair_test {
 

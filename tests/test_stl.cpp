@@ -8,7 +8,7 @@
 #include <limits>
 
 #include "hulk/common/error.hpp"
-#include "hulk/stl/stl.hpp"
+#include "hulk/surface_io/surface_io.hpp"
 
 using namespace hulk;
 namespace fs = std::filesystem;

@@ -8,7 +8,7 @@
 #include "hulk/check/check.hpp"
 #include "hulk/common/error.hpp"
 #include "hulk/model/solid_spec.hpp"
-#include "hulk/stl/stl.hpp"
+#include "hulk/surface_io/surface_io.hpp"
 
 namespace {
 
@@ -26,20 +26,16 @@ struct ReadError {
   std::string message;
 };
 
-bool is_manifest(const std::string& path) {
-  auto ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext == ".json";
-}
-
 int run_check(const CheckArgs& args) {
   std::vector<hulk::SolidSpec> specs;
   std::vector<ReadError> errors;
+  std::vector<std::string> notes;
   for (const std::string& in : args.inputs) {
-    if (is_manifest(in)) {
+    if (hulk::is_model_source(in)) {
       try {
-        hulk::ModelSpec m = hulk::load_manifest(in);
+        hulk::ModelSpec m = hulk::load_model_source(in);
         for (auto& s : m.solids) specs.push_back(s);
+        for (auto& n : m.notes) notes.push_back(in + ": " + n);
       } catch (const hulk::InputError& e) {
         errors.push_back({"", {in}, e.what()});
       }
@@ -67,7 +63,7 @@ int run_check(const CheckArgs& args) {
   const auto t0 = std::chrono::steady_clock::now();
   for (const auto& spec : specs) {
     try {
-      soups.push_back(hulk::read_solid(spec.name, spec.files));
+      soups.push_back(hulk::read_solid(spec));
     } catch (const hulk::InputError& e) {
       errors.push_back({spec.name, spec.files, e.what()});
       continue;
@@ -91,6 +87,7 @@ int run_check(const CheckArgs& args) {
     j["overlaps"] = o["overlaps"];
     j["overlap_pairs_checked"] = o["pairs_checked"];
     j["overlap_skipped"] = o["skipped"];
+    j["notes"] = notes;
     j["errors"] = nlohmann::json::array();
     for (auto& e : errors) j["errors"].push_back({{"solid", e.solid}, {"files", e.files}, {"message", e.message}});
     j["valid"] = all_valid && errors.empty();
@@ -98,6 +95,8 @@ int run_check(const CheckArgs& args) {
     j["seconds"] = seconds;
     std::cout << j.dump(2) << "\n";
   } else {
+    for (const auto& n : notes) std::cout << "note: " << n << "\n";
+    if (!notes.empty()) std::cout << "\n";
     for (auto& c : checks) std::cout << hulk::to_text(c) << "\n";
     if (checks.size() > 1 || !overlaps.skipped.empty()) std::cout << hulk::to_text(overlaps, checks);
     for (const auto& e : errors) std::cout << "unreadable: " << e.message << "\n";
@@ -114,7 +113,8 @@ hulk::cli::Registrar reg("check", 10, [](CLI::App& app) {
       "Validate solids: welding, degenerate/duplicate triangles, holes, non-manifold edges and "
       "vertices, orientation, volume sign, self-intersections, shells; and overlaps between solids");
   auto args = std::make_shared<CheckArgs>();
-  app.add_option("files", args->inputs, "STL files (one solid each, named by file stem) or model.json manifests");
+  app.add_option("files", args->inputs, "surface files (.stl .off .obj .ply .ts: one solid each, named by file stem) or models "
+                 "(model.json, GOCAD .ml, a directory of surface files)");
   app.add_option("--solid", args->solids, "NAME=FILE[,FILE...]: several files forming one solid")
       ->allow_extra_args(false);
   app.add_flag("--json", args->json, "machine-readable report on stdout");

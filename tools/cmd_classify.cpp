@@ -55,14 +55,16 @@ hulk::cli::Registrar reg("classify", 20, [](CLI::App& app) {
   auto inputs = std::make_shared<std::vector<std::string>>();
   auto threads = std::make_shared<unsigned>(0);
   args->add_to(app);
-  app.add_option("inputs", *inputs, "[MODEL.json] POINTS (CSV x,y,z or whitespace separated; - for stdin)")
+  app.add_option("inputs", *inputs, "[MODEL] POINTS (MODEL: .json, .ml or a directory of surfaces; (CSV x,y,z or whitespace separated; - for stdin)")
       ->required()->expected(1, 2);
   app.add_option("--threads", *threads, "worker threads (default: all cores)");
   return [=]() {
     std::string manifest = inputs->size() == 2 ? (*inputs)[0] : "";
     std::string points_path = inputs->back();
     hulk::ModelOptions mo = args->model_options(hulk::resolve_threads(*threads), false);
-    hulk::Model model = hulk::Model::load(args->spec(manifest), mo);
+    hulk::ModelSpec spec = args->spec(manifest);
+    args->print_notes(spec);
+    hulk::Model model = hulk::Model::load(spec, mo);
     args->print_repairs(model);
     std::vector<hulk::Vec3> pts;
     if (points_path == "-") {

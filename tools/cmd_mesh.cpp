@@ -119,6 +119,7 @@ void write_json(const std::string& path, const nlohmann::json& j) {
 
 int run_mesh(CLI::App& app, MeshArgs& a) {
   hulk::ModelSpec spec = a.model.spec(a.manifest);
+  if (!a.quiet) a.model.print_notes(spec);
   apply_manifest_options(spec.options, app, a);
   if (a.outputs.empty()) throw hulk::InputError("no output: give -o OUT.vtu (or another format)");
   hulk::io::WriteOptions wo;
@@ -214,7 +215,9 @@ hulk::cli::Registrar reg("mesh", 10, [](CLI::App& app) {
   auto a = std::make_shared<MeshArgs>();
   a->mesh.threads = 0;  // all cores unless --threads
   a->model.add_to(app);
-  app.add_option("model", a->manifest, "model manifest (JSON) instead of --solid options");
+  app.add_option("model", a->manifest,
+                 "the model instead of --solid options: manifest (JSON), GOCAD Model3d (.ml) or a directory of "
+                 "surface files");
   app.add_option("-o,--output", a->outputs,
                  "output mesh, may repeat; format by extension: .vtu .vtk .exo/.e (Exodus II) .uge (PFLOTRAN) "
                  "MESH/.tough (TOUGH) .msh (Gmsh 4.1) .mfem/.mesh (MFEM) .grdecl (Eclipse) .dealii (deal.II hierarchy)")

@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "hulk/common/error.hpp"
+#include "hulk/surface_io/surface_io.hpp"
 #include "hulk/repair/repair.hpp"
 
 namespace {

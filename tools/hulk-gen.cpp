@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
   std::string kind, dir;
   int resolution = 0, layers = 0;
   std::size_t target = 0;
-  bool ascii = false, count_only = false;
+  bool ascii = false, count_only = false, gocad = false;
   app.add_option("kind", kind, "dike | basin | faulted | thin | pinchout | wedge")
       ->required()
       ->check(CLI::IsMember({"dike", "basin", "faulted", "thin", "pinchout", "wedge"}));
@@ -42,6 +42,9 @@ int main(int argc, char** argv) {
       app.add_option("-l,--layers", layers, "formations (default: basin/faulted 5, thin/wedge 9, pinchout 7)");
   app.add_option("-t,--target-triangles", target, "choose the resolution nearest to this many triangles");
   app.add_flag("--ascii", ascii, "write ASCII STL (default binary)");
+  app.add_flag("--gocad", gocad,
+               "also write DIR/model.ml (GOCAD Model3d: one REGION per part, one LAYER per solid) and one "
+               "GOCAD TSurf (.ts) per part with DIR/model_ts.json");
   app.add_flag("--count", count_only, "only print the resolution and its triangle count, write nothing");
   app.add_option("-o,--output", dir, "output directory (created)");
   CLI11_PARSE(app, argc, argv);
@@ -65,6 +68,7 @@ int main(int argc, char** argv) {
     auto t1 = std::chrono::steady_clock::now();
     std::string manifest =
         hulk::write_model(model, dir, ascii ? hulk::StlFormat::Ascii : hulk::StlFormat::Binary);
+    if (gocad) manifest += ", " + hulk::write_model_gocad(model, dir);
     auto t2 = std::chrono::steady_clock::now();
     for (const auto& s : model.solids) {
       std::size_t tris = 0;

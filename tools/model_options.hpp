@@ -18,6 +18,7 @@ namespace hulk::cli {
 struct ModelArgs {
   std::vector<std::string> solids;
   std::vector<int> material_ids;
+  std::vector<std::string> priority;
   std::optional<int> background;
   std::string bsp_order = "hybrid";
   bool no_repair = false;
@@ -29,6 +30,10 @@ struct ModelArgs {
                    "[NAME=]FILE[,FILE...]: one formation (several files may form it), in priority order")
         ->take_all()->allow_extra_args(false);
     app.add_option("--material-id", material_ids, "material id of each --solid, in order (default 1..n)")
+        ->delimiter(',');
+    app.add_option("--priority", priority,
+                   "NAME,NAME,...: these solids first, in this order (the first containing solid wins); "
+                   "the others follow in model order")
         ->delimiter(',');
     app.add_option("--background-material", background, "material of points in no solid (default 0)");
     app.add_option("--bsp-order", bsp_order, "BSP splitter order: hybrid, random or input (the paper's)")
@@ -48,13 +53,17 @@ struct ModelArgs {
     mo.repair_options.max_hole_edges = max_hole_edges;
     return mo;
   }
+  // What reading the model source decided (dropped parts, ...), on standard error.
+  static void print_notes(const ModelSpec& spec) {
+    for (const auto& n : spec.notes) std::cerr << spec.source << ": " << n << "\n";
+  }
   // One line per solid the repair changed, on standard error.
   static void print_repairs(const Model& model) {
     for (const Solid& s : model.solids())
       if (s.repair && s.repair->changed()) std::cerr << "repaired " << s.repair->summary() << "\n";
   }
   ModelSpec spec(const std::string& manifest) const {
-    return spec_from_command_line(manifest, solids, material_ids, background);
+    return spec_from_command_line(manifest, solids, material_ids, background, priority);
   }
 };
 

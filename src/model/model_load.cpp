@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "hulk/common/error.hpp"
+#include "hulk/surface_io/surface_io.hpp"
 #include "hulk/model/model.hpp"
 
 namespace hulk {
@@ -41,7 +42,7 @@ std::size_t validate(const TriangleSoup& soup, unsigned threads) {
 }
 
 Solid load_solid(const SolidSpec& spec, const ModelOptions& options, unsigned threads) {
-  TriangleSoup soup = read_solid(spec.name, spec.files);
+  TriangleSoup soup = read_solid(spec);
   Solid solid;
   solid.name = spec.name;
   solid.material = spec.material;

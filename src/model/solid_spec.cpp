@@ -120,12 +120,14 @@ void assign_materials(ModelSpec& spec) {
 namespace hulk {
 
 ModelSpec spec_from_command_line(const std::string& manifest, const std::vector<std::string>& solids,
-                                 const std::vector<int>& material_ids, std::optional<int> background) {
+                                 const std::vector<int>& material_ids, std::optional<int> background,
+                                 const std::vector<std::string>& priority) {
   if (!manifest.empty() && !solids.empty())
     throw InputError("give either a model manifest or --solid options, not both");
   if (manifest.empty() && solids.empty()) throw InputError("no solids: give --solid [NAME=]FILE[,FILE...] or MODEL.json");
-  ModelSpec spec = manifest.empty() ? ModelSpec{} : load_manifest(manifest);
+  ModelSpec spec = manifest.empty() ? ModelSpec{} : load_model_source(manifest);
   for (const auto& s : solids) spec.solids.push_back(parse_solid_option(s));
+  if (!priority.empty()) apply_priority(spec, priority);
   if (!material_ids.empty()) {
     if (material_ids.size() != spec.solids.size())
       throw InputError("--material-id given " + std::to_string(material_ids.size()) + " times for " +

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "hulk/common/geometry.hpp"
-#include "hulk/stl/stl.hpp"
+#include "hulk/surface_io/stl.hpp"
 
 namespace hulk {
 

@@ -5,7 +5,7 @@
 #include <memory>
 
 #include "hulk/common/geometry.hpp"
-#include "hulk/stl/stl.hpp"
+#include "hulk/surface_io/stl.hpp"
 
 namespace hulk {
 

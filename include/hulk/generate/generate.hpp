@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "hulk/common/geometry.hpp"
-#include "hulk/stl/stl.hpp"
+#include "hulk/surface_io/stl.hpp"
 
 namespace hulk {
 
@@ -76,5 +76,11 @@ int resolution_for_triangles(const std::string& kind, int layers, std::size_t ta
 // files relative to the manifest's directory, solids in priority order, doubles round-trip.
 // Returns the manifest path.
 std::string write_model(const GeneratedModel& model, const std::string& dir, StlFormat format);
+
+// The same model as GOCAD files in `dir`: one TSurf per part (the STL name with .ts) with
+// `dir/model_ts.json` (model.json pointing at them), and `dir/model.ml`, a Model3d with one
+// REGION per part (NAME, or NAME_1, NAME_2, ... for several parts) and one LAYER per solid.
+// Returns the .ml path.
+std::string write_model_gocad(const GeneratedModel& model, const std::string& dir);
 
 }  // namespace hulk

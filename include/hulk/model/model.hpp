@@ -12,7 +12,7 @@
 #include "hulk/common/geometry.hpp"
 #include "hulk/repair/repair.hpp"
 #include "hulk/model/solid_spec.hpp"
-#include "hulk/stl/stl.hpp"
+#include "hulk/surface_io/stl.hpp"
 
 namespace hulk {
 

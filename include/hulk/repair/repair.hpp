@@ -25,7 +25,7 @@
 
 #include "hulk/check/check.hpp"
 #include "hulk/common/error.hpp"
-#include "hulk/stl/stl.hpp"
+#include "hulk/surface_io/stl.hpp"
 
 namespace hulk {
 

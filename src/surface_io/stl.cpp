@@ -1,6 +1,6 @@
 // STL reader/writer. The reader is written for hostile input: every defect is reported with the
 // file and a byte offset or line, and a header count never drives an allocation on its own.
-#include "hulk/stl/stl.hpp"
+#include "hulk/surface_io/stl.hpp"
 
 #include <bit>
 #include <cerrno>
@@ -372,14 +372,6 @@ void append_soup(TriangleSoup& into, const TriangleSoup& part) {
     into.triangles.push_back({remap[tri[0]], remap[tri[1]], remap[tri[2]]});
     into.patch.push_back(patch_base + part.patch[t]);
   }
-}
-
-TriangleSoup read_solid(const std::string& name, const std::vector<std::string>& paths) {
-  if (paths.empty()) throw InputError("solid '" + name + "': no files given");
-  TriangleSoup soup = read_stl(paths[0]);
-  for (std::size_t i = 1; i < paths.size(); ++i) append_soup(soup, read_stl(paths[i]));
-  soup.name = name.empty() ? file_stem(paths[0]) : name;
-  return soup;
 }
 
 std::vector<TriangleSoup> split_by_file(const TriangleSoup& soup,

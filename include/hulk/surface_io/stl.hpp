@@ -36,9 +36,6 @@ struct StlReadInfo {
 // disagrees with the size, non-numeric token, NaN/Inf coordinate, zero triangles.
 TriangleSoup read_stl(const std::string& path, StlReadInfo* info = nullptr);
 
-// Reads several files as one solid (formations exported in parts); welds across files.
-TriangleSoup read_solid(const std::string& name, const std::vector<std::string>& paths);
-
 // Appends `part` to `into`, welding points that are exactly equal.
 void append_soup(TriangleSoup& into, const TriangleSoup& part);
 
