@@ -7,7 +7,6 @@
 // and is dropped from its shell.
 #include <array>
 #include <map>
-#include <set>
 
 #include "gocad_text.hpp"
 #include "hulk/common/error.hpp"

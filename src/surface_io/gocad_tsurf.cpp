@@ -38,7 +38,7 @@ std::vector<GocadObject> split_gocad_objects(std::string_view bytes, const std::
     if (braces > 0) {
       for (char c : text) braces += c == '{' ? 1 : c == '}' ? -1 : 0;
       if (braces < 0) braces = 0;
-      if (tok[0].substr(0, 5) == "name:" && objects.back().name.empty() && braces >= 0) {
+      if (tok[0].substr(0, 5) == "name:" && objects.back().name.empty()) {
         std::string_view v = text.substr(text.find(':') + 1);
         auto t = split_ws(v);
         if (!t.empty()) objects.back().name = std::string(t[0]);
