@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "hulk/bsp/bsp.hpp"
-#include "hulk/stl/stl.hpp"
+#include "hulk/surface_io/stl.hpp"
 
 using namespace hulk;
 

@@ -14,7 +14,7 @@
 #include <set>
 
 #include "hulk/bsp/bsp.hpp"
-#include "hulk/stl/stl.hpp"
+#include "hulk/surface_io/stl.hpp"
 #include "hulk/check/check.hpp"
 #include "hulk/common/error.hpp"
 #include "hulk/repair/repair.hpp"

@@ -5,7 +5,7 @@
 #include <filesystem>
 
 #include "hulk/common/error.hpp"
-#include "hulk/stl/stl.hpp"
+#include "hulk/surface_io/surface_io.hpp"
 #include "hulk/common/parallel.hpp"
 #include "hulk/soup/volume.hpp"
 #include "hulk/model/model.hpp"
@@ -45,7 +45,7 @@ std::size_t validate(const TriangleSoup& soup, unsigned threads) {
 }
 
 Solid load_solid(const SolidSpec& spec, const ModelOptions& options, unsigned threads) {
-  TriangleSoup soup = read_solid(spec.name, spec.files);
+  TriangleSoup soup = read_solid(spec);
   Solid solid;
   solid.name = spec.name;
   solid.material = spec.material;

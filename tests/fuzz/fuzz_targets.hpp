@@ -15,7 +15,7 @@
 #include "hulk/io/read_mesh.hpp"
 #include "hulk/io/read_points.hpp"
 #include "hulk/model/solid_spec.hpp"
-#include "hulk/stl/stl.hpp"
+#include "hulk/surface_io/stl.hpp"
 
 namespace hulk::fuzz {
 

@@ -1,6 +1,6 @@
 // STL reader/writer. The reader is written for hostile input: every defect is reported with the
 // file and a byte offset or line, and a header count never drives an allocation on its own.
-#include "hulk/stl/stl.hpp"
+#include "hulk/surface_io/stl.hpp"
 
 #include <bit>
 #include <cerrno>
