@@ -4,7 +4,8 @@
 set(HULK_FUZZ_SOURCES
   ${CMAKE_SOURCE_DIR}/src/common/atomic_file.cpp
   ${CMAKE_SOURCE_DIR}/src/common/read_file.cpp
-  ${CMAKE_SOURCE_DIR}/src/stl/stl.cpp
+  ${CMAKE_SOURCE_DIR}/src/surface_io/stl.cpp
+  ${CMAKE_SOURCE_DIR}/src/soup/soup.cpp
   ${CMAKE_SOURCE_DIR}/src/io/read_mesh.cpp
   ${CMAKE_SOURCE_DIR}/src/io/read_mesh_vtu.cpp
   ${CMAKE_SOURCE_DIR}/src/io/read_mesh_vtk.cpp
