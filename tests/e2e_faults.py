@@ -70,7 +70,7 @@ def interrupt(sig, when):
         deadline = time.monotonic() + 120
         while p.poll() is None and time.monotonic() < deadline:
             names = listing(d)
-            if any(n.startswith(".b.vtk.tmp.") for n in names):
+            if "a.vtu" in names and any(n.startswith(".b.vtk.tmp.") for n in names):
                 seen = names
                 break
             time.sleep(0.001)

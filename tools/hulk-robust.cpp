@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
     std::cerr << "hulk-robust: error: " << e.what() << "\n";
     return 1;
   } catch (const hulk::OutputError& e) {
-    std::cerr << "hulk-robust: error: " << e.what() << " (no output left at that name)\n";
+    std::cerr << "hulk-robust: error: " << e.what() << "\n";
     return 3;
   } catch (const std::bad_alloc&) {
     std::cerr << "hulk-robust: error: out of memory (lower --max-memory's estimate inputs: "
