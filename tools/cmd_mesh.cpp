@@ -40,7 +40,7 @@ nlohmann::json bsp_json(const hulk::Solid& s) {
   double depth_sum = 0;
   hulk::PredicateCount point, edge, three;
   for (const auto& p : s.parts) {
-    const hulk::BspStats& st = p.bsp->stats();
+    const hulk::BspStats& st = p.bsp().stats();
     nodes += st.nodes;
     free_splits += st.free_splits;
     cuts += st.split_fragments;

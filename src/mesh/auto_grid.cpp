@@ -11,7 +11,7 @@ std::map<int, double> formation_thickness(const Model& model) {
   std::map<int, double> volume, area;
   for (const Solid& s : model.solids()) {
     volume[s.material] += s.volume;
-    for (const SolidPart& p : s.parts) area[s.material] += soup_area(p.soup);
+    for (const SolidPart& p : s.parts) area[s.material] += soup_area(p.soup());
   }
   std::map<int, double> t;
   for (const auto& [m, a] : area)

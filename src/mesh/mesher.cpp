@@ -112,8 +112,8 @@ void fill_report(CycleReport& r, const Forest& f, const std::vector<std::int32_t
     MaterialFigures& fig = figures(m);
     fig.cells = cells[m];
     fig.volume = static_cast<double>(static_cast<long double>(u) * unit_volume);
-    Vec3 c = f.cell_size(finest_level[m]);
-    fig.finest_cell = std::min({c.x, c.y, c.z});
+    const double e = f.edge(finest_level[m]);
+    fig.finest_cell = e * std::min({h.x, h.y, h.z});
   }
   for (auto& [m, fig] : r.materials)
     fig.deviation_percent = std::isfinite(fig.exact_volume) && fig.exact_volume != 0

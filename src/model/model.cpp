@@ -163,9 +163,9 @@ void Model::materials_in_box(const Box3& box, std::span<const Vec3> points, std:
   std::vector<std::int8_t> fixed;
   for (const Solid& s : solids_)
     for (const SolidPart& part : s.parts) {
-      if (disjoint(part.bbox)) fixed.push_back(0);
-      else if (part.surface->meets(box)) fixed.push_back(-1);
-      else fixed.push_back(part.bsp->side(points.empty() ? box.lo : points[0]) == Side::Outside ? 0 : 1);
+      if (disjoint(part.bbox())) fixed.push_back(0);
+      else if (part.surface().meets(box)) fixed.push_back(-1);
+      else fixed.push_back(part.bsp().side(points.empty() ? box.lo : points[0]) == Side::Outside ? 0 : 1);
     }
   for (std::size_t k = 0; k < points.size(); ++k) {
     const Vec3 p = points[k];
@@ -176,7 +176,7 @@ void Model::materials_in_box(const Box3& box, std::span<const Vec3> points, std:
       for (const SolidPart& part : s.parts) {
         std::int8_t f = fixed[i++];
         if (in) continue;
-        in = f == 1 || (f < 0 && part.bbox.contains(p) && part.bsp->side(p) != Side::Outside);
+        in = f == 1 || (f < 0 && part.bbox().contains(p) && part.bsp().side(p) != Side::Outside);
       }
       if (in) {
         m = s.material;

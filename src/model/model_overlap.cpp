@@ -14,7 +14,7 @@ std::vector<SolidOverlap> find_overlaps(const Model& model, unsigned threads) {
   std::vector<std::size_t> solid_of;
   for (std::size_t s = 0; s < model.solids().size(); ++s)
     for (const SolidPart& p : model.solids()[s].parts) {
-      parts.push_back(p.soup);
+      parts.push_back(p.soup());
       solid_of.push_back(s);
     }
   CheckOptions opt;
@@ -54,7 +54,7 @@ std::vector<double> overlap_losses(const Model& model, const std::vector<SolidOv
   if (overlaps.empty()) return lost;
   auto inside = [&](std::size_t s, Vec3 p) {
     for (const SolidPart& part : solids[s].parts)
-      if (part.bsp->side(p) != Side::Outside) return true;
+      if (part.bsp().side(p) != Side::Outside) return true;
     return false;
   };
   // Per leaf, the later solids of its overlap pairs that also contain its centre.
