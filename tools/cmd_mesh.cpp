@@ -4,11 +4,13 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "commands.hpp"
 #include "hulk/bsp/bsp.hpp"
 #include "hulk/compare/digest.hpp"
 #include "hulk/common/error.hpp"
+#include "hulk/hexmesh/conforming.hpp"
 #include "hulk/hexmesh/hexmesh.hpp"
 #include "hulk/io/output_check.hpp"
 #include "hulk/io/writer.hpp"
@@ -28,6 +30,7 @@ struct MeshArgs {
   std::string box, grid, balance = "vertex", strategy = "paper";
   hulk::MeshOptions mesh;
   bool drop_background = false, quiet = false, zlib = false, no_material_sidesets = false;
+  bool conforming = false;
   std::string format, grdecl_keyword = "SATNUM", command_line, vtk_legacy = "4.2";
 };
 
@@ -54,6 +57,7 @@ void apply_manifest_options(const nlohmann::json& o, CLI::App& app, MeshArgs& a)
     if (o.contains("strategy") && unset("--strategy")) a.strategy = o["strategy"].get<std::string>();
     if (o.contains("drop_background") && unset("--drop-background"))
       a.drop_background = o["drop_background"].get<bool>();
+    if (o.contains("conforming") && unset("--conforming")) a.conforming = o["conforming"].get<bool>();
   } catch (const nlohmann::json::exception& e) {
     throw hulk::InputError(a.manifest + ": bad \"options\": " + e.what());
   }
@@ -75,7 +79,8 @@ hulk::io::MeshKind mesh_kind(const MeshArgs& a) {
 
 // Writes every output even when one fails. Returns null, or one error (of the first failure's
 // kind) naming each failed output and the ones written, for the caller to throw at the end.
-std::exception_ptr write_outputs(const std::vector<std::string>& outputs, const hulk::HexMesh& mesh,
+template <class Mesh>
+std::exception_ptr write_outputs(const std::vector<std::string>& outputs, const Mesh& mesh,
                                  const hulk::io::WriteOptions& wo, std::vector<std::string>& written) {
   std::vector<std::string> failed;
   std::exception_ptr first;
@@ -129,6 +134,15 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   wo.grdecl_keyword = a.grdecl_keyword;
   wo.vtk_ascii_3 = a.vtk_legacy == "3.0";
   if (!a.format.empty()) wo.format = hulk::io::format_from_name(a.format);
+  for (const auto& o : a.outputs) {  // reject unknown formats and refused combinations before meshing
+    const hulk::io::Format f = hulk::io::resolve_format(o, wo);
+    if (a.conforming && !hulk::io::accepts_conforming(f))
+      throw hulk::InputError("--conforming: output '" + o + "' is " + hulk::io::format_name(f) +
+                             ", which takes the hex mesh with its level jumps as they are (its readers "
+                             "handle them); --conforming writes vtu, vtk, exodus, gmsh");
+  }
+  if (a.conforming && !a.digest_path.empty())
+    throw hulk::InputError("--digest describes the hex mesh; it cannot be combined with --conforming");
   if (!a.box.empty()) spec.box = hulk::parse_box(a.box);
   if (!a.grid.empty()) a.mesh.grid = parse_grid(a.grid);
   a.mesh.balance = a.balance == "face" ? hulk::Balance::Face : hulk::Balance::Vertex;
@@ -164,9 +178,14 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   for (const auto& [id, name] : model.material_names()) names.push_back({id, name});
   hulk::HexMesh mesh(std::move(result.forest), result.material, keep, std::move(names));
   wo.threads = static_cast<int>(a.mesh.threads);
+  std::optional<hulk::ConformingMesh> conforming;
+  if (a.conforming) conforming = hulk::make_conforming(mesh, a.mesh.threads);
   std::vector<std::string> written;
-  const std::exception_ptr write_error = write_outputs(a.outputs, mesh, wo, written);
+  const std::exception_ptr write_error = conforming ? write_outputs(a.outputs, *conforming, wo, written)
+                                                    : write_outputs(a.outputs, mesh, wo, written);
   double write_s = seconds(t_write);
+  const std::size_t written_cells = conforming ? conforming->num_cells() : mesh.num_cells();
+  const std::size_t written_nodes = conforming ? conforming->num_nodes() : mesh.num_nodes();
   std::size_t triangles = 0, bsp_nodes = 0;
   for (const auto& s : model.solids())
     for (const auto& p : s.parts) {
@@ -177,8 +196,9 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   if (!a.report_path.empty()) {
     nlohmann::json j = hulk::report_json(result);
     j["outputs"] = a.outputs;
-    j["written_cells"] = mesh.num_cells();
-    j["written_nodes"] = mesh.num_nodes();
+    j["written_cells"] = written_cells;
+    j["written_nodes"] = written_nodes;
+    if (conforming) j["conforming"] = hulk::conforming_json(conforming->stats());
     j["input_triangles"] = triangles;
     j["bsp_nodes"] = bsp_nodes;
     j["threads"] = a.mesh.threads;
@@ -201,7 +221,8 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   }
   if (!a.quiet) {
     std::cout << hulk::format_report(result);
-    std::cout << "\nwrote " << mesh.num_cells() << " cells, " << mesh.num_nodes() << " nodes:";
+    if (conforming) std::cout << "\n" << hulk::format_conforming(conforming->stats());
+    std::cout << "\nwrote " << written_cells << (conforming ? " elements, " : " cells, ") << written_nodes << " nodes:";
     for (const auto& o : written) std::cout << " " << o;
     std::printf("\n%zu input triangles, %zu BSP nodes; time: read+repair+build %.2f s, cycles %.2f s, write %.2f s\n",
                 triangles, bsp_nodes, load_s, mesh_s, write_s);
@@ -247,6 +268,9 @@ hulk::cli::Registrar reg("mesh", 10, [](CLI::App& app) {
       ->check(CLI::IsMember({"paper", "uniform"}));
   app.add_option("--threads", a->mesh.threads, "worker threads (default: all cores)");
   app.add_flag("--drop-background", a->drop_background, "leave cells of the background material out");
+  app.add_flag("--conforming", a->conforming,
+               "conforming hex-dominant output: cells with hanging nodes split into pyramids and "
+               "tetrahedra (vtu, vtk, exodus, gmsh only)");
   app.add_flag("--zlib", a->zlib, "zlib-compress VTU data arrays");
   app.add_flag("-q,--quiet", a->quiet, "no progress lines and no final table");
   return [a, &app]() {

@@ -6,73 +6,10 @@
 #include <set>
 #include <stdexcept>
 
+#include "node_table.hpp"
+
 namespace hulk {
 
-namespace {
-
-// Open-addressing map from lattice point to node index. Numbering is by first insertion, so
-// the hash function never influences the output.
-class NodeTable {
- public:
-  explicit NodeTable(std::size_t expected) {
-    std::size_t cap = 1024;
-    while (cap < 2 * expected) cap <<= 1;
-    slots_.assign(cap, Slot{});
-    mask_ = cap - 1;
-  }
-  // Index of the node at (x,y,z); `fresh` says whether it was just created with index `next`.
-  std::uint32_t get(std::uint32_t x, std::uint32_t y, std::uint32_t z, std::uint32_t next,
-                    bool& fresh) {
-    if (2 * (size_ + 1) > slots_.size()) grow();
-    std::size_t h = hash(x, y, z) & mask_;
-    while (true) {
-      Slot& s = slots_[h];
-      if (s.value == kEmpty) {
-        s = {x, y, z, next};
-        ++size_;
-        fresh = true;
-        return next;
-      }
-      if (s.x == x && s.y == y && s.z == z) {
-        fresh = false;
-        return s.value;
-      }
-      h = (h + 1) & mask_;
-    }
-  }
-
-  void prefetch(std::uint32_t x, std::uint32_t y, std::uint32_t z) const {
-    __builtin_prefetch(&slots_[hash(x, y, z) & mask_]);
-  }
-
- private:
-  static constexpr std::uint32_t kEmpty = 0xffffffffu;
-  struct Slot {
-    std::uint32_t x = 0, y = 0, z = 0, value = kEmpty;
-  };
-  static std::size_t hash(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-    std::uint64_t k = x * 0x9E3779B97F4A7C15ull ^ (y + 0x632BE59BD9B4E019ull) * 0xC2B2AE3D27D4EB4Full ^
-                      (z + 0x165667B19E3779F9ull) * 0x85EBCA77C2B2AE63ull;
-    k ^= k >> 31;
-    k *= 0xD6E8FEB86659FD93ull;
-    return std::size_t(k ^ (k >> 32));
-  }
-  void grow() {
-    std::vector<Slot> old = std::move(slots_);
-    slots_.assign(old.size() * 2, Slot{});
-    mask_ = slots_.size() - 1;
-    for (const Slot& s : old) {
-      if (s.value == kEmpty) continue;
-      std::size_t h = hash(s.x, s.y, s.z) & mask_;
-      while (slots_[h].value != kEmpty) h = (h + 1) & mask_;
-      slots_[h] = s;
-    }
-  }
-  std::vector<Slot> slots_;
-  std::size_t mask_ = 0, size_ = 0;
-};
-
-}  // namespace
 
 HexMesh::HexMesh(const Forest& forest, std::span<const std::int32_t> material,
                  std::span<const std::uint8_t> keep, std::vector<Material> materials)
@@ -103,7 +40,7 @@ void HexMesh::build(std::span<const std::int32_t> material, std::span<const std:
   level_.resize(cells);
   conn_.resize(8 * cells);
 
-  NodeTable table(cells + cells / 4 + 64);
+  detail::NodeTable table(cells + cells / 4 + 64);
   nodes_.reserve(cells + cells / 4 + 64);
   node_lattice_.reserve(cells + cells / 4 + 64);
   // The table is far bigger than the caches: prefetch the slots of a leaf a few steps ahead.
@@ -154,11 +91,13 @@ void HexMesh::build(std::span<const std::int32_t> material, std::span<const std:
   }
 }
 
-std::string HexMesh::material_name(std::int32_t id) const {
-  auto it = std::lower_bound(materials_.begin(), materials_.end(), id,
+std::string material_name(std::span<const Material> table, std::int32_t id) {
+  auto it = std::lower_bound(table.begin(), table.end(), id,
                              [](const Material& m, std::int32_t v) { return m.id < v; });
-  return it != materials_.end() && it->id == id ? it->name : std::string();
+  return it != table.end() && it->id == id ? it->name : std::string();
 }
+
+std::string HexMesh::material_name(std::int32_t id) const { return hulk::material_name(materials_, id); }
 
 double HexMesh::face_area(std::size_t c, int face) const {
   const Box3 b = cell_box(c);

@@ -7,10 +7,12 @@
 
 namespace hulk::io {
 
-PositiveMaterialIds::PositiveMaterialIds(const HexMesh& mesh) {
+PositiveMaterialIds::PositiveMaterialIds(const HexMesh& mesh) : PositiveMaterialIds(mesh.materials()) {}
+
+PositiveMaterialIds::PositiveMaterialIds(std::span<const Material> materials) {
   std::int64_t next = 0;
-  for (const Material& m : mesh.materials()) next = std::max<std::int64_t>(next, m.id);
-  for (const Material& m : mesh.materials())  // sorted by id
+  for (const Material& m : materials) next = std::max<std::int64_t>(next, m.id);
+  for (const Material& m : materials)  // sorted by id
     if (m.id < 1) moved_.push_back({m.id, ++next});
 }
 
@@ -22,9 +24,13 @@ std::int64_t PositiveMaterialIds::operator()(std::int32_t id) const {
 }
 
 std::vector<std::string> PositiveMaterialIds::describe(const HexMesh& mesh) const {
+  return describe(mesh.materials());
+}
+
+std::vector<std::string> PositiveMaterialIds::describe(std::span<const Material> materials) const {
   std::vector<std::string> out;
   for (const auto& [from, to] : moved_)
-    out.push_back("material " + std::to_string(from) + " (" + mesh.material_name(from) + ") -> " +
+    out.push_back("material " + std::to_string(from) + " (" + material_name(materials, from) + ") -> " +
                   std::to_string(to));
   return out;
 }

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "hulk/hexmesh/conforming.hpp"
 #include "hulk/hexmesh/hexmesh.hpp"
 #include "mesh_common.hpp"
 
@@ -54,14 +55,12 @@ class WordWriter {
   std::vector<std::uint32_t> buf_;
 };
 
-}  // namespace
-
-namespace {
-
 // ASCII version 3.0, the variant deal.II's GridIn::read_vtk reads: material ids first as
 // `MaterialID` (deal.II's name, int), then `MaterialIDs` and `level`; no FIELD data (deal.II takes
 // FIELD arrays as cell data and refuses the one-value material name arrays).
-void write_vtk_ascii3(AtomicFile& out, const HexMesh& mesh, const std::string& title) {
+template <class Mesh, class Nodes, class Type>
+void write_vtk_ascii3(AtomicFile& out, const Mesh& mesh, Nodes cell_nodes, Type cell_type,
+                      const std::string& title) {
   using detail::fmt_double;
   const std::size_t np = mesh.num_nodes(), nc = mesh.num_cells();
   out.write("# vtk DataFile Version 3.0\n" + title + "\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS " +
@@ -74,15 +73,16 @@ void write_vtk_ascii3(AtomicFile& out, const HexMesh& mesh, const std::string& t
     s += fmt_double(p.x) + " " + fmt_double(p.y) + " " + fmt_double(p.z) + "\n";
     flush(false);
   }
-  s += "CELLS " + std::to_string(nc) + " " + std::to_string(9 * nc) + "\n";
+  s += "CELLS " + std::to_string(nc) + " " + std::to_string(nc + mesh.connectivity().size()) + "\n";
   for (std::size_t c = 0; c < nc; ++c) {
-    s += "8";
-    for (auto v : mesh.hex(c)) s += " " + std::to_string(v);
+    const auto nodes = cell_nodes(c);
+    s += std::to_string(nodes.size());
+    for (auto v : nodes) s += " " + std::to_string(v);
     s += "\n";
     flush(false);
   }
   s += "CELL_TYPES " + std::to_string(nc) + "\n";
-  for (std::size_t c = 0; c < nc; ++c) s += "12\n", flush(false);  // VTK_HEXAHEDRON
+  for (std::size_t c = 0; c < nc; ++c) s += std::to_string(cell_type(c)) + "\n", flush(false);
   s += "CELL_DATA " + std::to_string(nc) + "\n";
   for (const char* name : {"MaterialID", "MaterialIDs", "level"}) {
     s += std::string("SCALARS ") + name + " int 1\nLOOKUP_TABLE default\n";
@@ -95,11 +95,13 @@ void write_vtk_ascii3(AtomicFile& out, const HexMesh& mesh, const std::string& t
   flush(true);
 }
 
-}  // namespace
-
-void write_vtk(const std::string& path, const HexMesh& mesh, const WriteOptions& opts) {
+// cell_nodes(c): the corner span of cell c; cell_type(c): its VTK type.
+template <class Mesh, class Nodes, class Type>
+void write_cells(const std::string& path, const Mesh& mesh, Nodes cell_nodes, Type cell_type,
+                 const WriteOptions& opts) {
   const std::size_t np = mesh.num_nodes(), nc = mesh.num_cells();
-  if (9 * nc > 0x7fffffffu || np > 0x7fffffffu)
+  const std::size_t list = nc + mesh.connectivity().size();
+  if (list > 0x7fffffffu || np > 0x7fffffffu)
     throw std::runtime_error("legacy VTK: mesh too large for 32-bit cell lists; use .vtu");
   AtomicFile out(path, opts.fail_after_bytes);
   std::string title = opts.title;
@@ -107,7 +109,7 @@ void write_vtk(const std::string& path, const HexMesh& mesh, const WriteOptions&
     if (c == '\n' || c == '\r') c = ' ';
   if (title.size() > 255) title.resize(255);
   if (opts.vtk_ascii_3) {
-    write_vtk_ascii3(out, mesh, title);
+    write_vtk_ascii3(out, mesh, cell_nodes, cell_type, title);
     out.commit();
     return;
   }
@@ -127,15 +129,16 @@ void write_vtk(const std::string& path, const HexMesh& mesh, const WriteOptions&
     }
     out.write(buf.data(), buf.size() * 8);
   }
-  out.write("\nCELLS " + std::to_string(nc) + " " + std::to_string(9 * nc) + "\n");
+  out.write("\nCELLS " + std::to_string(nc) + " " + std::to_string(list) + "\n");
   WordWriter w(out);
   for (std::size_t c = 0; c < nc; ++c) {
-    w.put(8);
-    for (auto v : mesh.hex(c)) w.put(v);
+    const auto nodes = cell_nodes(c);
+    w.put(std::uint32_t(nodes.size()));
+    for (auto v : nodes) w.put(v);
   }
   w.flush();
   out.write("\nCELL_TYPES " + std::to_string(nc) + "\n");
-  for (std::size_t c = 0; c < nc; ++c) w.put(12);  // VTK_HEXAHEDRON
+  for (std::size_t c = 0; c < nc; ++c) w.put(std::uint32_t(cell_type(c)));
   w.flush();
   out.write("\n");
   if (!mesh.materials().empty()) {
@@ -155,6 +158,18 @@ void write_vtk(const std::string& path, const HexMesh& mesh, const WriteOptions&
   w.flush();
   out.write("\n");
   out.commit();
+}
+
+}  // namespace
+
+void write_vtk(const std::string& path, const HexMesh& mesh, const WriteOptions& opts) {
+  write_cells(path, mesh, [&](std::size_t c) { return mesh.hex(c); },
+              [](std::size_t) { return 12; }, opts);  // VTK_HEXAHEDRON
+}
+
+void write_vtk(const std::string& path, const ConformingMesh& mesh, const WriteOptions& opts) {
+  write_cells(path, mesh, [&](std::size_t c) { return mesh.element(c); },
+              [&](std::size_t c) { return kVtkCellType[int(mesh.type(c))]; }, opts);
 }
 
 }  // namespace hulk::io

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "hulk/hexmesh/conforming.hpp"
 #include "hulk/hexmesh/hexmesh.hpp"
 
 namespace hulk::io {
@@ -107,12 +108,12 @@ void compress(Array& a, int level, int threads) {
   a.owned.shrink_to_fit();
 }
 
-}  // namespace
-
-void write_vtu(const std::string& path, const HexMesh& mesh, const WriteOptions& opts) {
+// Points, connectivity (Int32 unless the mesh needs Int64), offsets, types, MaterialIDs, level.
+template <class Mesh, class Offset, class Type>
+std::vector<Array> mesh_arrays(const Mesh& mesh, Offset end_of, Type type_of) {
   const std::size_t np = mesh.num_nodes(), nc = mesh.num_cells();
-  const bool wide = np > 0x7fffffffu || 8 * nc > 0x7fffffffu;
-  std::vector<Array> arrays(7);
+  const bool wide = np > 0x7fffffffu || mesh.connectivity().size() > 0x7fffffffu;
+  std::vector<Array> arrays(6);
   Array& pts = arrays[0];
   pts.name = "Points", pts.type = "Float64", pts.components = 3;
   static_assert(sizeof(Vec3) == 3 * sizeof(double));
@@ -129,24 +130,30 @@ void write_vtu(const std::string& path, const HexMesh& mesh, const WriteOptions&
   offs.name = "offsets", offs.type = wide ? "Int64" : "Int32";
   if (wide) {
     std::vector<std::int64_t> o(nc);
-    for (std::size_t c = 0; c < nc; ++c) o[c] = std::int64_t(8 * (c + 1));
+    for (std::size_t c = 0; c < nc; ++c) o[c] = std::int64_t(end_of(c));
     own(offs, o);
   } else {
     std::vector<std::int32_t> o(nc);
-    for (std::size_t c = 0; c < nc; ++c) o[c] = std::int32_t(8 * (c + 1));
+    for (std::size_t c = 0; c < nc; ++c) o[c] = std::int32_t(end_of(c));
     own(offs, o);
   }
   Array& types = arrays[3];
   types.name = "types", types.type = "UInt8";
-  own(types, std::vector<std::uint8_t>(nc, 12));  // VTK_HEXAHEDRON
+  std::vector<std::uint8_t> t(nc);
+  for (std::size_t c = 0; c < nc; ++c) t[c] = type_of(c);
+  own(types, t);
   Array& mat = arrays[4];
   mat.name = "MaterialIDs", mat.type = "Int32";
   mat.data = mesh.material().data(), mat.bytes = nc * 4;
   Array& lev = arrays[5];
   lev.name = "level", lev.type = "Int32";
   own(lev, std::vector<std::int32_t>(mesh.level().begin(), mesh.level().end()));
-  arrays.pop_back();
+  return arrays;
+}
 
+void write_arrays(const std::string& path, std::size_t np, std::size_t nc,
+                  const std::vector<Material>& materials, std::vector<Array>& arrays,
+                  const WriteOptions& opts) {
   std::size_t offset = 0;
   std::vector<std::size_t> offsets;
   for (Array& a : arrays) {
@@ -162,9 +169,9 @@ void write_vtu(const std::string& path, const HexMesh& mesh, const WriteOptions&
        "header_type=\"UInt64\"";
   if (opts.compress) x += " compressor=\"vtkZLibDataCompressor\"";
   x += ">\n  <UnstructuredGrid>\n";
-  if (!mesh.materials().empty()) {
+  if (!materials.empty()) {
     x += "    <FieldData>\n";
-    for (const Material& m : mesh.materials())
+    for (const Material& m : materials)
       x += "      <DataArray type=\"Int32\" Name=\"" + xml_escape(m.name) +
            "\" NumberOfTuples=\"1\" format=\"ascii\">" + std::to_string(m.id) + "</DataArray>\n";
     x += "    </FieldData>\n";
@@ -196,6 +203,21 @@ void write_vtu(const std::string& path, const HexMesh& mesh, const WriteOptions&
   }
   out.write("\n  </AppendedData>\n</VTKFile>\n");
   out.commit();
+}
+
+
+}  // namespace
+
+void write_vtu(const std::string& path, const HexMesh& mesh, const WriteOptions& opts) {
+  auto arrays = mesh_arrays(mesh, [](std::size_t c) { return 8 * (c + 1); },
+                            [](std::size_t) { return std::uint8_t(12); });  // VTK_HEXAHEDRON
+  write_arrays(path, mesh.num_nodes(), mesh.num_cells(), mesh.materials(), arrays, opts);
+}
+
+void write_vtu(const std::string& path, const ConformingMesh& mesh, const WriteOptions& opts) {
+  auto arrays = mesh_arrays(mesh, [&](std::size_t c) { return mesh.offsets()[c + 1]; },
+                            [&](std::size_t c) { return std::uint8_t(kVtkCellType[int(mesh.type(c))]); });
+  write_arrays(path, mesh.num_nodes(), mesh.num_cells(), mesh.materials(), arrays, opts);
 }
 
 }  // namespace hulk::io

@@ -109,6 +109,27 @@ void write_mesh(const std::string& path, const HexMesh& mesh, const WriteOptions
   }
 }
 
+bool accepts_conforming(Format f) {
+  return f == Format::Vtu || f == Format::Vtk || f == Format::Exodus || f == Format::Gmsh ||
+         f == Format::GmshBinary;
+}
+
+void write_mesh(const std::string& path, const ConformingMesh& mesh, const WriteOptions& opts) {
+  const Format f = resolve_format(path, opts);
+  switch (f) {
+    case Format::Vtu: write_vtu(path, mesh, opts); return;
+    case Format::Vtk: write_vtk(path, mesh, opts); return;
+    case Format::Exodus: write_exodus(path, mesh, opts); return;
+    case Format::Gmsh: write_gmsh(path, mesh, opts, false); return;
+    case Format::GmshBinary: write_gmsh(path, mesh, opts, true); return;
+    default:
+      throw InputError("output '" + path + "': " + format_name(f) +
+                       " does not take a conforming mesh (--conforming writes vtu, vtk, exodus "
+                       "and gmsh; " + format_name(f) + " reads the hex mesh with its level jumps "
+                       "as it is: write it without --conforming)");
+  }
+}
+
 AtomicFile::AtomicFile(const std::string& path, std::size_t fail_after_bytes)
     : path_(path), fail_after_(fail_after_bytes) {
   static std::atomic<unsigned> counter{0};

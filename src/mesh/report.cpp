@@ -98,4 +98,23 @@ nlohmann::json report_json(const MeshResult& res) {
   return j;
 }
 
+std::string format_conforming(const ConformingStats& s) {
+  std::ostringstream out;
+  out << "conforming: " << grouped(s.transition_cells) << " cells with hanging nodes split; elements "
+      << grouped(s.count[0]) << " HEX8, " << grouped(s.count[1]) << " PYRAMID5, " << grouped(s.count[2])
+      << " TET4; " << grouped(s.added_nodes) << " added nodes; scaled Jacobian of the pyramids and tets "
+      << fmt("%.3f", s.min_scaled_jacobian) << " .. " << fmt("%.3f", s.max_scaled_jacobian) << "; "
+      << fmt("%.2f s", s.seconds) << "\n";
+  return out.str();
+}
+
+nlohmann::json conforming_json(const ConformingStats& s) {
+  return {{"transition_cells", s.transition_cells},
+          {"elements", {{"HEX8", s.count[0]}, {"PYRAMID5", s.count[1]}, {"TET4", s.count[2]}}},
+          {"added_nodes", s.added_nodes},
+          {"min_scaled_jacobian", s.min_scaled_jacobian},
+          {"max_scaled_jacobian", s.max_scaled_jacobian},
+          {"seconds", s.seconds}};
+}
+
 }  // namespace hulk

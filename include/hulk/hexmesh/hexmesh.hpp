@@ -16,6 +16,8 @@ struct Material {
   std::int32_t id = 0;
   std::string name;
 };
+// Name of material `id` in a table sorted by id; empty when absent.
+std::string material_name(std::span<const Material> table, std::int32_t id);
 
 // Local corners of a hex in VTK order (VTK_HEXAHEDRON = 12): unit offsets along x, y, z.
 inline constexpr int kHexCorner[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},

@@ -23,13 +23,26 @@
 //
 // The file is written under a temporary name in the same directory and renamed into place.
 #pragma once
+#include <cstdint>
+#include <span>
 #include <string>
+
+#include "hulk/hexmesh/hexmesh.hpp"
 
 #include "hulk/io/writer.hpp"
 
 namespace hulk::io {
 
 void write_exodus(const std::string& path, const HexMesh& mesh, const WriteOptions& opts = {});
+// Conforming mixed mesh: one block per (element type, material), types in the order HEX8,
+// PYRAMID, TETRA and materials by id within a type. Block id = material id + t * K with t = 0
+// (HEX8), 1 (PYRAMID), 2 (TETRA) and K = exodus_block_stride (the smallest power of ten above
+// the largest material id, at least 10; materials 1..5 give HEX8 1..5, PYRAMID 11..15,
+// TETRA 21..25); block names `<material>`, `<material>_pyramid5`, `<material>_tet4`. The
+// `material` variable holds the material id in every block. Side sets as above, on quads and
+// triangles (Exodus side numbers of each element type); element ids = element index + 1.
+void write_exodus(const std::string& path, const ConformingMesh& mesh, const WriteOptions& opts = {});
+std::int64_t exodus_block_stride(std::span<const Material> materials);
 
 // Exodus HEX8 side number (1..6) of a local face 0..5 (-x,+x,-y,+y,-z,+z).
 inline constexpr int kExodusHexSide[6] = {4, 2, 1, 3, 5, 6};

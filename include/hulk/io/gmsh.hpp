@@ -12,7 +12,11 @@
 // - all nodes in one node block of volume entity 1, node tag = node index + 1.
 // Hanging nodes are ordinary nodes (the mesh is non-conforming at level jumps).
 #pragma once
+#include <cstdint>
+#include <span>
 #include <string>
+
+#include "hulk/hexmesh/hexmesh.hpp"
 
 #include "hulk/io/writer.hpp"
 
@@ -20,7 +24,13 @@ namespace hulk::io {
 
 void write_gmsh(const std::string& path, const HexMesh& mesh, const WriteOptions& opts = {},
                 bool binary = false);
+// Mixed mesh: per material one volume entity holding a block per element type (hexahedra 5,
+// pyramids 7, tetrahedra 4, VTK corner orders); boundary surfaces hold quads (3) and triangles
+// (2). Element tag = element index + 1.
+void write_gmsh(const std::string& path, const ConformingMesh& mesh, const WriteOptions& opts = {},
+                bool binary = false);
 // Physical tag used for a material id (see above).
 int gmsh_physical_tag(const HexMesh& mesh, std::int32_t material_id);
+int gmsh_physical_tag(std::span<const Material> materials, std::int32_t material_id);
 
 }  // namespace hulk::io

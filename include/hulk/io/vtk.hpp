@@ -17,5 +17,7 @@
 namespace hulk::io {
 
 void write_vtk(const std::string& path, const HexMesh& mesh, const WriteOptions& opts = {});
+// Mixed HEX8/PYRAMID5/TET4 cells (VTK types 12, 14, 10), same data.
+void write_vtk(const std::string& path, const ConformingMesh& mesh, const WriteOptions& opts = {});
 
 }  // namespace hulk::io

@@ -9,6 +9,7 @@
 
 namespace hulk {
 class HexMesh;
+class ConformingMesh;
 }
 
 namespace hulk::io {
@@ -43,6 +44,11 @@ Format resolve_format(const std::string& path, const WriteOptions& opts);
 // Write `mesh` to `path` in opts.format or else the format its extension names. Formats that
 // write a second file (PFLOTRAN's material file) name it after `path` (see pflotran.hpp).
 void write_mesh(const std::string& path, const HexMesh& mesh, const WriteOptions& opts = {});
+// The conforming mixed mesh (--conforming): VTU, VTK, Exodus and Gmsh. The finite-volume and
+// structured formats (PFLOTRAN, TOUGH, GRDECL) and MFEM throw InputError: they take the hex mesh.
+void write_mesh(const std::string& path, const ConformingMesh& mesh, const WriteOptions& opts = {});
+// True when `f` can hold a conforming mixed mesh.
+bool accepts_conforming(Format f);
 
 // A file that appears at `path` only on commit(): data goes to a unique temporary file in the
 // same directory (same file system, so the rename is atomic). Destruction without commit()

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hulk/hexmesh/conforming.hpp"
 #include "hulk/mesh/mesher.hpp"
 
 namespace hulk {
@@ -17,5 +18,10 @@ std::string format_report(const MeshResult& result);
 
 // Same figures for machines (--report FILE).
 nlohmann::json report_json(const MeshResult& result);
+
+// The conforming conversion: elements by type, cells split, added nodes, scaled Jacobian range
+// of the new elements, time.
+std::string format_conforming(const ConformingStats& s);
+nlohmann::json conforming_json(const ConformingStats& s);
 
 }  // namespace hulk
