@@ -1,8 +1,8 @@
 """--conforming end to end: the mixed files read back by meshio, gmsh -check and GetFEM.
 
 - meshio reads VTU, VTK, Exodus and Gmsh; cell counts by type equal the report's; every element
-  has positive volume in its format's corner order; volumes sum to the box; an independent face
-  matcher finds every interior face exactly twice and every other face on the box;
+  has positive volume in its format's corner order; volumes sum to the box; on the VTU an
+  independent face matcher finds every interior face exactly twice and every other face on the box;
 - `gmsh -check` reads the .msh without errors;
 - GetFEM (a real FE library) solves -div(grad u) = 0, u = 0 on xmin, u = 1 on xmax with Q1 /
   pyramid / P1 Lagrange elements on the conforming .msh: max nodal error < 1e-6 against
@@ -60,7 +60,7 @@ def signed_volumes(points, cells, kind):
     return vol, mins
 
 
-def check_mesh(path, report, box, label):
+def check_mesh(path, report, box, label, match_faces):
     m = meshio.read(path)
     counts = {k: 0 for k in FACES}
     total = 0.0
@@ -73,7 +73,7 @@ def check_mesh(path, report, box, label):
         vol, mins = signed_volumes(m.points, block.data, block.type)
         total += vol.sum()
         worst = min(worst, mins.min() if len(mins) else np.inf)
-        for f in FACES[block.type]:
+        for f in FACES[block.type] if match_faces else []:
             for key in map(lambda r: tuple(sorted(r)), block.data[:, list(f)].tolist()):
                 faces[key] = faces.get(key, 0) + 1
     want = report["conforming"]["elements"]
@@ -82,6 +82,8 @@ def check_mesh(path, report, box, label):
     check(worst > 0, f"{label}: every element has positive volume in the format's corner order (min tet {worst:.3g})")
     bv = np.prod(box[3:] - box[:3])
     check(abs(total - bv) <= 1e-9 * bv, f"{label}: volumes sum to the box ({total:.9g} vs {bv:.9g})")
+    if not match_faces:
+        return m
     # Unmatched faces must lie on a box side.
     lo, hi = box[:3], box[3:]
     bad = 0
@@ -164,7 +166,8 @@ for balance, case_model, opts, exts, control in CASES:
           f"{balance}: scaled Jacobian range in (0, 1]: {conf['min_scaled_jacobian']:.3f}..{conf['max_scaled_jacobian']:.3f}")
     box = np.array(json.load(open(case_model))["box"], dtype=float)
     for f in files:
-        check_mesh(f, report, box, f"{balance} {os.path.basename(f)}")
+        # The face matcher is the slow part: once per case, on the VTU.
+        check_mesh(f, report, box, f"{balance} {os.path.basename(f)}", f.endswith(".vtu"))
     if balance == "face":
         check(conf["min_scaled_jacobian"] < 0.4, f"{balance}: quarter-point fans present (min scaled Jacobian {conf['min_scaled_jacobian']:.3f})")
     msh = files[exts.index("msh")]
