@@ -147,15 +147,6 @@ bool all_within(const CycleReport& r, const AccuracyTargets& t) {
 
 }  // namespace
 
-const char* strategy_name(Strategy s) {
-  switch (s) {
-    case Strategy::Paper: return "paper";
-    case Strategy::Uniform: return "uniform";
-    case Strategy::Adaptive: return "adaptive";
-  }
-  return "?";
-}
-
 std::array<int, 3> background_grid(const Box3& box, std::size_t cells) {
   Vec3 e = box.extent();
   double s = std::cbrt(e.x * e.y * e.z / static_cast<double>(std::max<std::size_t>(cells, 1)));

@@ -1,4 +1,5 @@
 #include "hulk/mesh/report.hpp"
+#include "hulk/mesh/mesh_options.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -1,4 +1,5 @@
 #include "hulk/mesh/warnings.hpp"
+#include "hulk/mesh/mesh_options.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -269,14 +269,6 @@ TriangleSoup read_stl(const std::string& path, StlReadInfo* info_out) {
   return soup;
 }
 
-TriangleSoup read_solid(const std::string& name, const std::vector<std::string>& paths) {
-  if (paths.empty()) throw InputError("solid '" + name + "': no files given");
-  TriangleSoup soup = read_stl(paths[0]);
-  for (std::size_t i = 1; i < paths.size(); ++i) append_soup(soup, read_stl(paths[i]));
-  soup.name = name.empty() ? file_stem(paths[0]) : name;
-  return soup;
-}
-
 void write_stl(const std::string& path, const TriangleSoup& soup, StlFormat format) {
   AtomicFile out(path);
   auto normal = [&](const Tri& t) {

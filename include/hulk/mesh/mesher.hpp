@@ -137,6 +137,6 @@ HexMesh make_hexmesh(Forest&& forest, const std::vector<std::int32_t>& material,
 // Background grid for a box: near-cubic cells, about `cells` in total (at least 1 per axis).
 std::array<int, 3> background_grid(const Box3& box, std::size_t cells);
 
-const char* strategy_name(Strategy s);
+// Names of the strategies and balance modes: hulk/mesh/mesh_options.hpp.
 
 }  // namespace hulk

@@ -22,8 +22,6 @@ struct StlReadInfo {
 // disagrees with the size, non-numeric token, NaN/Inf coordinate, zero triangles.
 TriangleSoup read_stl(const std::string& path, StlReadInfo* info = nullptr);
 
-// Reads several files as one solid (formations exported in parts); welds across files.
-TriangleSoup read_solid(const std::string& name, const std::vector<std::string>& paths);
 
 // Writes a soup; binary coordinates are float32, so callers that need exactness write floats.
 // Writes to a temporary file and renames it into place.
