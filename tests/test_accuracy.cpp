@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "hulk/generate/generate.hpp"
+#include "hulk/generate/model_of.hpp"
 #include "hulk/mesh/accuracy.hpp"
 #include "hulk/mesh/criteria.hpp"
 #include "hulk/mesh/mesher.hpp"

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "hulk/generate/generate.hpp"
+#include "hulk/generate/model_of.hpp"
 #include "hulk/hexmesh/conforming.hpp"
 #include "hulk/mesh/mesher.hpp"
 #include "hulk/model/model.hpp"

@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "hulk/generate/generate.hpp"
+#include "hulk/generate/model_of.hpp"
 #include "hulk/mesh/mesher.hpp"
 #include "hulk/model/model.hpp"
 
