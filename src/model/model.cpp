@@ -50,6 +50,8 @@ void SolidPart::build(const BspOptions& options, bool surface) {
   if (surface && !surface_) surface_ = std::make_unique<SurfaceIndex>(soup_);
 }
 
+double soup_volume(const TriangleSoup& soup) { return soup::rounded_volume(soup.points, soup.triangles); }
+
 double soup_area(const TriangleSoup& soup) {
   double sum = 0;
   for (std::size_t t = 0; t < soup.size(); ++t) {
