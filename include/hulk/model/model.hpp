@@ -137,7 +137,7 @@ class Model {
   std::vector<std::pair<const SolidPart*, int>> flat_parts_;  // every part in solid order, with its material
 };
 
-// Divergence-theorem volume of a closed, oriented soup (soup::rounded_volume of all its triangles).
+// Divergence-theorem volume of a closed, oriented soup (compensated summation, centred).
 double soup_volume(const TriangleSoup& soup);
 // Surface area of a soup (sum of triangle areas).
 double soup_area(const TriangleSoup& soup);
