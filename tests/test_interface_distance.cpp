@@ -25,9 +25,9 @@ double brute_distance(const Model& model, int material, Vec3 p) {
   for (const Solid& s : model.solids()) {
     if (material != model.background() && s.material != material) continue;
     for (const SolidPart& part : s.parts)
-      for (const Tri& t : part.soup.triangles) {
+      for (const Tri& t : part.soup().triangles) {
         auto pt = [&](int k) {
-          Vec3 v = part.soup.points[t[k]];
+          Vec3 v = part.soup().points[t[k]];
           return K::Point_3(v.x, v.y, v.z);
         };
         best = std::min(best, CGAL::squared_distance(q, K::Triangle_3(pt(0), pt(1), pt(2))));
