@@ -42,6 +42,7 @@ TEST_CASE("interface distances: kept and seeded figures equal brute force on eve
   Model model = model_of(make_faulted(3, 12));
   MeshOptions opt;
   opt.cells = 2048;
+  opt.strategy = Strategy::Paper;  // the paper's cycles keep refining (adaptive may stop at cycle 0)
   opt.threads = 2;
   for (int cycles = 0; cycles <= 3; ++cycles) {
     opt.cycles = cycles;
