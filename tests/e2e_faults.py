@@ -58,7 +58,7 @@ def interrupt(sig, when):
     cmd = [cli, "mesh", basin] + sum((["-o", o] for o in outs), []) + ["--report", os.path.join(d, "r.json")]
     # "meshing": signalled once cycle 1 is reported (the handler is installed, cycles go on);
     # "writing": once the second output's temporary exists (a.vtu is already in place).
-    cmd += ["--cycles", "6"] if when == "meshing" else BIG
+    cmd += ["--strategy", "paper", "--cycles", "6"] if when == "meshing" else BIG
     p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     seen = None
     if when == "meshing":

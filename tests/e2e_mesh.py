@@ -122,7 +122,9 @@ dike_cells = [m for m in full["cycles"][-1]["materials"] if m["material"] == 1][
 dm = meshio.read(drop_vtu)
 dmat = np.asarray(dm.cell_data_dict["MaterialIDs"]["hexahedron"]).ravel()
 check(len(dmat) == dike_cells and bool((dmat == 1).all()), f"--drop-background: {dike_cells} dike cells only")
-budget = full["cycles"][1]["cells"] + 1
+# The start grid itself must fit (a start grid above --max-cells is refused before work).
+budget = max(full["cycles"][0]["cells"], full["cycles"][1]["cells"]) + 1
+check(full["cycles"][2]["cells"] > budget, "the paper's cycle 2 would exceed the budget")
 cap_rep = os.path.join(args.work, "dike_cap.json")
 run([CLI, "mesh", dike, "--strategy", "paper", "--cycles", "4", "--max-cells", str(budget), "--report", cap_rep,
      "-o", os.path.join(args.work, "dike_cap.vtu"), "-q"])

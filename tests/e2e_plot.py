@@ -19,7 +19,7 @@ CLI, W = args.cli, args.work
 MODEL = os.path.join(args.source, "data", "basin", "model.json")
 REPORT, PLOT, SLICE = (os.path.join(W, n) for n in ("report.json", "plots.png", "slice.png"))
 
-p = run([CLI, "mesh", MODEL, "-o", os.path.join(W, "basin.vtu"), "--cycles", "3", "--report", REPORT,
+p = run([CLI, "mesh", MODEL, "-o", os.path.join(W, "basin.vtu"), "--strategy", "paper", "--cycles", "3", "--report", REPORT,
          "--plot", PLOT, "--render", SLICE, "--slice", "x=2000", "--render-size", "800x600"])
 for path, size in [(PLOT, (1600, 1200)), (SLICE, (800, 600))]:
     img = Image.open(path)
@@ -73,7 +73,10 @@ for m, c in zip(sorted(formations), vol):
 paths = strokes(svg)
 for c in vol:
     mine = [n for colour, n in paths if colour == c["colour"]]
-    check(mine == [len(cycles)], f"SVG: one stroked path of {c['colour']} ({c['label']}) with {len(cycles)} vertices: {mine}")
+    # One curve per per-formation panel (volume deviation, and misassigned volume when reported).
+    per_formation = sum(any(q["colour"] == c["colour"] for q in panel.get("curves", [])) for panel in drawn["panels"])
+    check(per_formation >= 1 and mine == [len(cycles)] * per_formation,
+          f"SVG: one stroked path of {c['colour']} ({c['label']}) with {len(cycles)} vertices per panel: {mine}")
 check(len({c["colour"] for c in vol}) == len(vol), "volume plot: distinct colours")
 # The same colours as the slice legend gives the formations.
 p = run([CLI, "render", os.path.join(W, "basin.vtu"), "-o", os.path.join(W, "s.png"), "--json"])

@@ -10,7 +10,7 @@ from hulk_e2e import check, finish, run, setup
 args = setup()
 CLI, W = args.cli, args.work
 MODEL = os.path.join(args.source, "data", "basin", "model.json")
-MESH = ["mesh", MODEL, "-o", os.path.join(W, "basin.vtu"), "--cycles", "2"]
+MESH = ["mesh", MODEL, "-o", os.path.join(W, "basin.vtu"), "--strategy", "paper", "--cycles", "2"]
 
 
 def on_terminal(argv):

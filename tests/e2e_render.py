@@ -22,7 +22,7 @@ MODEL = os.path.join(args.source, "data", "faulted", "model.json")
 MESH = os.path.join(W, "faulted.vtu")
 AXES = "xyz"
 
-run([CLI, "mesh", MODEL, "-o", MESH, "--cycles", "2", "-q"])
+run([CLI, "mesh", MODEL, "-o", MESH, "--strategy", "paper", "--cycles", "2", "-q"])
 mesh = meshio.read(MESH)
 hexes = mesh.cells_dict["hexahedron"]
 corners = mesh.points[hexes]
@@ -126,7 +126,7 @@ with open(os.path.join(W, "forced.img")) as f:
     check("<svg" in f.read(300), "--format svg overrides the extension")
 # Legacy VTK input reads the same names.
 vtk = os.path.join(W, "faulted.vtk")
-run([CLI, "mesh", MODEL, "-o", vtk, "--cycles", "1", "-q"])
+run([CLI, "mesh", MODEL, "-o", vtk, "--strategy", "paper", "--cycles", "1", "-q"])
 p = run([CLI, "render", vtk, "-o", os.path.join(W, "vtk.png"), "--json"])
 check({e["name"] for e in json.loads(p.stdout)["legend"]} >= set(solid_names.values()), "legacy VTK: names from FIELD data")
 

@@ -328,7 +328,6 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
   std::vector<Provenance> provenance;  // of the current forest from the previous one
 
   mesh_detail::InterfaceDistances distances;
-  std::vector<Provenance> from;  // of the current forest's leaves from the previous cycle's
   for (int cycle = 0;; ++cycle) {
     auto tc = Clock::now();
     CycleReport rep;
@@ -344,7 +343,7 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
     auto tr = Clock::now();
     fill_report(rep, forest, mat, differs, model, exact, box.volume(), box_holds_solids);
     const mesh_detail::DistanceFigures dist =
-        distances.update(forest, mat, differs, cycle == 0 ? nullptr : &from, model, threads);
+        distances.update(forest, mat, differs, cycle == 0 ? nullptr : &provenance, model, threads);
     rep.mean_interface_distance = dist.mean;
     rep.max_interface_distance = dist.max;
     rep.distances_searched = dist.searched;
