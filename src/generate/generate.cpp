@@ -248,7 +248,9 @@ int resolution_for_triangles(const std::string& kind, int layers, std::size_t ta
   return dist(lo) <= dist(hi) ? lo : hi;
 }
 
-std::string write_model(const GeneratedModel& model, const std::string& dir, StlFormat format) {
+namespace gen {
+std::string write_manifest(const GeneratedModel& model, const std::string& dir, const std::string& manifest_name,
+                           const std::function<std::string(const GeneratedPart&)>& write_part) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -265,16 +267,21 @@ std::string write_model(const GeneratedModel& model, const std::string& dir, Stl
     js["name"] = s.name;
     js["material"] = s.material;
     js["files"] = nlohmann::ordered_json::array();
-    for (const auto& p : s.parts) {
-      write_stl((fs::path(dir) / p.file).string(), p.soup, format);
-      js["files"].push_back(p.file);
-    }
+    for (const auto& p : s.parts) js["files"].push_back(write_part(p));
     js["volume"] = s.volume;
     j["solids"].push_back(std::move(js));
   }
-  std::string path = (fs::path(dir) / "model.json").string();
+  std::string path = (fs::path(dir) / manifest_name).string();
   write_file_atomically(path, j.dump(2) + "\n");
   return path;
+}
+}  // namespace gen
+
+std::string write_model(const GeneratedModel& model, const std::string& dir, StlFormat format) {
+  return gen::write_manifest(model, dir, "model.json", [&](const GeneratedPart& p) {
+    write_stl((std::filesystem::path(dir) / p.file).string(), p.soup, format);
+    return p.file;
+  });
 }
 
 }  // namespace hulk

@@ -110,6 +110,11 @@ void check_arguments(int layers, int resolution);
 // (exact zero cross product); a generator bug, never a user error.
 void check_lattice_soup(const TriangleSoup& soup, const Lattice& lattice = kLocalLattice);
 
+// Writes every part with `write_part` (which returns its file name relative to `dir`) and the
+// manifest `dir/manifest_name` listing them (see write_model); returns the manifest's path.
+std::string write_manifest(const GeneratedModel& model, const std::string& dir, const std::string& manifest_name,
+                           const std::function<std::string(const GeneratedPart&)>& write_part);
+
 // Finishes a solid: exact volume of the parts, lattice check.
 void finish_solid(GeneratedSolid& solid, const Lattice& lattice = kLocalLattice);
 
