@@ -20,6 +20,7 @@ option(HULK_FUZZ "build the libFuzzer targets of tests/fuzz instead of the proje
 if(HULK_FUZZ)
   find_package(ZLIB REQUIRED)
   find_package(nlohmann_json 3 REQUIRED)
+  find_package(CGAL 5.5 REQUIRED)  # OFF/OBJ/PLY go through CGAL's readers
   add_subdirectory(tests/fuzz)
   return()
 endif()

@@ -37,9 +37,9 @@ inline std::size_t temp_files(const fs::path& dir) {
   return n;
 }
 
-// Adaptive forest around a sphere in a layered box; materials 1 (lower), 2 (sphere), 3 (upper),
-// optionally dropping material 3 (like --drop-background).
-inline HexMesh sample_mesh(bool drop, int cycles = 3, std::uint32_t seed = 17) {
+// Adaptive forest refined around a sphere of radius 6 at (3, 14, 1), with random extra refinement
+// and coarsening (deterministic for a seed).
+inline Forest sample_forest(int cycles = 3, std::uint32_t seed = 17) {
   std::mt19937 rng(seed);
   Forest f = Forest(Box3{{-10, 5, -3}, {20, 25, 7}}, 3, 2, 1, 8).refined_all(1);
   std::uniform_real_distribution<double> u(0, 1);
@@ -53,6 +53,13 @@ inline HexMesh sample_mesh(bool drop, int cycles = 3, std::uint32_t seed = 17) {
     }
     f = f.adapt(flags);
   }
+  return f;
+}
+
+// The sample forest in a layered box; materials 1 (lower), 2 (sphere), 3 (upper),
+// optionally dropping material 3 (like --drop-background).
+inline HexMesh sample_mesh(bool drop, int cycles = 3, std::uint32_t seed = 17) {
+  Forest f = sample_forest(cycles, seed);
   std::vector<std::int32_t> mat(f.size());
   std::vector<std::uint8_t> keep(f.size());
   for (std::size_t i = 0; i < f.size(); ++i) {

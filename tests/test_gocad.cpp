@@ -16,22 +16,16 @@
 #include "hulk/model/model.hpp"
 #include "hulk/surface_io/gocad.hpp"
 #include "hulk/surface_io/surface_io.hpp"
+#include "scratch_files.hpp"
 
 using namespace hulk;
 namespace fs = std::filesystem;
 
 namespace {
 
-fs::path scratch() {
-  fs::path d = fs::path(HULK_BINARY_DIR) / "test_gocad";
-  fs::create_directories(d);
-  return d;
-}
-
+fs::path scratch() { return test::scratch_dir("test_gocad"); }
 std::string write_file(const std::string& name, const std::string& bytes) {
-  fs::path p = scratch() / name;
-  std::ofstream(p, std::ios::binary) << bytes;
-  return p.string();
+  return test::write_scratch("test_gocad", name, bytes);
 }
 
 using Triangle = std::array<Vec3, 3>;

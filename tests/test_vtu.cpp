@@ -13,6 +13,7 @@
 #include "hulk/io/vtk.hpp"
 #include "hulk/io/vtu.hpp"
 #include "hulk/io/writer.hpp"
+#include "io_test_common.hpp"
 
 using namespace hulk;
 namespace fs = std::filesystem;
@@ -77,19 +78,7 @@ nlohmann::json read_with_meshio(const fs::path& file) {
 }
 
 HexMesh sample_mesh(bool drop) {
-  std::mt19937 rng(17);
-  Forest f = Forest(Box3{{-10, 5, -3}, {20, 25, 7}}, 3, 2, 1, 8).refined_all(1);
-  std::uniform_real_distribution<double> u(0, 1);
-  for (int c = 0; c < 3; ++c) {
-    std::vector<std::int8_t> flags(f.size(), kKeep);
-    for (std::size_t i = 0; i < f.size(); ++i) {
-      Vec3 p = f.centre(i);
-      const double r = std::hypot(p.x - 3, p.y - 14, p.z - 1);
-      if (std::abs(r - 6) < 3 || u(rng) < 0.05) flags[i] = kRefine;
-      else if (u(rng) < 0.5) flags[i] = kCoarsen;
-    }
-    f = f.adapt(flags);
-  }
+  Forest f = iotest::sample_forest();
   std::vector<std::int32_t> mat(f.size());
   std::vector<std::uint8_t> keep(f.size());
   for (std::size_t i = 0; i < f.size(); ++i) {

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <iostream>
 #include <optional>
+#include <sstream>
 
 #include "commands.hpp"
 #include "hulk/bsp/bsp.hpp"
@@ -32,6 +33,13 @@
 #include "render_options.hpp"
 
 namespace {
+
+// A default as the user would type it (0.005, 1, 10).
+std::string shortest(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
 
 // The BSP figures of a solid's trees, summed over its parts: size, cuts, depth, and per
 // build-time predicate its calls and the exact fallbacks the floating-point filter left.
@@ -319,6 +327,7 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
 hulk::cli::Registrar reg("mesh", 10, [](CLI::App& app) {
   app.description("Mesh the solids into an adaptive hexahedral mesh (HULK refinement cycles)");
   auto a = std::make_shared<MeshArgs>();
+  const hulk::MeshOptions defaults;  // the help texts quote the library's defaults
   a->mesh.threads = 0;  // all cores unless --threads
   a->model.add_to(app);
   app.add_option("model", a->manifest,
@@ -342,23 +351,29 @@ hulk::cli::Registrar reg("mesh", 10, [](CLI::App& app) {
   app.add_option("--box", a->box, "domain box xmin,ymin,zmin,xmax,ymax,zmax (default: the solids' bounding box)");
   app.add_option("--grid", a->grid, "background grid NXxNYxNZ");
   app.add_option("--cells", a->mesh.cells,
-                 "background cell count, near-cubic cells (default 32768; adaptive: chosen from the "
-                 "formations' thickness, flat cells in layered models)");
+                 "background cell count, near-cubic cells (default " + std::to_string(hulk::kDefaultBackgroundCells) +
+                     "; adaptive: chosen from the formations' thickness, flat cells in layered models)");
   app.add_option("--initial-refinement", a->mesh.initial_refinement,
-                 "roots = background grid coarsened R times, refined back before cycle 0 (default 2)");
-  app.add_option("--cycles", a->mesh.cycles, "refinement cycles at most (default 8 adaptive, 4 paper/uniform)");
+                 "roots = background grid coarsened R times, refined back before cycle 0 (default " +
+                     std::to_string(defaults.initial_refinement) + ")");
+  app.add_option("--cycles", a->mesh.cycles, "refinement cycles at most (default " + std::to_string(hulk::kAdaptiveDefaultCycles) + " adaptive, " +
+                     std::to_string(hulk::kPaperDefaultCycles) + " paper/uniform)");
   app.add_option("--max-cells", a->mesh.max_cells,
-                 "cell budget: adaptive refines the largest errors first within it (default 2000000); "
-                 "paper/uniform stop before a cycle would exceed it (default none)");
+                 "cell budget: adaptive refines the largest errors first within it (default " +
+                     std::to_string(hulk::kAdaptiveDefaultMaxCells) +
+                     "); paper/uniform stop before a cycle would exceed it (default none)");
   app.add_option("--tolerance", a->mesh.targets.tolerance_percent,
-                 "adaptive target: every formation's |volume deviation| in % (default 1)");
+                 "adaptive target: every formation's |volume deviation| in % (default " +
+                     shortest(defaults.targets.tolerance_percent) + ")");
   app.add_option("--misassigned", a->mesh.targets.misassigned_percent,
-                 "adaptive target: every formation's estimated misassigned volume in % of it (default 10)");
+                 "adaptive target: every formation's estimated misassigned volume in % of it (default " +
+                     shortest(defaults.targets.misassigned_percent) + ")");
   app.add_option("--samples", a->mesh.samples_per_axis,
-                 "misassigned-volume estimate: N^3 exact samples per cell a surface meets (default 4)")
+                 "misassigned-volume estimate: N^3 exact samples per cell a surface meets (default " +
+                     std::to_string(defaults.samples_per_axis) + ")")
       ->check(CLI::Range(1, 16));
   app.add_flag("--strict", a->strict, "exit 1 when a formation is out of target or has no cells");
-  app.add_option("--eps-factor", a->mesh.eps_factor, "eps = factor x max box extent (default 0.005)");
+  app.add_option("--eps-factor", a->mesh.eps_factor, "eps = factor x max box extent (default " + shortest(defaults.eps_factor) + ")");
   app.add_option("--max-level", a->mesh.max_level, "finest refinement level (default R + cycles)");
   app.add_option("--balance", a->balance, "2:1 balance across vertices (default) or faces only")
       ->check(CLI::IsMember({"vertex", "face"}));

@@ -35,7 +35,7 @@ struct ModelArgs {
                    "NAME,NAME,...: these solids first, in this order (the first containing solid wins); "
                    "the others follow in model order")
         ->delimiter(',');
-    app.add_option("--background-material", background, "material of points in no solid (default 0)");
+    app.add_option("--background-material", background, "material of points in no solid (default " + std::to_string(ModelSpec{}.background_material) + ")");
     app.add_option("--bsp-order", bsp_order, "BSP splitter order: hybrid, random or input (the paper's)")
         ->check(CLI::IsMember({"hybrid", "random", "input"}))
         ->capture_default_str();

@@ -14,8 +14,10 @@ struct PlotArgs {
   bool each = false;
 
   void add_to(CLI::App& app, const std::string& prefix = "") {
+    const render::PlotOptions defaults;
     app.add_option("--" + prefix + "size", size,
-                   "image size WxH in pixels (default 1600x1200, or 800x600 for each file of --" + prefix + "each)");
+                   "image size WxH in pixels (default " + render::size_text(defaults.image) + ", or " +
+                       render::size_text(defaults.each_image) + " for each file of --" + prefix + "each)");
     app.add_option("--" + prefix + "format", format, "png or svg (default: from the extension)")
         ->check(CLI::IsMember({"png", "svg"}));
     app.add_flag("--" + prefix + "each", each, "one file per plot: OUT-cells.png, OUT-levels.png, OUT-volume.png, ...");
@@ -23,7 +25,7 @@ struct PlotArgs {
   render::PlotSet render(const nlohmann::json& report, const std::string& path) const {
     render::PlotOptions po;
     po.one_file_per_plot = each;
-    if (each) po.image.width = 800, po.image.height = 600;
+    if (each) po.image = po.each_image;
     if (!size.empty()) render::parse_size(size, po.image);
     po.image.format = render::resolve_format(path, format);
     return render::render_plots(report, po, path);

@@ -15,10 +15,11 @@ struct RenderArgs {
   void add_slice_options(CLI::App& app, const std::string& prefix = "") {
     app.add_option("--" + prefix + "slice", slice, "plane x=VALUE, y=VALUE or z=VALUE (default: y through the middle)");
     app.add_option("--" + prefix + "min-edge-px", min_edge_pixels,
-                   "draw the edges of cells at least this many pixels wide (default 6)");
+                   "draw the edges of cells at least this many pixels wide")
+        ->capture_default_str();
   }
   void add_image_options(CLI::App& app, const std::string& prefix = "") {
-    app.add_option("--" + prefix + "size", size, "image size WxH in pixels (default 1200x900)");
+    app.add_option("--" + prefix + "size", size, "image size WxH in pixels (default " + render::size_text(render::ImageOptions{}) + ")");
     app.add_option("--" + prefix + "format", format, "png or svg (default: from the extension)")
         ->check(CLI::IsMember({"png", "svg"}));
   }

@@ -3,6 +3,8 @@
 // points classified by the plain-double predicate.
 #include "bsp_fragment.hpp"
 
+#include "common/disjoint_sets.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -10,19 +12,11 @@
 
 namespace hulk::bspi {
 
-namespace {
-std::uint32_t find(std::vector<std::uint32_t>& uf, std::uint32_t x) {
-  while (uf[x] != x) x = uf[x] = uf[uf[x]];
-  return x;
-}
-}  // namespace
-
 void FragmentStore::prepare() {
   nT_ = static_cast<std::uint32_t>(D.tris.size());
   nP_ = static_cast<std::uint32_t>(D.points.size());
   // Plane classes: union edge-adjacent triangles that are exactly coplanar.
-  std::vector<std::uint32_t> uf(nT_);
-  std::iota(uf.begin(), uf.end(), 0u);
+  DisjointSets uf(nT_);
   {
     std::vector<std::pair<std::uint64_t, std::uint32_t>> e;
     e.reserve(3 * static_cast<std::size_t>(nT_));
@@ -33,7 +27,7 @@ void FragmentStore::prepare() {
         e.push_back({(a << 32) | b, 3 * t + k});
       }
     std::sort(e.begin(), e.end());
-    prepare_bytes = e.capacity() * sizeof(e[0]) + uf.capacity() * 4 + 3 * 4 * static_cast<std::size_t>(nT_) +
+    prepare_bytes = e.capacity() * sizeof(e[0]) + uf.p.capacity() * 4 + 3 * 4 * static_cast<std::size_t>(nT_) +
                     2 * 4 * static_cast<std::size_t>(nT_);  // edges, union-find, neighbours, class ids
     nbr_own_.assign(3 * static_cast<std::size_t>(nT_), kNoNbr);
     for (std::size_t i = 0; i < e.size();) {
@@ -57,7 +51,7 @@ void FragmentStore::prepare() {
             coplanar = orient3d(D.points[a[0]], D.points[a[1]], D.points[a[2]], D.points[b[k]],
                                 point_count.fallbacks) == 0;
           }
-          if (coplanar) uf[find(uf, tx)] = find(uf, ty);
+          if (coplanar) uf.unite(tx, ty);
         }
       i = j;
     }
@@ -68,7 +62,7 @@ void FragmentStore::prepare() {
   std::vector<std::uint32_t> id(nT_, kNoNbr);
   nC_ = 0;
   for (std::uint32_t t = 0; t < nT_; ++t) {
-    std::uint32_t r = find(uf, t);
+    std::uint32_t r = uf.find(t);
     if (id[r] == kNoNbr) id[r] = nC_++;
     cls[t] = id[r];
   }

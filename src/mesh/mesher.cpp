@@ -213,8 +213,8 @@ void check_mesh_options(const MeshOptions& opt) {
   if (opt.box && !std::isfinite(opt.box->volume()))
     throw InputError("--box: the domain box is too large for double arithmetic (its volume overflows)");
   // The start grid (before any model is read): --grid exactly, --cells about that many.
-  // --cells 0 is the default 32768 (adaptive: an automatic grid, checked when it is chosen).
-  unsigned __int128 start = opt.cells ? opt.cells : 32768;
+  // --cells 0 is the default kDefaultBackgroundCells (adaptive: an automatic grid, checked when it is chosen).
+  unsigned __int128 start = opt.cells ? opt.cells : kDefaultBackgroundCells;
   std::string what = "--cells " + std::to_string(static_cast<unsigned long long>(start));
   if (opt.grid) {
     start = 1;
@@ -241,7 +241,7 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
     throw InputError("the domain box is too large for double arithmetic (its volume overflows)");
   if (!(opt.targets.tolerance_percent >= 0) || !(opt.targets.misassigned_percent >= 0))
     throw InputError("--tolerance and --misassigned must be >= 0");
-  const int cycles = opt.cycles >= 0 ? opt.cycles : adaptive ? 8 : 4;
+  const int cycles = opt.cycles >= 0 ? opt.cycles : adaptive ? kAdaptiveDefaultCycles : kPaperDefaultCycles;
   const std::size_t max_cells = opt.max_cells ? opt.max_cells : adaptive ? kAdaptiveDefaultMaxCells : 0;
 
   MeshResult res;
@@ -272,14 +272,14 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
                  std::to_string((*opt.grid)[2]);
     res.grid_choice = "grid given (--grid)";
   } else if (adaptive && opt.cells == 0) {
-    GridChoice g = automatic_roots(box, model, res.thickness, 32768, R, levels_after_background, max_cells);
+    GridChoice g = automatic_roots(box, model, res.thickness, kDefaultBackgroundCells, R, levels_after_background, max_cells);
     roots = g.roots;
     res.grid_choice = g.reason;
     for (int i = 0; i < 3; ++i) start_cells *= static_cast<unsigned>(roots[i]);
     start_cells <<= 3 * R;
     start_what = "the automatic start grid";
   } else {
-    std::size_t cells = opt.cells ? opt.cells : 32768;
+    std::size_t cells = opt.cells ? opt.cells : kDefaultBackgroundCells;
     std::size_t root_cells = std::max<std::size_t>(1, cells >> (3 * R));
     roots = background_grid(box, root_cells);
     for (int i = 0; i < 3; ++i) start_cells *= static_cast<unsigned>(roots[i]);

@@ -9,6 +9,10 @@
 
 namespace hulk::render {
 
+std::string size_text(const ImageOptions& opts) {
+  return std::to_string(opts.width) + "x" + std::to_string(opts.height);
+}
+
 void parse_size(const std::string& text, ImageOptions& opts) {
   int w = 0, h = 0;
   char tail = 0;

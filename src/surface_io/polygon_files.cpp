@@ -1,15 +1,15 @@
-// OFF, OBJ and PLY through CGAL's readers, wrapped by the checks those readers leave out
-// (measured in docs/INPUTS.md): indices out of range (PLY), NaN coordinates (binary PLY), faces
-// that are not triangles, data after the counted elements (OFF, PLY), and, for OBJ, lines that
-// CGAL skips or half-reads without failing. CGAL types stay in this file.
+// OBJ and PLY through CGAL's readers, wrapped by the checks those readers leave out (measured in
+// docs/INPUTS.md): indices out of range (PLY), NaN coordinates (binary PLY), faces that are not
+// triangles, data after the counted elements (PLY), a header CGAL's parser mishandles (PLY), and,
+// for OBJ, lines that CGAL skips or half-reads without failing. CGAL types stay in this file.
 #include <CGAL/IO/OBJ.h>
-#include <CGAL/IO/OFF.h>
 #include <CGAL/IO/PLY.h>
 #include <CGAL/Simple_cartesian.h>
 
 #include <charconv>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include "hulk/common/error.hpp"
 #include "surface_io_internal.hpp"
@@ -136,18 +136,75 @@ ObjLines scan_obj(std::string_view bytes, const std::string& name) {
   return out;
 }
 
-}  // namespace
-
-IndexedSurface read_off(std::string_view bytes, const std::string& name) {
-  std::istringstream is{std::string(bytes)};
-  CgalSoup s;
-  if (!CGAL::IO::read_OFF(is, s.points, s.polygons))
-    throw InputError(name + ": not a valid OFF file: CGAL's OFF reader failed after " + std::to_string(s.points.size()) +
-                     " vertices and " + std::to_string(s.polygons.size()) + " faces" + where(stop_line(is, bytes)) +
-                     " (truncated, a count larger than the data, a non-numeric or NaN value, or a bad index)");
-  expect_no_trailing_data(is, bytes, name, "OFF", false);
-  return checked(s, name, "OFF");
+// CGAL's PLY reader indexes the last element for a property that comes before any element,
+// reserves what counts claim, and casts the vertex coordinates (and halfedge fields) to the
+// types it expects without checking them: the header is checked line by line first.
+void check_ply_header(std::string_view bytes, const std::string& name) {
+  auto fail = [&](std::size_t line, const std::string& what) {
+    throw InputError(name + ":" + std::to_string(line) + ": not a valid PLY header: " + what);
+  };
+  static const char* const kTypes[] = {"char", "uchar", "short", "ushort", "int", "uint", "float", "double",
+                                       "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
+  auto known = [](std::string_view t) {
+    for (const char* k : kTypes)
+      if (t == k) return true;
+    return false;
+  };
+  std::size_t line = 0, b = 0;
+  bool format = false, element = false, vertex = false;
+  while (true) {
+    if (b >= bytes.size()) fail(line, "no end_header line");
+    std::size_t e = bytes.find('\n', b);
+    if (e == std::string_view::npos) e = bytes.size();
+    std::string_view text = bytes.substr(b, e - b);
+    b = e + 1;
+    ++line;
+    const std::vector<std::string_view> tok = split_ws(text);
+    if (line == 1) {
+      if (tok.size() != 1 || tok[0] != "ply") fail(line, "the first line must be 'ply'");
+      continue;
+    }
+    if (tok.empty()) fail(line, "empty header line");
+    const std::string_view key = tok[0];
+    if (key == "end_header") break;
+    if (key == "comment" || key == "obj_info") continue;
+    if (key == "format") {
+      if (format || element) fail(line, "'format' must come once, before the elements");
+      if (tok.size() != 3 || (tok[1] != "ascii" && tok[1] != "binary_little_endian" && tok[1] != "binary_big_endian"))
+        fail(line, "expected 'format ascii|binary_little_endian|binary_big_endian 1.0'");
+      format = true;
+    } else if (key == "element") {
+      std::size_t count = 0;
+      if (!format) fail(line, "'element' before 'format'");
+      if (tok.size() != 3 || !parse_int(tok[2], count)) fail(line, "expected 'element NAME COUNT'");
+      if (count > bytes.size())
+        fail(line, "element '" + std::string(tok[1].substr(0, 40)) + "' counts " + std::string(tok[2]) +
+                       " items but the file has only " + std::to_string(bytes.size()) + " bytes");
+      if (tok[1] == "halfedge") fail(line, "element 'halfedge' is not read (a surface is vertices and faces)");
+      element = true;
+      vertex = tok[1] == "vertex" || tok[1] == "vertices";
+    } else if (key == "property") {
+      if (!element) fail(line, "'property' before any 'element'");
+      const bool list = tok.size() == 5 && tok[1] == "list";
+      if (list ? !known(tok[2]) || !known(tok[3]) : tok.size() != 3 || !known(tok[1]))
+        fail(line, "expected 'property TYPE NAME' or 'property list COUNT_TYPE ITEM_TYPE NAME' with a PLY type");
+      // CGAL sizes a list by its count before reading it: 32-bit counts let a few bytes claim gigabytes.
+      // A signed count of -1 becomes a size of 2^64 - 1.
+      if (list && tok[2] != "uchar" && tok[2] != "uint8" && tok[2] != "ushort" && tok[2] != "uint16")
+        fail(line, "list counts must be unsigned 8- or 16-bit (e.g. 'property list uchar int vertex_indices'), found '" +
+                       std::string(tok[2]) + "'");
+      const std::string_view prop = tok.back();
+      if (vertex && (prop == "x" || prop == "y" || prop == "z") &&
+          (list || (tok[1] != "float" && tok[1] != "float32" && tok[1] != "double" && tok[1] != "float64")))
+        fail(line, "vertex coordinate '" + std::string(prop) + "' must be float or double");
+    } else {
+      fail(line, "unknown header keyword '" + std::string(key.substr(0, 40)) + "'");
+    }
+  }
+  if (!format) fail(line, "no 'format' line");
 }
+
+}  // namespace
 
 IndexedSurface read_obj(std::string_view bytes, const std::string& name) {
   ObjLines lines = scan_obj(bytes, name);
@@ -166,9 +223,16 @@ IndexedSurface read_obj(std::string_view bytes, const std::string& name) {
 }
 
 IndexedSurface read_ply(std::string_view bytes, const std::string& name) {
+  check_ply_header(bytes, name);
   std::istringstream is{std::string(bytes), std::ios::in | std::ios::binary};
   CgalSoup s;
-  if (!CGAL::IO::read_PLY(is, s.points, s.polygons))
+  bool ok = false;
+  try {
+    ok = CGAL::IO::read_PLY(is, s.points, s.polygons);
+  } catch (const std::length_error&) {  // a list count no vector can hold
+    ok = false;
+  }
+  if (!ok)
     throw InputError(name + ": not a valid PLY file: CGAL's PLY reader failed after " + std::to_string(s.points.size()) +
                      " vertices and " + std::to_string(s.polygons.size()) + " faces" +
                      " (bad header, truncated data, counts larger than the data, or a non-numeric value)");

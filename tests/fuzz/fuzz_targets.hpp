@@ -15,7 +15,9 @@
 #include "hulk/io/read_mesh.hpp"
 #include "hulk/io/read_points.hpp"
 #include "hulk/model/solid_spec.hpp"
+#include "hulk/surface_io/gocad.hpp"
 #include "hulk/surface_io/stl.hpp"
+#include "hulk/surface_io/surface_io.hpp"
 
 namespace hulk::fuzz {
 
@@ -47,6 +49,10 @@ bool accepted(F&& read) {
   }
 }
 
+inline std::string_view bytes_of(const std::uint8_t* d, std::size_t n) {
+  return std::string_view(reinterpret_cast<const char*>(d), n);
+}
+
 inline bool run_stl(const std::uint8_t* d, std::size_t n) {
   return accepted([&] { read_stl(as_file(d, n)); });
 }
@@ -63,7 +69,15 @@ inline bool run_manifest(const std::uint8_t* d, std::size_t n) {
   });
 }
 inline bool run_points(const std::uint8_t* d, std::size_t n) {
-  return accepted([&] { io::parse_points(std::string_view(reinterpret_cast<const char*>(d), n), "points"); });
+  return accepted([&] { io::parse_points(bytes_of(d, n), "points"); });
+}
+
+// The other surface readers take the bytes themselves (the name only appears in messages).
+inline bool run_surface(SurfaceFormat format, const std::uint8_t* d, std::size_t n) {
+  return accepted([&] { read_surface_bytes(bytes_of(d, n), format, "fuzz"); });
+}
+inline bool run_gocad(const std::uint8_t* d, std::size_t n) {
+  return accepted([&] { parse_gocad_model(bytes_of(d, n), "fuzz.ml"); });
 }
 
 // Target name -> entry point, for the regression replay.
@@ -73,6 +87,11 @@ inline bool run_target(const std::string& target, const std::uint8_t* d, std::si
   if (target == "vtk") return run_vtk(d, n);
   if (target == "manifest") return run_manifest(d, n);
   if (target == "points") return run_points(d, n);
+  if (target == "off") return run_surface(SurfaceFormat::Off, d, n);
+  if (target == "obj") return run_surface(SurfaceFormat::Obj, d, n);
+  if (target == "ply") return run_surface(SurfaceFormat::Ply, d, n);
+  if (target == "tsurf") return run_surface(SurfaceFormat::GocadTSurf, d, n);
+  if (target == "gocad") return run_gocad(d, n);
   throw std::invalid_argument("unknown fuzz target '" + target + "'");
 }
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Seed corpora for the fuzz targets: the bundled models' manifests and one with every field, small STL solids in both
-encodings, and a two-hexahedron mesh in every VTU encoding (ascii, inline base64, appended raw
+encodings, a cube in every other surface format and a two-box GOCAD Model3d, and a two-hexahedron mesh in every VTU encoding (ascii, inline base64, appended raw
 and base64; UInt32/UInt64 headers; zlib; both byte orders) and in legacy VTK (ASCII/BINARY,
 CELLS counts and OFFSETS/CONNECTIVITY). Usage: make_seeds.py SOURCE_DIR OUT_DIR"""
 import base64
@@ -27,6 +27,51 @@ def stl_seeds(out):
         lines += ["    endloop", "  endfacet"]
     (out / "cube_ascii.stl").write_text("\n".join(lines + ["endsolid cube", ""]))
     (out / "two_solids.stl").write_text("\n".join(lines + ["endsolid cube"] + lines + ["endsolid cube", ""]))
+
+
+def surface_seeds(dirs):
+    """The cube in OFF, OBJ, PLY (ascii and both binary byte orders), GOCAD TSurf, and a GOCAD
+    Model3d of two stacked boxes sharing a contact (regions signed against key triangles)."""
+    v = "\n".join(f"{x} {y} {z}" for x, y, z in CUBE)
+    (dirs["off"] / "cube.off").write_text(f"OFF\n8 12 0\n{v}\n" + "".join(f"3 {a} {b} {c}\n" for a, b, c in CUBE_TRIS))
+    (dirs["off"] / "cube_comments.off").write_text(
+        f"OFF # cube\n# comment\n8 12 18\n{v}\n" + "".join(f"3 {a} {b} {c} 255 0 0\n" for a, b, c in CUBE_TRIS))
+    (dirs["obj"] / "cube.obj").write_text(
+        "# cube\no cube\n" + "".join(f"v {x} {y} {z}\n" for x, y, z in CUBE) + "vn 0 0 1\n" +
+        "".join(f"f {a + 1}//1 {b + 1}//1 {c + 1}//1\n" for a, b, c in CUBE_TRIS))
+    (dirs["obj"] / "cube_quads_negative.obj").write_text(
+        "".join(f"v {x} {y} {z}\n" for x, y, z in CUBE) + "f -8 -6 -7\nf 1 4 3 2\n")
+    head = "ply\nformat {} 1.0\ncomment cube\nelement vertex 8\nproperty float x\nproperty float y\n" \
+           "property float z\nelement face 12\nproperty list uchar int vertex_indices\nend_header\n"
+    (dirs["ply"] / "cube_ascii.ply").write_text(
+        head.format("ascii") + v + "\n" + "".join(f"3 {a} {b} {c}\n" for a, b, c in CUBE_TRIS))
+    for order, code in [("binary_little_endian", "<"), ("binary_big_endian", ">")]:
+        body = b"".join(struct.pack(code + "3f", *p) for p in CUBE)
+        body += b"".join(struct.pack(code + "B3i", 3, *t) for t in CUBE_TRIS)
+        (dirs["ply"] / f"cube_{order}.ply").write_bytes(head.format(order).encode() + body)
+
+    def tsurf(name, pts, tris):
+        s = f"GOCAD TSurf 1\nHEADER {{\nname:{name}\n}}\nTFACE\n"
+        s += "".join(f"VRTX {i + 1} {x} {y} {z}\n" for i, (x, y, z) in enumerate(pts))
+        s += "".join(f"TRGL {a + 1} {b + 1} {c + 1}\n" for a, b, c in tris)
+        return s + "END\n"
+    (dirs["tsurf"] / "cube.ts").write_text(tsurf("cube", CUBE, CUBE_TRIS))
+    (dirs["tsurf"] / "two_objects.ts").write_text(tsurf("a", CUBE, CUBE_TRIS[:6]) + tsurf("b", CUBE, CUBE_TRIS[6:]))
+    # Two boxes z in [0,1] and [1,2]: TFACE 1 the lower's open shell, 2 the upper's, 3 the contact.
+    lower = [p for p in CUBE]
+    upper = [(x, y, z + 1) for x, y, z in CUBE]
+    no_top = [t for t in CUBE_TRIS if not all(CUBE[i][2] == 1 for i in t)]
+    no_bottom = [t for t in CUBE_TRIS if not all(CUBE[i][2] == 0 for i in t)]
+    top = [t for t in CUBE_TRIS if all(CUBE[i][2] == 1 for i in t)]
+    key = lambda pts, t: "".join(f"  {pts[i][0]} {pts[i][1]} {pts[i][2]}\n" for i in t)
+    ml = "GOCAD Model3d 1\nHEADER {\nname:two_boxes\n}\nTSURF lower_shell\nTSURF upper_shell\nTSURF contact\n"
+    ml += "TFACE 1 boundary lower_shell\n" + key(lower, no_top[0])
+    ml += "TFACE 2 boundary upper_shell\n" + key(upper, no_bottom[0])
+    ml += "TFACE 3 boundary contact\n" + key(lower, top[0])
+    ml += "REGION 4 Universe\n  -1 -2 0\nREGION 5 lower\n  +1 +3 0\nREGION 6 upper\n  +2 -3 0\n"
+    ml += "LAYER all\n  5 6 0\nEND\n"
+    ml += tsurf("lower_shell", lower, no_top) + tsurf("upper_shell", upper, no_bottom) + tsurf("contact", lower, top)
+    (dirs["gocad"] / "two_boxes.ml").write_text(ml)
 
 
 def mesh():
@@ -118,10 +163,11 @@ def vtk_seeds(out):
 
 def main():
     src, out = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
-    dirs = {t: out / t for t in ["stl", "vtu", "vtk", "manifest", "points"]}
+    dirs = {t: out / t for t in ["stl", "vtu", "vtk", "manifest", "points", "off", "obj", "ply", "tsurf", "gocad"]}
     for d in dirs.values():
         d.mkdir(parents=True, exist_ok=True)
     stl_seeds(dirs["stl"])
+    surface_seeds(dirs)
     vtu_seeds(dirs["vtu"])
     vtk_seeds(dirs["vtk"])
     for m in sorted(src.glob("data/*/model.json")):

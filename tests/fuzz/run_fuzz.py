@@ -17,7 +17,7 @@ import re
 import subprocess
 import sys
 
-TARGETS = ["stl", "vtu", "vtk", "manifest", "points"]
+TARGETS = ["stl", "vtu", "vtk", "manifest", "points", "off", "obj", "ply", "tsurf", "gocad"]
 
 
 def main():

@@ -25,16 +25,20 @@ struct AccuracyTargets {
   double misassigned_percent = 10;  // wrongly in + wrongly out, as % of the exact volume
 };
 
+// What the "0" and "-1" defaults of MeshOptions resolve to (help texts read these too).
+constexpr std::size_t kDefaultBackgroundCells = 32768;
 constexpr std::size_t kAdaptiveDefaultMaxCells = 2'000'000;
+constexpr int kAdaptiveDefaultCycles = 8;
+constexpr int kPaperDefaultCycles = 4;  // paper and uniform
 
 struct MeshOptions {
   std::optional<Box3> box;                   // default: the model's bounding box
   std::optional<std::array<int, 3>> grid;    // background grid (before coarsening to roots)
-  std::size_t cells = 0;                     // background cell count when no grid; 0: 32768
+  std::size_t cells = 0;                     // background cell count when no grid; 0: kDefaultBackgroundCells
                                              // (adaptive: chosen from the formations' thickness)
   int initial_refinement = 2;                // roots = grid coarsened this many times
-  int cycles = -1;                           // -1: 4 (paper, uniform), 8 (adaptive)
-  std::size_t max_cells = 0;                 // 0: none (paper, uniform), 2M (adaptive)
+  int cycles = -1;                           // -1: kPaperDefaultCycles / kAdaptiveDefaultCycles
+  std::size_t max_cells = 0;                 // 0: none (paper, uniform), kAdaptiveDefaultMaxCells
   double eps_factor = 0.005;                 // eps = factor * max extent of the box
   int max_level = -1;                        // -1: initial_refinement + cycles
   Balance balance = Balance::Vertex;

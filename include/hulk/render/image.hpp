@@ -16,6 +16,8 @@ struct ImageOptions {
 
 // "WxH" with 64 <= W, H <= 16384; throws InputError otherwise.
 void parse_size(const std::string& text, ImageOptions& opts);
+// "WxH", as parse_size reads it.
+std::string size_text(const ImageOptions& opts);
 // "png" or "svg"; throws InputError otherwise.
 ImageFormat format_from_name(const std::string& name);
 // From the extension (.png, .svg, case-insensitive); throws InputError for any other.

@@ -17,6 +17,7 @@ namespace hulk::render {
 struct PlotOptions {
   ImageOptions image{1600, 1200, ImageFormat::Png};
   bool one_file_per_plot = false;  // OUT-cells.png, OUT-levels.png, ... instead of one grid
+  ImageOptions each_image{800, 600, ImageFormat::Png};  // the default size of each of those files
 };
 
 struct PlotCurve {

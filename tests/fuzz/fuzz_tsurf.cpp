@@ -1,0 +1,7 @@
+// libFuzzer target: the tsurf reader (see fuzz_targets.hpp).
+#include "fuzz_targets.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  hulk::fuzz::run_target("tsurf", data, size);
+  return 0;
+}
