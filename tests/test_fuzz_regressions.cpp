@@ -44,7 +44,7 @@ TEST_CASE("fuzz seeds in every encoding are read") {
                           " " + HULK_SOURCE_DIR + " " + seeds.string();
   REQUIRE(std::system(cmd.c_str()) == 0);
   std::size_t n = 0;
-  for (const char* target : {"stl", "vtu", "vtk", "manifest", "points"})
+  for (const char* target : {"stl", "vtu", "vtk", "manifest", "points", "off", "obj", "ply", "tsurf", "gocad"})
     for (const auto& f : fs::directory_iterator(seeds / target)) {
       if (f.path().filename().string().rfind("regression_", 0) == 0) continue;
       std::ifstream in(f.path(), std::ios::binary);

@@ -40,7 +40,7 @@ def surface_seeds(dirs):
         "# cube\no cube\n" + "".join(f"v {x} {y} {z}\n" for x, y, z in CUBE) + "vn 0 0 1\n" +
         "".join(f"f {a + 1}//1 {b + 1}//1 {c + 1}//1\n" for a, b, c in CUBE_TRIS))
     (dirs["obj"] / "cube_quads_negative.obj").write_text(
-        "".join(f"v {x} {y} {z}\n" for x, y, z in CUBE) + "f -8 -6 -7\nf 1 4 3 2\n")
+        "".join(f"v {x} {y} {z}\n" for x, y, z in CUBE) + "f -8 -6 -7\nf 1 4 3\n")
     head = "ply\nformat {} 1.0\ncomment cube\nelement vertex 8\nproperty float x\nproperty float y\n" \
            "property float z\nelement face 12\nproperty list uchar int vertex_indices\nend_header\n"
     (dirs["ply"] / "cube_ascii.ply").write_text(
