@@ -133,7 +133,10 @@ foreach(src ${HULK_BENCH_SOURCES})
 endforeach()
 
 # Example programs for downstream libraries (each one builds only when its library is found).
-add_subdirectory(examples/dealii)
+option(HULK_EXAMPLES "build the example programs of examples/ (deal.II)" ON)
+if(HULK_EXAMPLES)
+  add_subdirectory(examples/dealii)
+endif()
 
 if(BUILD_TESTING)
   add_subdirectory(tests)

@@ -33,7 +33,7 @@ namespace {
 // two triangles per lattice square; `flip_diag` picks the other diagonal.
 TriangleSoup lattice_box(int n, const std::function<Vec3(int, int, int)>& map, bool flip_diag = false) {
   std::vector<Vec3> corners;
-  auto pt = [&](int a, int u, int v, int axis, int level) {
+  auto pt = [&](int u, int v, int axis, int level) {
     int c[3];
     c[axis] = level;
     c[(axis + 1) % 3] = u;
@@ -44,8 +44,8 @@ TriangleSoup lattice_box(int n, const std::function<Vec3(int, int, int)>& map, b
     for (int level : {0, n})
       for (int u = 0; u < n; ++u)
         for (int v = 0; v < n; ++v) {
-          Vec3 q[4] = {pt(0, u, v, axis, level), pt(0, u + 1, v, axis, level),
-                       pt(0, u + 1, v + 1, axis, level), pt(0, u, v + 1, axis, level)};
+          Vec3 q[4] = {pt(u, v, axis, level), pt(u + 1, v, axis, level),
+                       pt(u + 1, v + 1, axis, level), pt(u, v + 1, axis, level)};
           if (level == 0) std::swap(q[1], q[3]);  // outward normal -axis
           int tri[2][3] = {{0, 1, 2}, {0, 2, 3}};
           if (flip_diag) tri[0][2] = 3, tri[1][0] = 1;  // diagonal 1-3: (0,1,3), (1,2,3)

@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """Builds the fuzz targets (clang-14, libFuzzer, ASan + UBSan) and runs each for a given time.
 
-  tests/fuzz/run_fuzz.py [--seconds 45] [--long] [--targets stl,vtu] [--build build-fuzz]
+  tests/fuzz/run_fuzz.py [--seconds 45] [--long] [--runs N] [--targets stl,vtu] [--build build-fuzz]
 
---long runs each target for 3 hours (or --seconds when given). Every target starts from the
+--long runs each target for 3 hours (or --seconds when given); --runs N stops a target after N
+executions (the long campaign: --long --runs 10000000). Every target starts from the
 seed corpus (tests/fuzz/make_seeds.py) plus its regression inputs and keeps a working corpus in
 BUILD/corpus/TARGET. A crash, leak, timeout or out-of-memory input is written to
 BUILD/findings/TARGET and the script exits 1; copy it to tests/fuzz/regressions/TARGET/ (the
@@ -29,6 +30,7 @@ def main():
     ap.add_argument("--targets", default=",".join(TARGETS))
     ap.add_argument("--build", default=str(source / "build-fuzz"))
     ap.add_argument("--jobs", type=int, default=1, help="targets run in parallel")
+    ap.add_argument("--runs", type=int, help="stop each target after this many executions (then --seconds is a cap)")
     a = ap.parse_args()
     seconds = a.seconds or (3 * 3600 if a.long else 45)
     build = pathlib.Path(a.build)
@@ -51,7 +53,7 @@ def main():
         log = open(build / f"fuzz_{t}.log", "w")
         # malloc limit: no input of at most max_len bytes may make a reader allocate 1 GB.
         cmd = [str(build / "tests/fuzz" / f"fuzz_{t}"), str(corpus), str(seeds / t),
-               f"-max_total_time={seconds}", "-max_len=65536", "-timeout=10", "-rss_limit_mb=2048",
+               f"-max_total_time={seconds}"] + ([f"-runs={a.runs}"] if a.runs else []) + ["-max_len=65536", "-timeout=10", "-rss_limit_mb=2048",
                "-malloc_limit_mb=1024", "-print_final_stats=1", f"-artifact_prefix={findings}/"]
         return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env), log
     pending = list(targets)
