@@ -11,6 +11,8 @@ packages=(
   libdeal.ii-dev
   clang-14 libclang-rt-14-dev
   libcairo2-dev python3-pil
+  # hulk-robust-mpi (the mesher on p4est) and tests/e2e_mpi.py
+  libp4est-dev libopenmpi-dev openmpi-bin
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -7,6 +7,20 @@
 
 namespace hulk {
 
+LeafFlag paper_leaf_flag(const Model& model, bool differs, int level, int material, const Vec3& centre,
+                         double eps_squared, int max_level, bool uniform) {
+  LeafFlag r;
+  if (differs) {
+    if (!uniform && level < max_level && model.surface_within(material, centre, eps_squared))
+      r.eps_stopped = true;
+    else
+      r.flag = kRefine;
+  } else if (!uniform) {
+    r.flag = kCoarsen;
+  }
+  return r;
+}
+
 FlagResult paper_flags(const FlagInput& in, bool uniform) {
   const Forest& f = in.forest;
   FlagResult r;
@@ -14,16 +28,10 @@ FlagResult paper_flags(const FlagInput& in, bool uniform) {
   std::vector<std::uint8_t> stopped(f.size(), 0);
   parallel_for(f.size(), in.threads, [&](std::size_t b, std::size_t e) {
     for (std::size_t n = b; n < e; ++n) {
-      if (in.differs[n]) {
-        if (!uniform && f.level(n) < in.max_level &&
-            in.model.surface_within(in.material[n], f.centre(n), in.eps_squared)) {
-          stopped[n] = 1;
-        } else {
-          r.flags[n] = kRefine;
-        }
-      } else if (!uniform) {
-        r.flags[n] = kCoarsen;
-      }
+      const LeafFlag lf = paper_leaf_flag(in.model, in.differs[n], f.level(n), in.material[n], f.centre(n),
+                                          in.eps_squared, in.max_level, uniform);
+      r.flags[n] = lf.flag;
+      stopped[n] = lf.eps_stopped;
     }
   }, 256);
   for (auto s : stopped) r.eps_stopped += s;

@@ -10,6 +10,7 @@
 #include "hulk/mesh/accuracy.hpp"
 #include "hulk/mesh/auto_grid.hpp"
 #include "hulk/mesh/criteria.hpp"
+#include "hulk/mesh/mesh_start.hpp"
 #include "hulk/mesh/warnings.hpp"
 
 #include <chrono>
@@ -74,51 +75,20 @@ std::vector<std::int32_t> classify_adapted(const Forest& old, const std::vector<
 }
 
 void fill_report(CycleReport& r, const Forest& f, const std::vector<std::int32_t>& mat,
-                 const std::vector<std::uint8_t>& interface_cell, const Model& model,
-                 const std::map<int, double>& exact, double box_volume, bool box_holds_solids) {
+                 const std::vector<std::uint8_t>& interface_cell, const Model& model, const MeshStart& start) {
   r.cells = f.size();
   r.cells_per_level = f.count_per_level();
   while (r.cells_per_level.size() > 1 && r.cells_per_level.back() == 0) r.cells_per_level.pop_back();
   // Volumes summed exactly in lattice units (leaf volume = edge^3 of the finest lattice).
-  std::map<int, unsigned __int128> units;
-  std::map<int, std::size_t> cells;
-  std::map<int, int> finest_level;
+  std::map<int, MaterialTally> tally;
   for (std::size_t n = 0; n < f.size(); ++n) {
     unsigned __int128 e = f.edge(f.level(n));
-    units[mat[n]] += e * e * e;
-    ++cells[mat[n]];
-    int& fl = finest_level[mat[n]];
-    fl = std::max(fl, f.level(n));
+    MaterialTally& t = tally[mat[n]];
+    t.units += e * e * e;
+    ++t.cells;
+    t.finest_level = std::max(t.finest_level, f.level(n));
   }
-  Vec3 h = f.lattice_spacing();
-  double unit_volume = h.x * h.y * h.z;
-  double solids_volume = 0;
-  for (auto& [m, v] : exact)
-    if (m != model.background()) solids_volume += v;
-  auto figures = [&](int m) -> MaterialFigures& {
-    MaterialFigures& fig = r.materials[m];
-    auto nm = model.material_names().find(m);
-    fig.name = nm == model.material_names().end() ? std::to_string(m) : nm->second;
-    if (m == model.background())
-      fig.exact_volume = box_holds_solids ? box_volume - solids_volume : std::nan("");
-    else
-      fig.exact_volume = exact.count(m) ? exact.at(m) : std::nan("");
-    return fig;
-  };
-  for (auto& [m, v] : exact) figures(m);
-  // The background only when it exists: solids that tile the box leave none.
-  if (!box_holds_solids || box_volume - solids_volume > 1e-9 * box_volume) figures(model.background());
-  for (auto& [m, u] : units) {
-    MaterialFigures& fig = figures(m);
-    fig.cells = cells[m];
-    fig.volume = static_cast<double>(static_cast<long double>(u) * unit_volume);
-    const double e = f.edge(finest_level[m]);
-    fig.finest_cell = e * std::min({h.x, h.y, h.z});
-  }
-  for (auto& [m, fig] : r.materials)
-    fig.deviation_percent = std::isfinite(fig.exact_volume) && fig.exact_volume != 0
-                                ? 100.0 * (fig.volume - fig.exact_volume) / fig.exact_volume
-                                : std::nan("");
+  fill_material_figures(r, tally, f.lattice_spacing(), f.lattice_level(), model, start);
   r.interface_cells = 0;
   for (std::uint8_t i : interface_cell) r.interface_cells += i;
 }
@@ -171,32 +141,6 @@ std::size_t default_max_memory() {
   return static_cast<std::size_t>(static_cast<double>(pages) * static_cast<double>(page) * 0.8);
 }
 
-namespace {
-
-std::string gib(std::size_t bytes) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f GiB", static_cast<double>(bytes) / (1u << 30));
-  return buf;
-}
-
-// Refuses a forest of `leaves` leaves (the start grid, or a cycle's prediction) that would
-// overflow the 32-bit indices, exceed --max-cells or the predicted memory, before it exists.
-void check_leaves(unsigned __int128 leaves, const MeshOptions& opt, const std::string& what) {
-  const std::string n = std::to_string(static_cast<unsigned long long>(std::min<unsigned __int128>(leaves, ~0ull)));
-  if (leaves > kMaxLeaves)
-    throw InputError(what + " has " + n + " cells; the mesh's 32-bit indices allow at most " +
-                     std::to_string(kMaxLeaves));
-  if (opt.max_memory) {
-    const unsigned __int128 need = resident_bytes() + leaves * kBytesPerLeaf;
-    if (need > opt.max_memory)
-      throw InputError(what + " (" + n + " cells) needs about " + gib(static_cast<std::size_t>(need)) +
-                       ", above --max-memory " + gib(opt.max_memory) +
-                       " (give a smaller --cells/--grid, --max-cells, or a larger --max-memory)");
-  }
-}
-
-}  // namespace
-
 void check_mesh_options(const MeshOptions& opt) {
   if (opt.threads > kMaxThreads)
     throw InputError("--threads " + std::to_string(opt.threads) + " is above " + std::to_string(kMaxThreads));
@@ -228,91 +172,22 @@ void check_mesh_options(const MeshOptions& opt) {
   if (opt.max_cells && start > opt.max_cells)
     throw InputError(what + " starts with " + std::to_string(static_cast<unsigned long long>(start)) +
                      " cells, above --max-cells " + std::to_string(opt.max_cells));
-  check_leaves(start, opt, what);
+  check_leaf_count(start, opt, what);
 }
 
 MeshResult run_mesher(const Model& model, const MeshOptions& opt, const ProgressFn& progress) {
   check_mesh_options(opt);
   const unsigned threads = resolve_threads(opt.threads);
-  const Box3 box = opt.box ? *opt.box : model.box();
-  const bool adaptive = opt.strategy == Strategy::Adaptive;
-  if (box.empty() || !(box.volume() > 0)) throw ModelError("the domain box is empty or flat");
-  if (!std::isfinite(box.volume()) || !std::isfinite(box.max_extent()))
-    throw InputError("the domain box is too large for double arithmetic (its volume overflows)");
-  if (!(opt.targets.tolerance_percent >= 0) || !(opt.targets.misassigned_percent >= 0))
-    throw InputError("--tolerance and --misassigned must be >= 0");
-  const int cycles = opt.cycles >= 0 ? opt.cycles : adaptive ? 8 : 4;
-  const std::size_t max_cells = opt.max_cells ? opt.max_cells : adaptive ? kAdaptiveDefaultMaxCells : 0;
-
   MeshResult res;
-  res.strategy = opt.strategy;
-  res.targets = opt.targets;
-  res.cycles_allowed = cycles;
-  res.max_cells = max_cells;
-  res.samples_per_axis = opt.samples_per_axis;
-  res.thickness = formation_thickness(model);
-  // Roots: the background grid coarsened R times, so coarsening can merge back up to them.
-  int R = opt.initial_refinement;
-  std::array<int, 3> roots{};
-  unsigned __int128 start_cells = 1;
-  std::string start_what;
-  const int levels_after_background = opt.max_level >= 0 ? std::max(0, opt.max_level - R) : cycles;
-  if (opt.grid) {
-    for (int i = 0; i < 3; ++i)
-      if ((*opt.grid)[i] < 1) throw InputError("--grid needs at least one cell per axis");
-    while (R > 0) {
-      bool divisible = true;
-      for (int i = 0; i < 3; ++i) divisible = divisible && (*opt.grid)[i] % (1 << R) == 0;
-      if (divisible) break;
-      --R;  // a grid that does not coarsen R times starts from fewer levels
-    }
-    for (int i = 0; i < 3; ++i) roots[i] = (*opt.grid)[i] >> R;
-    for (int i = 0; i < 3; ++i) start_cells *= static_cast<unsigned>((*opt.grid)[i]);
-    start_what = "--grid " + std::to_string((*opt.grid)[0]) + "x" + std::to_string((*opt.grid)[1]) + "x" +
-                 std::to_string((*opt.grid)[2]);
-    res.grid_choice = "grid given (--grid)";
-  } else if (adaptive && opt.cells == 0) {
-    GridChoice g = automatic_roots(box, model, res.thickness, 32768, R, levels_after_background, max_cells);
-    roots = g.roots;
-    res.grid_choice = g.reason;
-    for (int i = 0; i < 3; ++i) start_cells *= static_cast<unsigned>(roots[i]);
-    start_cells <<= 3 * R;
-    start_what = "the automatic start grid";
-  } else {
-    std::size_t cells = opt.cells ? opt.cells : 32768;
-    std::size_t root_cells = std::max<std::size_t>(1, cells >> (3 * R));
-    roots = background_grid(box, root_cells);
-    for (int i = 0; i < 3; ++i) start_cells *= static_cast<unsigned>(roots[i]);
-    start_cells <<= 3 * R;
-    start_what = "--cells " + std::to_string(cells) + " (start grid)";
-    res.grid_choice = "near-cubic cells, about " + std::to_string(cells) + " (--cells)";
-  }
-  if (opt.max_cells && start_cells > opt.max_cells)
-    throw InputError(start_what + " already has " + std::to_string(static_cast<unsigned long long>(start_cells)) +
-                     " cells, above --max-cells " + std::to_string(opt.max_cells));
-  check_leaves(start_cells, opt, start_what);
-  for (int i = 0; i < 3; ++i) res.grid[i] = roots[i] << R;
-  res.roots = roots;
-  res.initial_refinement = R;
-  int max_level = opt.max_level >= 0 ? opt.max_level : R + cycles;
-  if (max_level < R)
-    throw InputError("--max-level " + std::to_string(max_level) + " is below the initial refinement " +
-                     std::to_string(R));
-  if (opt.max_level < 0 && max_level > kMaxLevel) max_level = kMaxLevel;  // more cycles than levels: cap
-  // Every root must fit the forest's integer lattice at the finest level.
-  for (int i = 0; i < 3; ++i)
-    if ((static_cast<std::uint64_t>(roots[i]) << max_level) > (std::uint64_t(1) << Forest::kMaxLattice))
-      throw InputError(start_what + ": " + std::to_string(roots[i]) + " root cells along an axis with " +
-                       std::to_string(max_level) + " levels exceed the 2^" + std::to_string(Forest::kMaxLattice) +
-                       " lattice (fewer cells or a lower --max-level)");
-  res.max_level = max_level;
-  res.eps = opt.eps_factor * box.max_extent();
-  const double eps2 = res.eps * res.eps;
-
-  bool box_holds_solids = true;
-  for (const Solid& s : model.solids())
-    box_holds_solids = box_holds_solids && box.contains(s.bbox.lo) && box.contains(s.bbox.hi);
-  const std::map<int, double> exact = model.material_volumes();
+  const MeshStart start = plan_mesh_start(model, opt, res);
+  const Box3& box = start.box;
+  const bool adaptive = start.adaptive;
+  const int cycles = start.cycles;
+  const std::size_t max_cells = start.max_cells;
+  const int max_level = start.max_level;
+  const int R = start.initial_refinement;
+  const std::array<int, 3>& roots = start.roots;
+  const double eps2 = start.eps_squared;
 
   AdaptOptions aopt;
   aopt.balance = opt.balance;
@@ -341,7 +216,7 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
     rep.times.flag = since(tf);
 
     auto tr = Clock::now();
-    fill_report(rep, forest, mat, differs, model, exact, box.volume(), box_holds_solids);
+    fill_report(rep, forest, mat, differs, model, start);
     const mesh_detail::DistanceFigures dist =
         distances.update(forest, mat, differs, cycle == 0 ? nullptr : &provenance, model, threads);
     rep.mean_interface_distance = dist.mean;
@@ -394,7 +269,7 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
         res.stop_reason = "max-level";
       }
     }
-    if (!last && !over_budget) check_leaves(predicted, opt, "cycle " + std::to_string(cycle + 1));
+    if (!last && !over_budget) check_leaf_count(predicted, opt, "cycle " + std::to_string(cycle + 1));
     rep.seconds = since(tc) + classify_time;
     if (last || over_budget) {
       res.cycles.push_back(rep);

@@ -32,6 +32,13 @@ struct FlagResult {
 // Paper: refine on face-neighbour mismatch unless a surface of the cell's solid is within eps,
 // coarsen where all neighbours match. Uniform: refine every mismatch, never coarsen.
 FlagResult paper_flags(const FlagInput& in, bool uniform);
+// The same decision for one leaf (what paper_flags does per leaf), for the distributed mesher.
+struct LeafFlag {
+  std::int8_t flag = kKeep;
+  bool eps_stopped = false;
+};
+LeafFlag paper_leaf_flag(const Model& model, bool differs, int level, int material, const Vec3& centre,
+                         double eps_squared, int max_level, bool uniform);
 
 // A material counts against the targets when its exact volume is known and positive.
 bool has_target(const MaterialFigures& f);

@@ -1,0 +1,81 @@
+// Private to the p4est backend: per-quadrant data, the run's context and the mapping between
+// p8est quadrants (per tree, P8EST_MAXLEVEL units) and the serial forest's global lattice.
+#pragma once
+#include <p8est.h>
+#include <p8est_extended.h>
+#include <p8est_ghost.h>
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "hulk/forest/forest.hpp"
+#include "hulk/model/model.hpp"
+#include "hulk/p4est/p4est_mesher.hpp"
+
+namespace hulk::p4est::detail {
+
+struct QData {
+  std::int32_t material = 0;
+  std::int8_t flag = kKeep;
+  std::uint8_t fresh = 0;    // made by this cycle's refinement: never merged in the same cycle
+  std::uint8_t unsafe = 0;   // merging its family would break the 2:1 balance
+  std::uint8_t differs = 0;  // a face neighbour has another material
+};
+
+inline QData& data(const p8est_quadrant_t* q) { return *static_cast<QData*>(q->p.user_data); }
+
+struct Context {
+  const Model* model = nullptr;
+  const Forest* geometry = nullptr;  // root grid + lattice level; its leaves are not used
+  int lattice_level = 0;
+  int max_level = 0;
+  std::vector<std::array<std::uint32_t, 3>> tree_anchor;  // per p8est tree: its root's lattice anchor
+  // Counters of the running adapt (this rank).
+  std::uint64_t queries = 0, refined = 0, merged = 0;
+};
+
+inline Context& context(p8est_t* p) { return *static_cast<Context*>(p->user_pointer); }
+
+// The serial forest's octant for quadrant q of tree t (p8est's levels are ours; its coordinates
+// count units of P8EST_ROOT_LEN per root, ours 2^L per root).
+inline Octant octant_of(const Context& c, p4est_topidx_t t, const p8est_quadrant_t* q) {
+  const int shift = P8EST_MAXLEVEL - c.lattice_level;
+  const auto& a = c.tree_anchor[static_cast<std::size_t>(t)];
+  return {a[0] + (static_cast<std::uint32_t>(q->x) >> shift), a[1] + (static_cast<std::uint32_t>(q->y) >> shift),
+          a[2] + (static_cast<std::uint32_t>(q->z) >> shift), static_cast<std::uint8_t>(q->level)};
+}
+
+// Cell box and centre exactly as Forest::cell_box and Forest::centre compute them.
+Box3 octant_box(const Forest& g, const Octant& o);
+Vec3 octant_centre(const Forest& g, const Octant& o);
+
+// Per local quadrant: `differs` from its face neighbours' materials (ghost layer exchange and a
+// p8est_iterate face pass). Returns the ghost quadrants received.
+std::uint64_t mark_differs(p8est_t* p, std::uint64_t& bytes);
+
+// Per local quadrant flagged kCoarsen: `unsafe` when merging its family would put the merged
+// cell next to a leaf two levels finer (the serial plan_adapt's merge test, on the forest after
+// refinement and balance). Returns the ghost quadrants received.
+std::uint64_t mark_unsafe_merges(p8est_t* p, Balance balance, std::uint64_t& bytes);
+
+// The adapt's callbacks: refine flagged quadrants below max_level; children inherit the parent's
+// material when no surface meets its box, else are classified (as classify_adapted does).
+int refine_flagged(p8est_t* p, p4est_topidx_t t, p8est_quadrant_t* q);
+void replace_refined(p8est_t* p, p4est_topidx_t t, int nout, p8est_quadrant_t* out[], int nin,
+                     p8est_quadrant_t* in[]);
+int coarsen_flagged(p8est_t* p, p4est_topidx_t t, p8est_quadrant_t* q[]);
+void replace_coarsened(p8est_t* p, p4est_topidx_t t, int nout, p8est_quadrant_t* out[], int nin,
+                       p8est_quadrant_t* in[]);
+
+// Calls fn(tree, quadrant) for every local quadrant in p4est order.
+template <class F>
+void for_each_local(p8est_t* p, F&& fn) {
+  for (p4est_topidx_t t = p->first_local_tree; t <= p->last_local_tree; ++t) {
+    p8est_tree_t* tree = p8est_tree_array_index(p->trees, t);
+    for (std::size_t i = 0; i < tree->quadrants.elem_count; ++i)
+      fn(t, p8est_quadrant_array_index(&tree->quadrants, i));
+  }
+}
+
+}  // namespace hulk::p4est::detail

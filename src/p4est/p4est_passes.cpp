@@ -1,0 +1,217 @@
+// The per-quadrant passes of a cycle on the p8est forest: the face-neighbour material test, the
+// merge safety test, and the refine/coarsen callbacks that carry materials over an adapt.
+#include <p8est_iterate.h>
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "p4est_internal.hpp"
+
+namespace hulk::p4est::detail {
+
+Box3 octant_box(const Forest& g, const Octant& o) {
+  const std::uint64_t s = g.edge(o.level);
+  Box3 b;
+  b.lo = {g.coord(0, o.x), g.coord(1, o.y), g.coord(2, o.z)};
+  b.hi = {g.coord(0, o.x + s), g.coord(1, o.y + s), g.coord(2, o.z + s)};
+  return b;
+}
+
+Vec3 octant_centre(const Forest& g, const Octant& o) {
+  const std::uint64_t s = g.edge(o.level);
+  const std::uint64_t c[3] = {2 * std::uint64_t(o.x) + s, 2 * std::uint64_t(o.y) + s, 2 * std::uint64_t(o.z) + s};
+  const Vec3 h = g.lattice_spacing();
+  Vec3 p;
+  for (int a = 0; a < 3; ++a) p[a] = g.box().lo[a] + double(c[a]) * (0.5 * h[a]);
+  return p;
+}
+
+// ---- adapt callbacks --------------------------------------------------------------------
+
+int refine_flagged(p8est_t* p, p4est_topidx_t, p8est_quadrant_t* q) {
+  return data(q).flag == kRefine && q->level < context(p).max_level;
+}
+
+void replace_refined(p8est_t* p, p4est_topidx_t t, int, p8est_quadrant_t* out[], int nin, p8est_quadrant_t* in[]) {
+  Context& c = context(p);
+  const QData parent = data(out[0]);
+  const bool meets = c.model->surface_meets(octant_box(*c.geometry, octant_of(c, t, out[0])));
+  for (int i = 0; i < nin; ++i) {
+    QData d;
+    d.fresh = 1;
+    if (meets) {
+      d.material = c.model->material_at(octant_centre(*c.geometry, octant_of(c, t, in[i])));
+      ++c.queries;
+    } else {
+      d.material = parent.material;
+    }
+    data(in[i]) = d;
+  }
+  ++c.refined;
+}
+
+int coarsen_flagged(p8est_t*, p4est_topidx_t, p8est_quadrant_t* q[]) {
+  for (int i = 0; i < P8EST_CHILDREN; ++i) {
+    const QData& d = data(q[i]);
+    if (d.flag != kCoarsen || d.fresh || d.unsafe) return 0;
+  }
+  return 1;
+}
+
+void replace_coarsened(p8est_t* p, p4est_topidx_t t, int, p8est_quadrant_t* out[], int, p8est_quadrant_t* in[]) {
+  Context& c = context(p);
+  const Octant m = octant_of(c, t, in[0]);
+  QData d;
+  d.fresh = 1;
+  // The merged cell takes child 0's material when no surface meets it (the serial Coarsened rule).
+  if (c.model->surface_meets(octant_box(*c.geometry, m))) {
+    d.material = c.model->material_at(octant_centre(*c.geometry, m));
+    ++c.queries;
+  } else {
+    d.material = data(out[0]).material;
+  }
+  data(in[0]) = d;
+  ++c.merged;
+}
+
+// ---- face-neighbour materials -----------------------------------------------------------
+
+namespace {
+
+struct DiffersPass {
+  const std::vector<QData>* ghost_data = nullptr;
+};
+
+struct SideQuad {
+  QData* local = nullptr;  // null for a ghost
+  std::int32_t material = 0;
+  bool known = false;
+};
+
+SideQuad side_quad(const DiffersPass& pass, p8est_quadrant_t* q, int is_ghost, p4est_locidx_t id) {
+  SideQuad s;
+  if (!q) return s;  // a remote quadrant outside the ghost layer: touches no local quadrant here
+  if (is_ghost) {
+    s.material = (*pass.ghost_data)[static_cast<std::size_t>(id)].material;
+  } else {
+    s.local = &data(q);
+    s.material = s.local->material;
+  }
+  s.known = true;
+  return s;
+}
+
+void differs_face(p8est_iter_face_info_t* info, void* user) {
+  if (info->sides.elem_count < 2) return;  // domain boundary
+  const DiffersPass& pass = *static_cast<DiffersPass*>(user);
+  SideQuad q[2][4];
+  int count[2] = {0, 0};
+  for (int s = 0; s < 2; ++s) {
+    auto* side = static_cast<p8est_iter_face_side_t*>(sc_array_index_int(&info->sides, s));
+    if (side->is_hanging) {
+      for (int i = 0; i < 4; ++i)
+        q[s][i] = side_quad(pass, side->is.hanging.quad[i], side->is.hanging.is_ghost[i], side->is.hanging.quadid[i]);
+      count[s] = 4;
+    } else {
+      q[s][0] = side_quad(pass, side->is.full.quad, side->is.full.is_ghost, side->is.full.quadid);
+      count[s] = 1;
+    }
+  }
+  // A full side touches every quadrant of the other side; two hanging sides cannot meet.
+  for (int i = 0; i < count[0]; ++i)
+    for (int j = 0; j < count[1]; ++j) {
+      const SideQuad &a = q[0][i], &b = q[1][j];
+      if (!a.known || !b.known || a.material == b.material) continue;
+      if (a.local) a.local->differs = 1;
+      if (b.local) b.local->differs = 1;
+    }
+}
+
+}  // namespace
+
+std::uint64_t mark_differs(p8est_t* p, std::uint64_t& bytes) {
+  for_each_local(p, [](p4est_topidx_t, p8est_quadrant_t* q) { data(q).differs = 0; });
+  p8est_ghost_t* ghost = p8est_ghost_new(p, P8EST_CONNECT_FACE);
+  std::vector<QData> ghost_data(ghost->ghosts.elem_count);
+  p8est_ghost_exchange_data(p, ghost, ghost_data.data());
+  DiffersPass pass{&ghost_data};
+  p8est_iterate(p, ghost, &pass, nullptr, differs_face, nullptr, nullptr);
+  const std::uint64_t n = ghost->ghosts.elem_count;
+  bytes += n * (sizeof(p8est_quadrant_t) + sizeof(QData));
+  p8est_ghost_destroy(ghost);
+  return n;
+}
+
+// ---- merge safety -----------------------------------------------------------------------
+
+std::uint64_t mark_unsafe_merges(p8est_t* p, Balance balance, std::uint64_t& bytes) {
+  Context& c = context(p);
+  // Every leaf touching a local leaf (faces, edges, corners) is local or in the full ghost layer.
+  p8est_ghost_t* ghost = p8est_ghost_new(p, P8EST_CONNECT_FULL);
+  std::vector<Octant> near;
+  near.reserve(static_cast<std::size_t>(p->local_num_quadrants) + ghost->ghosts.elem_count);
+  for_each_local(p, [&](p4est_topidx_t t, p8est_quadrant_t* q) { near.push_back(octant_of(c, t, q)); });
+  for (std::size_t i = 0; i < ghost->ghosts.elem_count; ++i) {
+    const auto* g = p8est_quadrant_array_index(&ghost->ghosts, i);
+    near.push_back(octant_of(c, g->p.piggy3.which_tree, g));
+  }
+  const std::uint64_t received = ghost->ghosts.elem_count;
+  bytes += received * sizeof(p8est_quadrant_t);
+  p8est_ghost_destroy(ghost);
+  std::sort(near.begin(), near.end(), [](const Octant& a, const Octant& b) { return morton_less(a, b); });
+  // The leaf containing finest-lattice cell (x,y,z): the last one anchored at or before it in
+  // Morton order (leaves are disjoint, so nothing else can lie between).
+  auto level_at = [&](std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+    auto it = std::upper_bound(near.begin(), near.end(), 0, [&](int, const Octant& o) {
+      return morton_less(x, y, z, o.x, o.y, o.z);
+    });
+    if (it == near.begin()) throw std::logic_error("p4est merge test: no leaf at a neighbour point");
+    const Octant& o = *std::prev(it);
+    const std::uint32_t s = c.geometry->edge(o.level);
+    if (x - o.x >= s || y - o.y >= s || z - o.z >= s)
+      throw std::logic_error("p4est merge test: a neighbour point lies outside the ghost layer");
+    return int(o.level);
+  };
+  const Forest& g = *c.geometry;
+  for_each_local(p, [&](p4est_topidx_t t, p8est_quadrant_t* q) {
+    QData& d = data(q);
+    d.unsafe = 0;
+    if (d.flag != kCoarsen || d.fresh || q->level == 0) return;
+    const Octant o = octant_of(c, t, q);
+    const std::uint32_t s = g.edge(o.level);
+    const std::uint32_t at[3] = {o.x, o.y, o.z};
+    int bit[3];
+    for (int a = 0; a < 3; ++a) bit[a] = int((at[a] / s) & 1);
+    // Same-size octants next to this child and outside its parent: together over the 8 children,
+    // the shell plan_adapt tests (face neighbours only in face mode). Each is probed at the finest
+    // cell next to this child: the leaf there is finer than the octant iff the octant is split.
+    for (int w = -1; w <= 1 && !d.unsafe; ++w)
+      for (int v = -1; v <= 1 && !d.unsafe; ++v)
+        for (int u = -1; u <= 1 && !d.unsafe; ++u) {
+          const int dir[3] = {u, v, w};
+          const int moved = (u != 0) + (v != 0) + (w != 0);
+          if (moved == 0 || (balance == Balance::Face && moved != 1)) continue;
+          bool outside_parent = false, outside_domain = false;
+          std::uint32_t probe[3];
+          for (int a = 0; a < 3; ++a) {
+            if (dir[a] == 0) {
+              probe[a] = at[a];
+              continue;
+            }
+            if ((dir[a] < 0) == (bit[a] == 0)) outside_parent = true;
+            if (dir[a] < 0) {
+              if (at[a] == 0) outside_domain = true;
+              probe[a] = at[a] - 1;
+            } else {
+              if (std::uint64_t(at[a]) + s >= g.lattice_extent(a)) outside_domain = true;
+              probe[a] = at[a] + s;
+            }
+          }
+          if (!outside_parent || outside_domain) continue;
+          if (level_at(probe[0], probe[1], probe[2]) > o.level) d.unsafe = 1;
+        }
+  });
+  return received;
+}
+
+}  // namespace hulk::p4est::detail
