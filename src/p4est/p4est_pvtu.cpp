@@ -24,7 +24,7 @@ struct Appended {
   }
 };
 
-const char* kCellArrays[] = {"material", "level", "rank"};
+const char* kCellArrays[] = {"MaterialIDs", "level", "rank"};  // the serial VTU writer's names
 
 std::string piece_name(const std::string& stem, int rank) { return stem + "_" + std::to_string(rank) + ".vtu"; }
 
@@ -79,8 +79,8 @@ void write_pvtu(MPI_Comm comm, const std::string& pvtu_path, const Forest& g, co
   a.add("<DataArray type=\"Int64\" Name=\"connectivity\"", conn);
   a.add("<DataArray type=\"Int64\" Name=\"offsets\"", offsets);
   a.add("<DataArray type=\"UInt8\" Name=\"types\"", types);
-  a.xml += "</Cells>\n<CellData Scalars=\"material\">\n";
-  a.add("<DataArray type=\"Int32\" Name=\"material\"", material);
+  a.xml += "</Cells>\n<CellData Scalars=\"MaterialIDs\">\n";
+  a.add("<DataArray type=\"Int32\" Name=\"MaterialIDs\"", material);
   a.add("<DataArray type=\"Int32\" Name=\"level\"", level);
   a.add("<DataArray type=\"Int32\" Name=\"rank\"", owner);
   a.xml += "</CellData>\n</Piece>\n</UnstructuredGrid>\n<AppendedData encoding=\"raw\">\n_";
@@ -93,7 +93,7 @@ void write_pvtu(MPI_Comm comm, const std::string& pvtu_path, const Forest& g, co
   std::string x = "<?xml version=\"1.0\"?>\n<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" "
                   "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<PUnstructuredGrid GhostLevel=\"0\">\n"
                   "<PPoints>\n<PDataArray type=\"Float64\" NumberOfComponents=\"3\"/>\n</PPoints>\n"
-                  "<PCellData Scalars=\"material\">\n";
+                  "<PCellData Scalars=\"MaterialIDs\">\n";
   for (const char* name : kCellArrays) x += std::string("<PDataArray type=\"Int32\" Name=\"") + name + "\"/>\n";
   x += "</PCellData>\n";
   for (int r = 0; r < size; ++r) x += "<Piece Source=\"" + piece_name(stem, r) + "\"/>\n";

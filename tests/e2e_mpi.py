@@ -1,0 +1,164 @@
+"""End to end: `hulk-robust-mpi mesh` under mpirun (p4est forest) against the serial mesher.
+
+For the bundled faulted model and a generated basin, both balance modes, 1-4 ranks: the digest
+of the gathered mesh equals the serial mesher's, and so do the report's per-cycle figures (the
+integer ones exactly, volumes to 1e-12). The .pvtu pieces read back with meshio add up to the
+serial mesh cell by cell per material. A rank that gets bad input ends the whole run with its
+error (MPMD launch: one rank reads a missing file), within a timeout instead of hanging.
+Skips (77) when hulk-robust-mpi or mpirun is missing."""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+from hulk_e2e import check, finish, run, setup
+
+args = setup()
+CLI = args.cli
+GEN = os.path.join(os.path.dirname(CLI), "hulk-gen")
+MPI_CLI = os.environ.get("HULK_MPI_CLI", "")
+MPIEXEC = os.environ.get("HULK_MPIEXEC", "") or shutil.which("mpirun") or ""
+if not MPI_CLI or not os.path.exists(MPI_CLI) or not MPIEXEC or not os.path.exists(MPIEXEC):
+    print("skip: hulk-robust-mpi or mpirun not available")
+    sys.exit(77)
+# CI runs as root; 3-4 ranks on 2 cores need oversubscription.
+os.environ.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
+
+
+def mpirun(n, cli_args, expect=0, timeout=240):
+    cmd = [MPIEXEC, "-n", str(n), "--oversubscribe", MPI_CLI, "mesh"] + cli_args
+    try:
+        p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        check(False, f"mpirun -n {n} finished within {timeout} s")
+        return None
+    if p.returncode != expect:
+        print("command:", " ".join(cmd), "\nstdout:", p.stdout[-3000:], "\nstderr:", p.stderr[-3000:])
+    check(p.returncode == expect, f"exit {expect}: mpirun -n {n} hulk-robust-mpi mesh {' '.join(cli_args[:1])}")
+    return p
+
+
+def load(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+INT_FIELDS = ["cycle", "cells", "cells_per_level", "interface_cells", "queries", "inherited",
+              "flagged_refine", "flagged_coarsen", "eps_stopped"]
+
+
+def compare_reports(serial, mpi, what):
+    check(serial["stop_reason"] == mpi["stop_reason"] and serial["grid"] == mpi["grid"]
+          and serial["roots"] == mpi["roots"], f"{what}: same grid, roots and stop reason")
+    check(len(serial["cycles"]) == len(mpi["cycles"]), f"{what}: same number of cycles")
+    bad = []
+    for cs, cm in zip(serial["cycles"], mpi["cycles"]):
+        for k in INT_FIELDS:
+            if cs[k] != cm[k]:
+                bad.append(f"cycle {cs['cycle']} {k}: serial {cs[k]} mpi {cm[k]}")
+        ms = {m["material"]: m for m in cs["materials"]}
+        mm = {m["material"]: m for m in cm["materials"]}
+        if ms.keys() != mm.keys():
+            bad.append(f"cycle {cs['cycle']}: materials {sorted(ms)} vs {sorted(mm)}")
+            continue
+        for m in ms:
+            if ms[m]["cells"] != mm[m]["cells"]:
+                bad.append(f"cycle {cs['cycle']} material {m} cells {ms[m]['cells']} vs {mm[m]['cells']}")
+            if abs(ms[m]["volume"] - mm[m]["volume"]) > 1e-12 * max(1.0, abs(ms[m]["volume"])):
+                bad.append(f"cycle {cs['cycle']} material {m} volume {ms[m]['volume']} vs {mm[m]['volume']}")
+    for b in bad[:10]:
+        print("   ", b)
+    check(not bad, f"{what}: per-cycle report figures equal the serial ones")
+
+
+# Models: the bundled faulted layers and a generated basin, small start grids to stay quick.
+gen_dir = os.path.join(args.work, "basin")
+run([GEN, "basin", "--layers", "4", "--resolution", "24", "-o", gen_dir])
+models = [("faulted", os.path.join(args.source, "data", "faulted", "model.json"), ["--cells", "2048", "--cycles", "3"]),
+          ("basin", os.path.join(gen_dir, "model.json"), ["--cells", "2048", "--cycles", "2"])]
+
+serial_vtu = {}
+for name, manifest, size in models:
+    for balance in ["vertex", "face"]:
+        tag = f"{name}-{balance}"
+        common = [manifest, "--strategy", "paper", "--balance", balance] + size
+        sd, sr = os.path.join(args.work, tag + "-serial.json"), os.path.join(args.work, tag + "-serial-report.json")
+        vtu = os.path.join(args.work, tag + "-serial.vtu")
+        run([CLI, "mesh"] + common + ["--threads", "2", "-q", "-o", vtu, "--digest", sd, "--report", sr])
+        serial_vtu[tag] = vtu
+        serial = load(sd)
+        sreport = load(sr)
+        levels = [l for l, c in enumerate(sreport["cycles"][-1]["cells_per_level"]) if c]
+        # The comparison means something only if the mesh is adaptive and cycles coarsened.
+        check(len(levels) >= 3 and any(c["flagged_coarsen"] for c in sreport["cycles"]),
+              f"{tag}: serial mesh has {len(levels)} levels and coarsening flags")
+        for n in [1, 2, 3, 4]:
+            md, mr = os.path.join(args.work, f"{tag}-{n}.json"), os.path.join(args.work, f"{tag}-{n}-report.json")
+            extra = ["--pvtu", os.path.join(args.work, f"{tag}-{n}.pvtu")] if n == 3 else []
+            p = mpirun(n, common + ["-q", "--digest", md, "--report", mr] + extra)
+            if p is None or p.returncode != 0:
+                continue
+            mpi = load(md)
+            check(mpi["hash"] == serial["hash"] and mpi["cells"] == serial["cells"],
+                  f"{tag} on {n} rank(s): digest {mpi['hash']} equals serial {serial['hash']} ({serial['cells']} cells)")
+            compare_reports(sreport, load(mr), f"{tag} on {n} rank(s)")
+
+# The distributed output: pieces named by the index, read with meshio, add up to the serial mesh.
+try:
+    import meshio
+    import numpy as np
+except ImportError:
+    meshio = None
+if meshio is None:
+    print("note: meshio missing, .pvtu pieces only parsed")
+for tag, vtu in serial_vtu.items():
+    pvtu = os.path.join(args.work, f"{tag}-3.pvtu")
+    if not os.path.exists(pvtu):
+        check(False, f"{tag}: {pvtu} written")
+        continue
+    root = ET.parse(pvtu).getroot()
+    pieces = [p.get("Source") for p in root.iter("Piece")]
+    check(root.get("type") == "PUnstructuredGrid" and len(pieces) == 3, f"{tag}: pvtu index names 3 pieces")
+    if meshio is None:
+        continue
+    ref = meshio.read(vtu)
+    ref_mat = np.concatenate([d for d in ref.cell_data["MaterialIDs"]])
+    mats, ranks, volume = [], [], 0.0
+    for src in pieces:
+        m = meshio.read(os.path.join(os.path.dirname(pvtu), src))
+        mats.append(np.concatenate(m.cell_data["MaterialIDs"]))
+        ranks.append(np.unique(np.concatenate(m.cell_data["rank"])))
+        hexes = m.cells_dict["hexahedron"]
+        lo, hi = m.points[hexes[:, 0]], m.points[hexes[:, 6]]
+        volume += float(np.prod(hi - lo, axis=1).sum())
+    allm = np.concatenate(mats)
+    check(len(allm) == len(ref_mat), f"{tag}: pieces hold {len(allm)} cells, serial {len(ref_mat)}")
+    su, sc = np.unique(ref_mat, return_counts=True)
+    mu, mc = np.unique(allm, return_counts=True)
+    check(list(su) == list(mu) and list(sc) == list(mc), f"{tag}: cells per material in the pieces equal the serial mesh")
+    check([list(r) for r in ranks] == [[0], [1], [2]], f"{tag}: piece i holds rank i's cells only")
+    box = ref.points.max(axis=0) - ref.points.min(axis=0)
+    check(abs(volume - float(np.prod(box))) <= 1e-9 * float(np.prod(box)), f"{tag}: pieces tile the box")
+
+# One rank with bad input (a missing manifest) ends every rank with its error, no hang.
+good = models[0][1]
+missing = os.path.join(args.work, "no-such-model.json")
+cmd = [MPIEXEC, "-n", "1", MPI_CLI, "mesh", good, "--strategy", "paper", "--cells", "4096", "-q", "--digest",
+       os.path.join(args.work, "mpmd-a.json"), ":", "-n", "1", MPI_CLI, "mesh", missing, "--strategy", "paper",
+       "--cells", "4096", "-q", "--digest", os.path.join(args.work, "mpmd-b.json")]
+try:
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    check(p.returncode != 0, f"one rank with a missing model: exit {p.returncode} (non-zero)")
+    check("rank 1" in p.stderr and "no-such-model.json" in p.stderr, "the failing rank's error names the file")
+    check(not os.path.exists(os.path.join(args.work, "mpmd-a.json")), "no digest from the healthy rank")
+except subprocess.TimeoutExpired:
+    check(False, "one rank with a missing model: the run ends instead of hanging")
+
+# Options the MPI mesher cannot honour are refused, not ignored.
+p = mpirun(2, [good, "--strategy", "adaptive", "--digest", os.path.join(args.work, "x.json")], expect=2)
+if p is not None:
+    check("adaptive" in p.stderr, "adaptive under MPI: refused with a message")
+
+finish()
