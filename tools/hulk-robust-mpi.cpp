@@ -29,7 +29,7 @@ struct Args {
   std::string manifest, pvtu, digest_path, report_path, box, grid;
   std::vector<std::string> outputs;
   std::string balance = hulk::balance_name(hulk::MeshOptions{}.balance);
-  std::string strategy = "paper";
+  std::string strategy = hulk::strategy_name(hulk::MeshOptions{}.strategy);
   hulk::MeshOptions mesh;
   bool quiet = false, allow_overlap = false, no_gather = false;
 };
@@ -48,13 +48,20 @@ void add_options(CLI::App& app, Args& a) {
   app.add_option("--cells", a.mesh.cells, "background cell count, near-cubic cells (default 32768)");
   app.add_option("--initial-refinement", a.mesh.initial_refinement, "roots = grid coarsened R times (default 2)");
   app.add_option("--cycles", a.mesh.cycles, "refinement cycles at most (default 4)");
-  app.add_option("--max-cells", a.mesh.max_cells, "stop before a cycle would exceed this many cells (global)");
+  app.add_option("--max-cells", a.mesh.max_cells,
+                 "global cell budget: adaptive refines the largest errors first within it (default 2000000); "
+                 "paper/uniform stop before a cycle would exceed it");
   app.add_option("--eps-factor", a.mesh.eps_factor, "eps = factor x max box extent (default 0.005)");
   app.add_option("--max-level", a.mesh.max_level, "finest refinement level (default R + cycles, at most 18)");
   app.add_option("--balance", a.balance, "2:1 balance across vertices (default) or faces only")
       ->check(CLI::IsMember({"vertex", "face"}));
-  app.add_option("--strategy", a.strategy, "paper (default here) or uniform; adaptive is not available under MPI")
+  app.add_option("--strategy", a.strategy, "adaptive (default), paper (Algorithm 1) or uniform")
       ->check(CLI::IsMember({"adaptive", "paper", "uniform"}));
+  app.add_option("--tolerance", a.mesh.targets.tolerance_percent, "adaptive target: |volume deviation| in % (default 1)");
+  app.add_option("--misassigned", a.mesh.targets.misassigned_percent,
+                 "adaptive target: estimated misassigned volume in % (default 10)");
+  app.add_option("--samples", a.mesh.samples_per_axis, "misassigned-volume estimate: N^3 samples per cut cell (default 4)")
+      ->check(CLI::Range(1, 16));
   app.add_option("--threads", a.mesh.threads, "threads per rank for reading the model (default 1)");
   app.add_flag("--drop-background", a.mesh.drop_background, "gathered outputs: leave background cells out");
   app.add_flag("--allow-overlap", a.allow_overlap, "mesh overlapping solids (the first listed takes the common volume)");
@@ -102,8 +109,6 @@ int main(int argc, char** argv) {
       a.mesh.strategy = hulk::strategy_from_name(a.strategy);
       hulk::apply_mesh_options(spec.options, a.mesh, a.manifest,
                                [&](std::string_view key) { return mesh->count(hulk::option_flag(key)) > 0; });
-      if (a.mesh.strategy == hulk::Strategy::Adaptive)
-        throw hulk::InputError("--strategy adaptive is not available under MPI yet; give --strategy paper or uniform");
       if (a.no_gather && (!a.outputs.empty() || !a.digest_path.empty()))
         throw hulk::InputError("--no-gather: -o and --digest need the gathered mesh");
       if (a.outputs.empty() && a.pvtu.empty() && a.digest_path.empty())
@@ -184,10 +189,11 @@ int main(int argc, char** argv) {
             j["timing"] = {{"load_repair_build", load_s}, {"mesh", mesh_s}, {"write", write_s}};
             hulk::write_file_atomically(a.report_path, j.dump(2) + "\n");
           }
+          for (const auto& w : r.warnings) std::cerr << "warning: " << w << std::endl;
           if (!a.quiet) {
             std::cout << hulk::format_report(r);
-            std::printf("\n%d ranks, %llu cells (at most %llu on one rank); interface distances and the misassigned-volume "
-                        "estimate are not computed under MPI\ntime: read+repair+build %.2f s, cycles %.2f s, write %.2f s\n",
+            std::printf("\n%d ranks, %llu cells (at most %llu on one rank)\n"
+                        "time: read+repair+build %.2f s, cycles %.2f s, write %.2f s\n",
                         size, static_cast<unsigned long long>(d.global_cells), static_cast<unsigned long long>(peak_max),
                         load_s, mesh_s, write_s);
           }

@@ -7,6 +7,43 @@
 
 namespace hulk {
 
+void sample_leaf(const Box3& box, std::int32_t material, const Model& model, int s, LeafSamples& out,
+                 std::vector<Vec3>& pts, std::vector<std::int32_t>& truth) {
+  out.cut = false;
+  out.disagree = 0;
+  out.other = material;
+  out.wrong.clear();
+  if (!model.surface_meets(box)) return;
+  out.cut = true;
+  const std::size_t per_cell = static_cast<std::size_t>(s) * s * s;
+  pts.resize(per_cell);
+  truth.resize(per_cell);
+  Vec3 size = box.extent();
+  std::size_t k = 0;
+  for (int c = 0; c < s; ++c)
+    for (int bj = 0; bj < s; ++bj)
+      for (int a = 0; a < s; ++a)
+        pts[k++] = {box.lo.x + (a + 0.5) * size.x / s, box.lo.y + (bj + 0.5) * size.y / s,
+                    box.lo.z + (c + 0.5) * size.z / s};
+  model.materials_in_box(box, pts, truth);
+  auto& tally = out.wrong;
+  for (std::int32_t t : truth) {
+    if (t == material) continue;
+    auto it = std::find_if(tally.begin(), tally.end(), [&](const auto& p) { return p.first == t; });
+    if (it == tally.end()) tally.emplace_back(t, 1);
+    else ++it->second;
+  }
+  std::uint16_t total = 0, best = 0;
+  for (const auto& [t, c] : tally) {
+    total = static_cast<std::uint16_t>(total + c);
+    if (c > best || (c == best && t < out.other)) {
+      best = c;
+      out.other = t;
+    }
+  }
+  out.disagree = total;
+}
+
 AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::int32_t>& mat, const Model& model,
                                       int s, unsigned threads, const AccuracyEstimate* previous,
                                       const std::vector<Provenance>* from) {
@@ -27,7 +64,7 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
   parallel_for(n_leaves, threads, [&](std::size_t b, std::size_t e) {
     std::vector<Vec3> pts(per_cell);
     std::vector<std::int32_t> truth(per_cell);
-    std::vector<std::pair<std::int32_t, std::uint16_t>> tally;
+    LeafSamples leaf;
     for (std::size_t n = b; n < e; ++n) {
       if (reuse && (*from)[n].kind == Origin::Same) {
         const std::size_t o = (*from)[n].old;
@@ -38,34 +75,12 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
         reused[n] = 1;
         continue;
       }
-      Box3 box = f.cell_box(n);
-      if (!model.surface_meets(box)) continue;
+      sample_leaf(f.cell_box(n), mat[n], model, s, leaf, pts, truth);
+      if (!leaf.cut) continue;
       est.cut[n] = 1;
-      Vec3 size = box.extent();
-      std::size_t k = 0;
-      for (int c = 0; c < s; ++c)
-        for (int bj = 0; bj < s; ++bj)
-          for (int a = 0; a < s; ++a)
-            pts[k++] = {box.lo.x + (a + 0.5) * size.x / s, box.lo.y + (bj + 0.5) * size.y / s,
-                        box.lo.z + (c + 0.5) * size.z / s};
-      model.materials_in_box(box, pts, truth);
-      tally.clear();
-      for (std::int32_t t : truth) {
-        if (t == mat[n]) continue;
-        auto it = std::find_if(tally.begin(), tally.end(), [&](const auto& p) { return p.first == t; });
-        if (it == tally.end()) tally.emplace_back(t, 1);
-        else ++it->second;
-      }
-      std::uint16_t total = 0, best = 0;
-      for (const auto& [t, c] : tally) {
-        total = static_cast<std::uint16_t>(total + c);
-        if (c > best || (c == best && t < est.other[n])) {
-          best = c;
-          est.other[n] = t;
-        }
-      }
-      est.disagree[n] = total;
-      wrong[n] = tally;
+      est.disagree[n] = leaf.disagree;
+      est.other[n] = leaf.other;
+      wrong[n] = std::move(leaf.wrong);
     }
   }, 64);
 

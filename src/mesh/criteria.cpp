@@ -46,6 +46,24 @@ bool within_targets(const MaterialFigures& f, const AccuracyTargets& t) {
   return std::abs(f.deviation_percent) <= t.tolerance_percent && f.misassigned_percent <= t.misassigned_percent;
 }
 
+AdaptiveLeafFlag adaptive_leaf_flag(const Model& model, bool cut, std::uint16_t disagree, int material, int level,
+                                    const Vec3& centre, bool material_ok, bool other_ok, double eps_squared,
+                                    int max_level) {
+  AdaptiveLeafFlag r;
+  if (!cut) {
+    r.flag = kCoarsen;
+  } else if (disagree == 0) {
+    // cut but every sample agrees: keep
+  } else if (material_ok && other_ok && model.surface_within(material, centre, eps_squared)) {
+    r.eps_stopped = true;
+  } else if (level >= max_level) {
+    r.at_max_level = true;
+  } else {
+    r.flag = kRefine;
+  }
+  return r;
+}
+
 FlagResult adaptive_flags(const FlagInput& in, const AccuracyEstimate& acc, const CycleReport& report,
                           const AccuracyTargets& targets) {
   const Forest& f = in.forest;
@@ -58,19 +76,12 @@ FlagResult adaptive_flags(const FlagInput& in, const AccuracyEstimate& acc, cons
   std::vector<std::uint8_t> stopped(f.size(), 0), capped(f.size(), 0);
   parallel_for(f.size(), in.threads, [&](std::size_t b, std::size_t e) {
     for (std::size_t n = b; n < e; ++n) {
-      if (!acc.cut[n]) {
-        r.flags[n] = kCoarsen;
-        continue;
-      }
-      if (acc.disagree[n] == 0) continue;
       const int m = in.material[n];
-      if (ok(m) && ok(acc.other[n]) && in.model.surface_within(m, f.centre(n), in.eps_squared)) {
-        stopped[n] = 1;
-      } else if (f.level(n) >= in.max_level) {
-        capped[n] = 1;
-      } else {
-        r.flags[n] = kRefine;
-      }
+      const AdaptiveLeafFlag lf = adaptive_leaf_flag(in.model, acc.cut[n], acc.disagree[n], m, f.level(n), f.centre(n),
+                                                     ok(m), ok(acc.other[n]), in.eps_squared, in.max_level);
+      r.flags[n] = lf.flag;
+      stopped[n] = lf.eps_stopped;
+      capped[n] = lf.at_max_level;
     }
   }, 256);
   for (std::size_t n = 0; n < f.size(); ++n) {

@@ -7,6 +7,7 @@
 
 #include "hulk/common/error.hpp"
 #include "hulk/mesh/auto_grid.hpp"
+#include "hulk/mesh/criteria.hpp"
 
 namespace hulk {
 namespace {
@@ -160,6 +161,28 @@ void fill_material_figures(CycleReport& r, const std::map<int, MaterialTally>& t
     fig.deviation_percent = std::isfinite(fig.exact_volume) && fig.exact_volume != 0
                                 ? 100.0 * (fig.volume - fig.exact_volume) / fig.exact_volume
                                 : std::nan("");
+}
+
+void add_accuracy_figures(CycleReport& r, const AccuracyEstimate& acc, double box_volume) {
+  r.cut_cells = acc.cut_cells;
+  r.misassigned_box_percent = 100.0 * acc.misassigned / box_volume;
+  for (auto& [m, fig] : r.materials) {
+    auto it = acc.per_material.find(m);
+    MisassignedVolume v = it == acc.per_material.end() ? MisassignedVolume{} : it->second;
+    if (has_target(fig)) {
+      fig.wrongly_in_percent = 100.0 * v.wrongly_in / fig.exact_volume;
+      fig.wrongly_out_percent = 100.0 * v.wrongly_out / fig.exact_volume;
+      fig.misassigned_percent = fig.wrongly_in_percent + fig.wrongly_out_percent;
+    } else {
+      fig.wrongly_in_percent = fig.wrongly_out_percent = fig.misassigned_percent = std::nan("");
+    }
+  }
+}
+
+bool all_within_targets(const CycleReport& r, const AccuracyTargets& t) {
+  for (const auto& [m, fig] : r.materials)
+    if (!within_targets(fig, t)) return false;
+  return true;
 }
 
 }  // namespace hulk

@@ -93,27 +93,6 @@ void fill_report(CycleReport& r, const Forest& f, const std::vector<std::int32_t
   for (std::uint8_t i : interface_cell) r.interface_cells += i;
 }
 
-void add_accuracy(CycleReport& r, const AccuracyEstimate& acc, double box_volume) {
-  r.cut_cells = acc.cut_cells;
-  r.misassigned_box_percent = 100.0 * acc.misassigned / box_volume;
-  for (auto& [m, fig] : r.materials) {
-    auto it = acc.per_material.find(m);
-    MisassignedVolume v = it == acc.per_material.end() ? MisassignedVolume{} : it->second;
-    if (has_target(fig)) {
-      fig.wrongly_in_percent = 100.0 * v.wrongly_in / fig.exact_volume;
-      fig.wrongly_out_percent = 100.0 * v.wrongly_out / fig.exact_volume;
-      fig.misassigned_percent = fig.wrongly_in_percent + fig.wrongly_out_percent;
-    } else {
-      fig.wrongly_in_percent = fig.wrongly_out_percent = fig.misassigned_percent = std::nan("");
-    }
-  }
-}
-
-bool all_within(const CycleReport& r, const AccuracyTargets& t) {
-  for (const auto& [m, fig] : r.materials)
-    if (!within_targets(fig, t)) return false;
-  return true;
-}
 
 }  // namespace
 
@@ -228,11 +207,11 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
     auto tacc = Clock::now();
     AccuracyEstimate acc = estimate_misassigned(forest, mat, model, opt.samples_per_axis, threads,
                                                 cycle ? &previous : nullptr, cycle ? &provenance : nullptr);
-    add_accuracy(rep, acc, box.volume());
+    add_accuracy_figures(rep, acc, box.volume());
     rep.times.accuracy = since(tacc);
 
     bool last = cycle == cycles;
-    if (!last && adaptive && all_within(rep, opt.targets)) {
+    if (!last && adaptive && all_within_targets(rep, opt.targets)) {
       last = true;
       res.stop_reason = "targets met";
     }

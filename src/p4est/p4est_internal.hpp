@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "hulk/forest/forest.hpp"
+#include "hulk/mesh/mesh_start.hpp"
 #include "hulk/model/model.hpp"
 #include "hulk/p4est/p4est_mesher.hpp"
 
@@ -18,9 +19,20 @@ namespace hulk::p4est::detail {
 struct QData {
   std::int32_t material = 0;
   std::int8_t flag = kKeep;
-  std::uint8_t fresh = 0;    // made by this cycle's refinement: never merged in the same cycle
+  std::uint8_t fresh = 1;    // made by the last adapt (or the initial grid): nothing cached yet
   std::uint8_t unsafe = 0;   // merging its family would break the 2:1 balance
   std::uint8_t differs = 0;  // a face neighbour has another material
+  // Misassigned-volume samples of this leaf (accuracy.hpp), kept while the leaf is unchanged.
+  std::uint8_t sampled = 0, cut = 0;
+  std::uint16_t disagree = 0;
+  std::int32_t other = 0;
+  // The samples' true materials other than its own: up to two inline; kManyWrong: more, so
+  // they are taken again every cycle.
+  static constexpr std::uint8_t kManyWrong = 0xFF;
+  std::uint8_t wrong_n = 0;
+  std::uint16_t wrong_count[2] = {0, 0};
+  std::int32_t wrong_material[2] = {0, 0};
+  double distance = -1;  // interface cells: to the nearest surface of its formation; < 0: none
 };
 
 inline QData& data(const p8est_quadrant_t* q) { return *static_cast<QData*>(q->p.user_data); }
@@ -31,6 +43,9 @@ struct Context {
   int lattice_level = 0;
   int max_level = 0;
   std::vector<std::array<std::uint32_t, 3>> tree_anchor;  // per p8est tree: its root's lattice anchor
+  bool tree_order_is_morton = false;  // p4est's tree order is our Morton order of the roots
+  int samples_per_axis = 4;
+  bool classify = true;  // false in counting trials: new leaves copy materials, no queries
   // Counters of the running adapt (this rank).
   std::uint64_t queries = 0, refined = 0, merged = 0;
 };
@@ -67,6 +82,30 @@ void replace_refined(p8est_t* p, p4est_topidx_t t, int nout, p8est_quadrant_t* o
 int coarsen_flagged(p8est_t* p, p4est_topidx_t t, p8est_quadrant_t* q[]);
 void replace_coarsened(p8est_t* p, p4est_topidx_t t, int nout, p8est_quadrant_t* out[], int nin,
                        p8est_quadrant_t* in[]);
+
+// Refine + balance + merge by the leaves' flags, as Forest::plan_adapt + adapt decide. Collective.
+// Returns the ghost quadrants received (merge test); adds their bytes to `bytes`.
+struct AdaptTimes {
+  double balance = 0, refine = 0;
+};
+std::uint64_t adapt_forest(p8est_t* p, Balance balance, bool any_coarsen, std::uint64_t& bytes, AdaptTimes& times);
+// Leaf count the adapt would give, on a copy (no classification).
+std::uint64_t count_adapted(p8est_t* p, Balance balance, bool any_coarsen, std::uint64_t& bytes);
+
+// The adaptive strategy's budget (trim_to_budget over all ranks): keeps the refine flags of the
+// highest-priority candidates such that the adapt gives at most max_cells leaves. `predicted`:
+// the count with every flag. False when not even one refinement fits (flags then all dropped).
+bool trim_refinement(MPI_Comm comm, p8est_t* p, Balance balance, bool any_coarsen, std::size_t max_cells,
+                     std::uint64_t predicted, const CycleReport& report, std::uint64_t& bytes);
+
+// The cycle report's figures from the local leaves, reduced: cells, levels, materials,
+// interface cells (fill_forest_figures); interface distances (kept for unchanged leaves); the
+// misassigned-volume estimate (samples kept for unchanged leaves).
+void fill_forest_figures(MPI_Comm comm, p8est_t* p, const std::vector<std::int32_t>& ids, const Model& model,
+                         const MeshStart& start, CycleReport& rep);
+void fill_distances(MPI_Comm comm, p8est_t* p, CycleReport& rep);
+void fill_accuracy(MPI_Comm comm, p8est_t* p, const std::vector<std::int32_t>& ids, const MeshStart& start,
+                   CycleReport& rep);
 
 // Calls fn(tree, quadrant) for every local quadrant in p4est order.
 template <class F>

@@ -13,6 +13,7 @@
 #include "hulk/common/error.hpp"
 #include "hulk/mesh/criteria.hpp"
 #include "hulk/mesh/mesh_start.hpp"
+#include "hulk/mesh/warnings.hpp"
 #include "p4est_internal.hpp"
 #include "p4est_reduce.hpp"
 
@@ -44,47 +45,6 @@ std::vector<std::int32_t> material_ids(const Model& model) {
   return ids;
 }
 
-// The cycle report's forest figures (cells, levels, materials, interface cells), reduced.
-void fill_forest_figures(MPI_Comm comm, p8est_t* p, const Context& c, const std::vector<std::int32_t>& ids,
-                         const Model& model, const MeshStart& start, CycleReport& rep) {
-  const std::size_t L = static_cast<std::size_t>(c.lattice_level), nm = ids.size();
-  // Layout: cells per level (L+1), per material units and cells (2 nm), interface cells.
-  std::vector<u128> sums(L + 1 + 2 * nm + 1, 0);
-  std::vector<int> finest(nm, 0);
-  auto index = [&](std::int32_t m) {
-    auto it = std::lower_bound(ids.begin(), ids.end(), m);
-    if (it == ids.end() || *it != m) throw std::logic_error("p4est report: unknown material " + std::to_string(m));
-    return static_cast<std::size_t>(it - ids.begin());
-  };
-  for_each_local(p, [&](p4est_topidx_t, p8est_quadrant_t* q) {
-    const QData& d = data(q);
-    const std::size_t l = static_cast<std::size_t>(q->level), k = index(d.material);
-    ++sums[l];
-    const u128 e = c.geometry->edge(q->level);
-    sums[L + 1 + 2 * k] += e * e * e;
-    ++sums[L + 2 + 2 * k];
-    finest[k] = std::max(finest[k], int(q->level));
-    sums.back() += d.differs;
-  });
-  sums = sum_over_ranks(comm, sums);
-  finest = max_over_ranks(comm, finest);
-  rep.cells = 0;
-  rep.cells_per_level.assign(L + 1, 0);
-  for (std::size_t l = 0; l <= L; ++l) {
-    rep.cells_per_level[l] = static_cast<std::size_t>(sums[l]);
-    rep.cells += rep.cells_per_level[l];
-  }
-  while (rep.cells_per_level.size() > 1 && rep.cells_per_level.back() == 0) rep.cells_per_level.pop_back();
-  std::map<int, MaterialTally> tally;
-  for (std::size_t k = 0; k < nm; ++k) {
-    const std::size_t cells = static_cast<std::size_t>(sums[L + 2 + 2 * k]);
-    if (cells == 0) continue;
-    tally[ids[k]] = {sums[L + 1 + 2 * k], cells, finest[k]};
-  }
-  fill_material_figures(rep, tally, c.geometry->lattice_spacing(), c.lattice_level, model, start);
-  rep.interface_cells = static_cast<std::size_t>(sums.back());
-}
-
 }  // namespace
 
 Session::Session(MPI_Comm comm) {
@@ -95,8 +55,6 @@ Session::~Session() { sc_finalize(); }
 
 DistributedResult run_mesher_p4est(MPI_Comm comm, const Model& model, const MeshOptions& opt, bool gather,
                                    const ProgressFn& progress) {
-  if (opt.strategy == Strategy::Adaptive)
-    throw InputError("--strategy adaptive is not available under MPI yet; give --strategy paper or uniform");
   check_mesh_options(opt);
   DistributedResult out;
   MeshResult& res = out.result;
@@ -104,7 +62,9 @@ DistributedResult run_mesher_p4est(MPI_Comm comm, const Model& model, const Mesh
   if (start.max_level > P8EST_QMAXLEVEL)
     throw InputError("--max-level " + std::to_string(start.max_level) + " is above p4est's finest level " +
                      std::to_string(P8EST_QMAXLEVEL));
-  const bool uniform = opt.strategy == Strategy::Uniform;
+  if (opt.samples_per_axis < 1 || opt.samples_per_axis > 16)
+    throw ModelError("misassigned-volume samples per axis must be in 1..16");
+  const bool uniform = opt.strategy == Strategy::Uniform, adaptive = start.adaptive;
   const std::vector<std::int32_t> ids = material_ids(model);
   const Forest geometry(start.box, start.roots[0], start.roots[1], start.roots[2], start.max_level);
 
@@ -113,6 +73,7 @@ DistributedResult run_mesher_p4est(MPI_Comm comm, const Model& model, const Mesh
   ctx.geometry = &geometry;
   ctx.lattice_level = start.max_level;
   ctx.max_level = start.max_level;
+  ctx.samples_per_axis = opt.samples_per_axis;
   ForestHolder h;
   h.conn = p8est_connectivity_new_brick(start.roots[0], start.roots[1], start.roots[2], 0, 0, 0);
   ctx.tree_anchor.resize(static_cast<std::size_t>(h.conn->num_trees));
@@ -121,7 +82,11 @@ DistributedResult run_mesher_p4est(MPI_Comm comm, const Model& model, const Mesh
     for (int a = 0; a < 3; ++a)
       ctx.tree_anchor[static_cast<std::size_t>(t)][a] = static_cast<std::uint32_t>(std::lround(v[a])) << start.max_level;
   }
-  const p8est_connect_type_t btype = opt.balance == Balance::Face ? P8EST_CONNECT_FACE : P8EST_CONNECT_FULL;
+  ctx.tree_order_is_morton = true;
+  for (std::size_t t = 1; t < ctx.tree_anchor.size(); ++t) {
+    const auto &a = ctx.tree_anchor[t - 1], &b = ctx.tree_anchor[t];
+    if (!morton_less(a[0], a[1], a[2], b[0], b[1], b[2])) ctx.tree_order_is_morton = false;
+  }
 
   auto t0 = Clock::now();
   h.p = p8est_new_ext(comm, h.conn, 0, start.initial_refinement, 1, sizeof(QData), nullptr, &ctx);
@@ -150,57 +115,95 @@ DistributedResult run_mesher_p4est(MPI_Comm comm, const Model& model, const Mesh
     rep.times.flag = since(tf);
 
     auto tr = Clock::now();
-    fill_forest_figures(comm, h.p, ctx, ids, model, start, rep);
+    fill_forest_figures(comm, h.p, ids, model, start, rep);
     rep.inherited = rep.cells - rep.queries;
-    // Not computed under MPI: interface distances and the misassigned-volume estimate.
-    rep.mean_interface_distance = rep.max_interface_distance = std::nan("");
-    rep.misassigned_box_percent = std::nan("");
-    for (auto& [m, fig] : rep.materials)
-      fig.wrongly_in_percent = fig.wrongly_out_percent = fig.misassigned_percent = std::nan("");
+    fill_distances(comm, h.p, rep);
     rep.times.report = since(tr);
+    auto tacc = Clock::now();
+    fill_accuracy(comm, h.p, ids, start, rep);
+    rep.times.accuracy = since(tacc);
 
-    const bool last = cycle == start.cycles;
+    bool last = cycle == start.cycles;
+    if (!last && adaptive && all_within_targets(rep, opt.targets)) {
+      last = true;
+      res.stop_reason = "targets met";
+    }
     bool over_budget = false;
-    std::unique_ptr<p8est_t, void (*)(p8est_t*)> backup(nullptr, p8est_destroy);
     if (!last) {
       tf = Clock::now();
-      std::uint64_t counts[4] = {0, 0, 0, 0};  // refine, coarsen, eps stopped, coarsen candidates
+      auto ok = [&](int m) {
+        auto it = rep.materials.find(m);
+        return it == rep.materials.end() || within_targets(it->second, opt.targets);
+      };
+      // refine, coarsen, eps stopped, at max level, coarsen candidates
+      std::uint64_t counts[5] = {0, 0, 0, 0, 0};
       for_each_local(h.p, [&](p4est_topidx_t t, p8est_quadrant_t* q) {
         QData& d = data(q);
         const Octant o = octant_of(ctx, t, q);
-        const LeafFlag lf = paper_leaf_flag(model, d.differs, o.level, d.material, octant_centre(geometry, o),
-                                            start.eps_squared, start.max_level, uniform);
-        d.flag = lf.flag;
+        const Vec3 centre = octant_centre(geometry, o);
+        if (adaptive) {
+          const AdaptiveLeafFlag lf = adaptive_leaf_flag(model, d.cut, d.disagree, d.material, o.level, centre,
+                                                         ok(d.material), ok(d.other), start.eps_squared, start.max_level);
+          d.flag = lf.flag;
+          counts[2] += lf.eps_stopped;
+          counts[3] += lf.at_max_level;
+        } else {
+          const LeafFlag lf = paper_leaf_flag(model, d.differs, o.level, d.material, centre, start.eps_squared,
+                                              start.max_level, uniform);
+          d.flag = lf.flag;
+          counts[2] += lf.eps_stopped;
+        }
         d.fresh = 0;
-        counts[0] += lf.flag == kRefine;
-        counts[1] += lf.flag == kCoarsen;
-        counts[2] += lf.eps_stopped;
-        counts[3] += lf.flag == kCoarsen && o.level > 0;
+        counts[0] += d.flag == kRefine;
+        counts[1] += d.flag == kCoarsen;
+        counts[4] += d.flag == kCoarsen && o.level > 0;
       });
-      sum_over_ranks(comm, counts, 4);
+      sum_over_ranks(comm, counts, 5);
       rep.flagged_refine = counts[0];
       rep.flagged_coarsen = counts[1];
       rep.eps_stopped = counts[2];
+      rep.at_max_level = counts[3];
       rep.times.flag += since(tf);
-
-      // The adapt: p4est's refine + balance give the serial plan's refinement (the coarsest
-      // balanced forest refining the flagged leaves is unique); merges follow the serial test.
-      if (start.max_cells) {
-        backup.reset(p8est_copy(h.p, 1));
-        backup->user_pointer = &ctx;
+      const bool any_coarsen = counts[4] > 0;
+      // With no refinement the count cannot grow past the budget, so this is decided as the
+      // serial mesher decides it after its budget check.
+      if (adaptive && rep.flagged_refine == 0 && rep.at_max_level > 0) {
+        last = true;
+        res.stop_reason = "max-level";
+      } else {
+        std::unique_ptr<p8est_t, void (*)(p8est_t*)> backup(nullptr, p8est_destroy);
+        if (start.max_cells) {
+          backup.reset(p8est_copy(h.p, 1));
+          backup->user_pointer = &ctx;
+        }
+        AdaptTimes at;
+        ghosts += adapt_forest(h.p, opt.balance, any_coarsen, ghost_bytes, at);
+        const std::uint64_t predicted = static_cast<std::uint64_t>(h.p->global_num_quadrants);
+        if (start.max_cells && predicted > start.max_cells) {
+          // The serial mesher plans before it builds: go back to the planned-from forest.
+          p8est_destroy(h.p);
+          h.p = backup.release();
+          over_budget = true;
+          if (adaptive) {
+            auto tb = Clock::now();
+            const bool fits = trim_refinement(comm, h.p, opt.balance, any_coarsen, start.max_cells, predicted, rep,
+                                              ghost_bytes);
+            std::uint64_t n = 0;
+            for_each_local(h.p, [&](p4est_topidx_t, p8est_quadrant_t* q) { n += data(q).flag == kRefine; });
+            rep.flagged_refine = sum_over_ranks(comm, n);
+            at.balance += since(tb);
+            if (fits) {
+              over_budget = false;
+              AdaptTimes again;
+              ghosts += adapt_forest(h.p, opt.balance, any_coarsen, ghost_bytes, again);
+              at.balance += again.balance;
+              at.refine += again.refine;
+            }
+          }
+        }
+        rep.times.balance = at.balance;
+        rep.times.refine = at.refine;
       }
-      auto ta = Clock::now();
-      ctx.queries = ctx.refined = ctx.merged = 0;
-      p8est_refine_ext(h.p, 0, start.max_level, refine_flagged, nullptr, replace_refined);
-      auto tb = Clock::now();
-      p8est_balance_ext(h.p, btype, nullptr, replace_refined);
-      rep.times.balance = since(tb);
-      if (counts[3]) {
-        ghosts += mark_unsafe_merges(h.p, opt.balance, ghost_bytes);
-        p8est_coarsen_ext(h.p, 0, 0, coarsen_flagged, nullptr, replace_coarsened);
-      }
-      rep.times.refine = since(ta) - rep.times.balance;
-      over_budget = start.max_cells && static_cast<std::uint64_t>(h.p->global_num_quadrants) > start.max_cells;
     }
     traffic.ghost_quadrants = sum_over_ranks(comm, ghosts);
     traffic.ghost_bytes = sum_over_ranks(comm, ghost_bytes);
@@ -208,13 +211,10 @@ DistributedResult run_mesher_p4est(MPI_Comm comm, const Model& model, const Mesh
     rep.times.balance = max_over_ranks(comm, rep.times.balance);
     rep.times.refine = max_over_ranks(comm, rep.times.refine);
     rep.times.report = max_over_ranks(comm, rep.times.report);
+    rep.times.accuracy = max_over_ranks(comm, rep.times.accuracy);
     rep.seconds = max_over_ranks(comm, since(tc)) + classify_time;
     if (last || over_budget) {
-      if (over_budget) {  // the serial mesher stops before building this forest
-        p8est_destroy(h.p);
-        h.p = backup.release();
-        res.stop_reason = "max-cells";
-      }
+      if (over_budget) res.stop_reason = "max-cells";
       res.cycles.push_back(rep);
       out.traffic.push_back(traffic);
       if (progress) progress(rep);
@@ -252,6 +252,7 @@ DistributedResult run_mesher_p4est(MPI_Comm comm, const Model& model, const Mesh
     if (rank == 0)
       res.forest = forest_from_leaves(start.box, start.roots, start.max_level, opt.balance, all, res.material);
   }
+  res.warnings = accuracy_warnings(res);
   return out;
 }
 

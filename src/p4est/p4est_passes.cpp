@@ -35,11 +35,10 @@ int refine_flagged(p8est_t* p, p4est_topidx_t, p8est_quadrant_t* q) {
 void replace_refined(p8est_t* p, p4est_topidx_t t, int, p8est_quadrant_t* out[], int nin, p8est_quadrant_t* in[]) {
   Context& c = context(p);
   const QData parent = data(out[0]);
-  const bool meets = c.model->surface_meets(octant_box(*c.geometry, octant_of(c, t, out[0])));
+  const bool meets = c.classify && c.model->surface_meets(octant_box(*c.geometry, octant_of(c, t, out[0])));
   for (int i = 0; i < nin; ++i) {
     QData d;
-    d.fresh = 1;
-    if (meets) {
+    if (meets && c.classify) {
       d.material = c.model->material_at(octant_centre(*c.geometry, octant_of(c, t, in[i])));
       ++c.queries;
     } else {
@@ -62,9 +61,8 @@ void replace_coarsened(p8est_t* p, p4est_topidx_t t, int, p8est_quadrant_t* out[
   Context& c = context(p);
   const Octant m = octant_of(c, t, in[0]);
   QData d;
-  d.fresh = 1;
   // The merged cell takes child 0's material when no surface meets it (the serial Coarsened rule).
-  if (c.model->surface_meets(octant_box(*c.geometry, m))) {
+  if (c.classify && c.model->surface_meets(octant_box(*c.geometry, m))) {
     d.material = c.model->material_at(octant_centre(*c.geometry, m));
     ++c.queries;
   } else {

@@ -36,6 +36,19 @@ struct AccuracyEstimate {
   std::size_t reused = 0;  // leaves whose samples were taken over from the previous cycle
 };
 
+// One leaf's samples (what estimate_misassigned takes per leaf): whether a surface meets its
+// box; if so the sub-samples whose true material differs, the most frequent such material (the
+// leaf's own when none differs; the smaller id on ties) and the count per true material.
+struct LeafSamples {
+  bool cut = false;
+  std::uint16_t disagree = 0;
+  std::int32_t other = 0;
+  std::vector<std::pair<std::int32_t, std::uint16_t>> wrong;
+};
+// `pts` and `truth` are scratch space (resized to s^3).
+void sample_leaf(const Box3& box, std::int32_t material, const Model& model, int samples_per_axis, LeafSamples& out,
+                 std::vector<Vec3>& pts, std::vector<std::int32_t>& truth);
+
 // samples_per_axis in 1..16. Deterministic: sums are exact integers (sample weights in units of
 // the finest lattice cell / s^3), whatever the thread count. With the previous cycle's estimate
 // (same s) and the adapt's provenance, leaves that the adapt kept as they were reuse their

@@ -51,6 +51,17 @@ bool within_targets(const MaterialFigures& f, const AccuracyTargets& t);
 FlagResult adaptive_flags(const FlagInput& in, const AccuracyEstimate& acc, const CycleReport& report,
                           const AccuracyTargets& targets);
 
+// The same decision for one leaf. `material_ok`/`other_ok`: whether the leaf's material and its
+// sampled other material are within target this cycle.
+struct AdaptiveLeafFlag {
+  std::int8_t flag = kKeep;
+  bool eps_stopped = false;
+  bool at_max_level = false;
+};
+AdaptiveLeafFlag adaptive_leaf_flag(const Model& model, bool cut, std::uint16_t disagree, int material, int level,
+                                    const Vec3& centre, bool material_ok, bool other_ok, double eps_squared,
+                                    int max_level);
+
 // Drops the lowest-priority refine flags (formations with the smallest misassigned share last,
 // then leaves with fewer disagreeing samples) until the adapted forest has at most `max_cells`
 // leaves. Returns the predicted leaf count; false in `fits` when not even one refinement fits.

@@ -7,6 +7,7 @@
 #include <map>
 #include <string>
 
+#include "hulk/mesh/accuracy.hpp"
 #include "hulk/mesh/mesher.hpp"
 
 namespace hulk {
@@ -43,5 +44,11 @@ struct MaterialTally {
 // Fills r.materials (names, meshed and exact volumes, deviation, finest cell) from the tallies.
 void fill_material_figures(CycleReport& r, const std::map<int, MaterialTally>& tally, const Vec3& lattice_spacing,
                            int lattice_level, const Model& model, const MeshStart& start);
+
+// The misassigned-volume figures of r (per material, as % of its exact volume; of the box).
+void add_accuracy_figures(CycleReport& r, const AccuracyEstimate& acc, double box_volume);
+
+// Every formation within the targets (what stops `adaptive`).
+bool all_within_targets(const CycleReport& r, const AccuracyTargets& t);
 
 }  // namespace hulk

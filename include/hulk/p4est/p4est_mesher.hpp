@@ -48,7 +48,7 @@ struct DistributedResult {
   std::size_t peak_local_cells = 0;  // largest leaf count this rank held during the run
 };
 
-// Collective over `comm`. Strategies paper and uniform (InputError for adaptive). `gather`:
+// Collective over `comm`. Every strategy. `gather`:
 // rank 0 receives every leaf and builds result.forest / result.material.
 DistributedResult run_mesher_p4est(MPI_Comm comm, const Model& model, const MeshOptions& options, bool gather,
                                    const ProgressFn& progress = {});
