@@ -1,8 +1,10 @@
 """End to end: `hulk-robust-mpi mesh` under mpirun (p4est forest) against the serial mesher.
 
-For the bundled faulted model and a generated basin, both balance modes, 1-4 ranks: the digest
-of the gathered mesh equals the serial mesher's, and so do the report's per-cycle figures (the
-integer ones exactly, volumes to 1e-12). The .pvtu pieces read back with meshio add up to the
+For the bundled faulted model and a generated basin, both balance modes, both strategies
+(paper; adaptive with tight targets and a cell budget that trims refinement), 1-4 ranks: the
+digest of the gathered mesh equals the serial mesher's, and so do the report's per-cycle figures
+(counts and misassigned-volume percentages exactly, volumes to 1e-12, interface distances to
+1e-9: their sum runs in another order). The .pvtu pieces read back with meshio add up to the
 serial mesh cell by cell per material. A rank that gets bad input ends the whole run with its
 error (MPMD launch: one rank reads a missing file), within a timeout instead of hanging.
 Skips (77) when hulk-robust-mpi or mpirun is missing."""
@@ -24,7 +26,8 @@ if not MPI_CLI or not os.path.exists(MPI_CLI) or not MPIEXEC or not os.path.exis
     print("skip: hulk-robust-mpi or mpirun not available")
     sys.exit(77)
 # CI runs as root; 3-4 ranks on 2 cores need oversubscription.
-os.environ.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
+os.environ.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1",
+                  OMPI_MCA_mpi_yield_when_idle="1")  # idle ranks yield the core (oversubscribed)
 
 
 def mpirun(n, cli_args, expect=0, timeout=240):
@@ -46,7 +49,9 @@ def load(path):
 
 
 INT_FIELDS = ["cycle", "cells", "cells_per_level", "interface_cells", "queries", "inherited",
-              "flagged_refine", "flagged_coarsen", "eps_stopped"]
+              "flagged_refine", "flagged_coarsen", "eps_stopped", "at_max_level", "cut_cells",
+              "distances_searched", "distances_kept", "misassigned_box_percent"]
+MATERIAL_EXACT = ["cells", "misassigned_percent", "wrongly_in_percent", "wrongly_out_percent", "finest_cell"]
 
 
 def compare_reports(serial, mpi, what):
@@ -58,14 +63,18 @@ def compare_reports(serial, mpi, what):
         for k in INT_FIELDS:
             if cs[k] != cm[k]:
                 bad.append(f"cycle {cs['cycle']} {k}: serial {cs[k]} mpi {cm[k]}")
+        for k in ["mean_interface_distance", "max_interface_distance"]:
+            if abs(cs[k] - cm[k]) > 1e-9 * max(1.0, abs(cs[k])):
+                bad.append(f"cycle {cs['cycle']} {k}: serial {cs[k]} mpi {cm[k]}")
         ms = {m["material"]: m for m in cs["materials"]}
         mm = {m["material"]: m for m in cm["materials"]}
         if ms.keys() != mm.keys():
             bad.append(f"cycle {cs['cycle']}: materials {sorted(ms)} vs {sorted(mm)}")
             continue
         for m in ms:
-            if ms[m]["cells"] != mm[m]["cells"]:
-                bad.append(f"cycle {cs['cycle']} material {m} cells {ms[m]['cells']} vs {mm[m]['cells']}")
+            for k in MATERIAL_EXACT:
+                if ms[m][k] != mm[m][k]:
+                    bad.append(f"cycle {cs['cycle']} material {m} {k} {ms[m][k]} vs {mm[m][k]}")
             if abs(ms[m]["volume"] - mm[m]["volume"]) > 1e-12 * max(1.0, abs(ms[m]["volume"])):
                 bad.append(f"cycle {cs['cycle']} material {m} volume {ms[m]['volume']} vs {mm[m]['volume']}")
     for b in bad[:10]:
@@ -76,24 +85,36 @@ def compare_reports(serial, mpi, what):
 # Models: the bundled faulted layers and a generated basin, small start grids to stay quick.
 gen_dir = os.path.join(args.work, "basin")
 run([GEN, "basin", "--layers", "4", "--resolution", "24", "-o", gen_dir])
-models = [("faulted", os.path.join(args.source, "data", "faulted", "model.json"), ["--cells", "2048", "--cycles", "3"]),
-          ("basin", os.path.join(gen_dir, "model.json"), ["--cells", "2048", "--cycles", "2"])]
+faulted = os.path.join(args.source, "data", "faulted", "model.json")
+basin = os.path.join(gen_dir, "model.json")
+# (tag, model, options); adaptive: targets tighter than the default so that it refines, and a
+# budget it reaches, so that the distributed trim of refine flags is exercised.
+cases = [("faulted-paper", faulted, ["--strategy", "paper", "--cells", "2048", "--cycles", "2"]),
+         ("basin-paper", basin, ["--strategy", "paper", "--cells", "2048", "--cycles", "2"]),
+         ("faulted-adaptive", faulted, ["--strategy", "adaptive", "--misassigned", "3", "--tolerance", "0.3",
+                                        "--cells", "4096", "--max-cells", "25000"]),
+         ("basin-adaptive", basin, ["--strategy", "adaptive", "--misassigned", "3", "--cells", "4096",
+                                    "--max-cells", "25000"])]
 
 serial_vtu = {}
-for name, manifest, size in models:
+for name, manifest, options in cases:
     for balance in ["vertex", "face"]:
         tag = f"{name}-{balance}"
-        common = [manifest, "--strategy", "paper", "--balance", balance] + size
+        common = [manifest, "--balance", balance] + options
         sd, sr = os.path.join(args.work, tag + "-serial.json"), os.path.join(args.work, tag + "-serial-report.json")
         vtu = os.path.join(args.work, tag + "-serial.vtu")
         run([CLI, "mesh"] + common + ["--threads", "2", "-q", "-o", vtu, "--digest", sd, "--report", sr])
-        serial_vtu[tag] = vtu
+        if "paper" in name:
+            serial_vtu[tag] = vtu
         serial = load(sd)
         sreport = load(sr)
         levels = [l for l, c in enumerate(sreport["cycles"][-1]["cells_per_level"]) if c]
-        # The comparison means something only if the mesh is adaptive and cycles coarsened.
+        # The comparison means something only if the mesh is adaptive and cycles coarsened
+        # (adaptive: and the budget stopped it).
         check(len(levels) >= 3 and any(c["flagged_coarsen"] for c in sreport["cycles"]),
               f"{tag}: serial mesh has {len(levels)} levels and coarsening flags")
+        if "adaptive" in name:
+            check(sreport["stop_reason"] == "max-cells", f"{tag}: stopped by the budget ({sreport['stop_reason']})")
         for n in [1, 2, 3, 4]:
             md, mr = os.path.join(args.work, f"{tag}-{n}.json"), os.path.join(args.work, f"{tag}-{n}-report.json")
             extra = ["--pvtu", os.path.join(args.work, f"{tag}-{n}.pvtu")] if n == 3 else []
@@ -143,7 +164,7 @@ for tag, vtu in serial_vtu.items():
     check(abs(volume - float(np.prod(box))) <= 1e-9 * float(np.prod(box)), f"{tag}: pieces tile the box")
 
 # One rank with bad input (a missing manifest) ends every rank with its error, no hang.
-good = models[0][1]
+good = faulted
 missing = os.path.join(args.work, "no-such-model.json")
 cmd = [MPIEXEC, "-n", "1", MPI_CLI, "mesh", good, "--strategy", "paper", "--cells", "4096", "-q", "--digest",
        os.path.join(args.work, "mpmd-a.json"), ":", "-n", "1", MPI_CLI, "mesh", missing, "--strategy", "paper",
@@ -156,9 +177,9 @@ try:
 except subprocess.TimeoutExpired:
     check(False, "one rank with a missing model: the run ends instead of hanging")
 
-# Options the MPI mesher cannot honour are refused, not ignored.
-p = mpirun(2, [good, "--strategy", "adaptive", "--digest", os.path.join(args.work, "x.json")], expect=2)
+# Bad options are refused on every rank with the message, before any meshing.
+p = mpirun(2, [good, "--grid", "0x4x4", "--digest", os.path.join(args.work, "x.json")], expect=2)
 if p is not None:
-    check("adaptive" in p.stderr, "adaptive under MPI: refused with a message")
+    check("--grid" in p.stderr and not os.path.exists(os.path.join(args.work, "x.json")), "a bad --grid is refused")
 
 finish()
