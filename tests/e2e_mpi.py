@@ -37,6 +37,8 @@ def mpirun(n, cli_args, expect=0, timeout=240):
     except subprocess.TimeoutExpired:
         check(False, f"mpirun -n {n} finished within {timeout} s")
         return None
+    if expect is None:
+        return p
     if p.returncode != expect:
         print("command:", " ".join(cmd), "\nstdout:", p.stdout[-3000:], "\nstderr:", p.stderr[-3000:])
     check(p.returncode == expect, f"exit {expect}: mpirun -n {n} hulk-robust-mpi mesh {' '.join(cli_args[:1])}")
@@ -181,5 +183,12 @@ except subprocess.TimeoutExpired:
 p = mpirun(2, [good, "--grid", "0x4x4", "--digest", os.path.join(args.work, "x.json")], expect=2)
 if p is not None:
     check("--grid" in p.stderr and not os.path.exists(os.path.join(args.work, "x.json")), "a bad --grid is refused")
+
+# A failure inside the collective part (every rank refuses a level p4est cannot hold) aborts the
+# run with the message instead of leaving ranks waiting.
+p = mpirun(2, [good, "--strategy", "paper", "--cells", "512", "--max-level", "19", "--digest",
+               os.path.join(args.work, "y.json")], expect=None)
+if p is not None:
+    check(p.returncode != 0 and "p4est" in p.stderr, f"--max-level 19 under MPI: exit {p.returncode} with the reason")
 
 finish()

@@ -3,6 +3,7 @@
 // rank its piece of a .pvtu. Errors before meshing (options, input) end every rank cleanly with
 // the failing rank's message; errors during meshing abort the whole run (MPI_Abort).
 #include <mpi.h>
+#include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -111,8 +112,8 @@ int main(int argc, char** argv) {
                                [&](std::string_view key) { return mesh->count(hulk::option_flag(key)) > 0; });
       if (a.no_gather && (!a.outputs.empty() || !a.digest_path.empty()))
         throw hulk::InputError("--no-gather: -o and --digest need the gathered mesh");
-      if (a.outputs.empty() && a.pvtu.empty() && a.digest_path.empty())
-        throw hulk::InputError("no output: give -o OUT.vtu, --pvtu OUT.pvtu or --digest FILE");
+      if (a.outputs.empty() && a.pvtu.empty() && a.digest_path.empty() && a.report_path.empty())
+        throw hulk::InputError("no output: give -o OUT.vtu, --pvtu OUT.pvtu, --digest FILE or --report FILE");
       if (!a.box.empty()) spec.box = hulk::parse_box(a.box);
       if (spec.box) a.mesh.box = *spec.box;
       hulk::io::WriteOptions wo;
@@ -161,10 +162,20 @@ int main(int argc, char** argv) {
           const hulk::MeshResult& r = d.result;
           const hulk::Box3 box = a.mesh.box ? *a.mesh.box : model->box();
           hulk::Forest geometry(box, r.roots[0], r.roots[1], r.roots[2], r.max_level);
-          hulk::p4est::write_pvtu(MPI_COMM_WORLD, a.pvtu, geometry, d.local);
+          hulk::p4est::write_pvtu(MPI_COMM_WORLD, a.pvtu, geometry, d.local,
+                                  a.mesh.drop_background ? std::optional<std::int32_t>(model->background()) : std::nullopt);
         }
         std::uint64_t peak = d.peak_local_cells, peak_max = 0;
         MPI_Reduce(&peak, &peak_max, 1, MPI_UINT64_T, MPI_MAX, 0, MPI_COMM_WORLD);
+        // Peak resident memory of each rank so far: on rank 0 with the gathered serial forest
+        // (unless --no-gather), not yet its hex mesh and outputs.
+        rusage ru{};
+        getrusage(RUSAGE_SELF, &ru);
+        std::uint64_t rss = static_cast<std::uint64_t>(ru.ru_maxrss) * 1024;
+        std::vector<std::uint64_t> rss_all(static_cast<std::size_t>(size));
+        MPI_Gather(&rss, 1, MPI_UINT64_T, rss_all.data(), 1, MPI_UINT64_T, 0, MPI_COMM_WORLD);
+        std::vector<std::uint64_t> peak_all(static_cast<std::size_t>(size));
+        MPI_Gather(&peak, 1, MPI_UINT64_T, peak_all.data(), 1, MPI_UINT64_T, 0, MPI_COMM_WORLD);
         if (rank == 0) {
           hulk::MeshResult& r = d.result;
           std::size_t written = 0;
@@ -179,7 +190,8 @@ int main(int argc, char** argv) {
             nlohmann::json j = hulk::report_json(r);
             j["ranks"] = size;
             j["global_cells"] = d.global_cells;
-            j["peak_cells_per_rank"] = peak_max;
+            j["peak_cells_per_rank"] = peak_all;
+            j["peak_rss_bytes_per_rank"] = rss_all;
             j["written_cells"] = written;
             j["traffic"] = nlohmann::json::array();
             for (const auto& c : d.traffic)
@@ -192,7 +204,7 @@ int main(int argc, char** argv) {
           for (const auto& w : r.warnings) std::cerr << "warning: " << w << std::endl;
           if (!a.quiet) {
             std::cout << hulk::format_report(r);
-            std::printf("\n%d ranks, %llu cells (at most %llu on one rank)\n"
+            std::printf("\n%d ranks, %llu cells (at most %llu on one rank at any cycle)\n"
                         "time: read+repair+build %.2f s, cycles %.2f s, write %.2f s\n",
                         size, static_cast<unsigned long long>(d.global_cells), static_cast<unsigned long long>(peak_max),
                         load_s, mesh_s, write_s);

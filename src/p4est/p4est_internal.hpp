@@ -69,8 +69,8 @@ Vec3 octant_centre(const Forest& g, const Octant& o);
 // p8est_iterate face pass). Returns the ghost quadrants received.
 std::uint64_t mark_differs(p8est_t* p, std::uint64_t& bytes);
 
-// Per local quadrant flagged kCoarsen: `unsafe` when merging its family would put the merged
-// cell next to a leaf two levels finer (the serial plan_adapt's merge test, on the forest after
+// Per local family whose 8 leaves are flagged kCoarsen: `unsafe` on its first child when merging
+// it would put the merged cell next to a leaf two levels finer (the serial plan_adapt's merge test, on the forest after
 // refinement and balance). Returns the ghost quadrants received.
 std::uint64_t mark_unsafe_merges(p8est_t* p, Balance balance, std::uint64_t& bytes);
 

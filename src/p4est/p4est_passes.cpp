@@ -1,5 +1,6 @@
 // The per-quadrant passes of a cycle on the p8est forest: the face-neighbour material test, the
 // merge safety test, and the refine/coarsen callbacks that carry materials over an adapt.
+#include <p8est_bits.h>
 #include <p8est_iterate.h>
 
 #include <algorithm>
@@ -171,44 +172,46 @@ std::uint64_t mark_unsafe_merges(p8est_t* p, Balance balance, std::uint64_t& byt
     return int(o.level);
   };
   const Forest& g = *c.geometry;
-  for_each_local(p, [&](p4est_topidx_t t, p8est_quadrant_t* q) {
-    QData& d = data(q);
-    d.unsafe = 0;
-    if (d.flag != kCoarsen || d.fresh || q->level == 0) return;
-    const Octant o = octant_of(c, t, q);
-    const std::uint32_t s = g.edge(o.level);
-    const std::uint32_t at[3] = {o.x, o.y, o.z};
-    int bit[3];
-    for (int a = 0; a < 3; ++a) bit[a] = int((at[a] / s) & 1);
-    // Same-size octants next to this child and outside its parent: together over the 8 children,
-    // the shell plan_adapt tests (face neighbours only in face mode). Each is probed at the finest
-    // cell next to this child: the leaf there is finer than the octant iff the octant is split.
-    for (int w = -1; w <= 1 && !d.unsafe; ++w)
-      for (int v = -1; v <= 1 && !d.unsafe; ++v)
-        for (int u = -1; u <= 1 && !d.unsafe; ++u) {
-          const int dir[3] = {u, v, w};
-          const int moved = (u != 0) + (v != 0) + (w != 0);
-          if (moved == 0 || (balance == Balance::Face && moved != 1)) continue;
-          bool outside_parent = false, outside_domain = false;
-          std::uint32_t probe[3];
-          for (int a = 0; a < 3; ++a) {
-            if (dir[a] == 0) {
-              probe[a] = at[a];
-              continue;
+  auto candidate = [](const p8est_quadrant_t* q) {
+    const QData& d = data(q);
+    return d.flag == kCoarsen && !d.fresh;
+  };
+  for (p4est_topidx_t t = p->first_local_tree; t <= p->last_local_tree; ++t) {
+    sc_array_t* quads = &p8est_tree_array_index(p->trees, t)->quadrants;
+    for (std::size_t i = 0; i < quads->elem_count; ++i) data(p8est_quadrant_array_index(quads, i)).unsafe = 0;
+    // Only whole families of candidates can merge; the partition keeps a family on one rank.
+    for (std::size_t i = 0; i + P8EST_CHILDREN <= quads->elem_count; ++i) {
+      p8est_quadrant_t* first = p8est_quadrant_array_index(quads, i);
+      if (first->level == 0 || p8est_quadrant_child_id(first) != 0 || !p8est_quadrant_is_familyv(first)) continue;
+      bool all = true;
+      for (int k = 0; k < P8EST_CHILDREN && all; ++k) all = candidate(first + k);
+      if (!all) continue;
+      // The same-size octants around the family's block (faces only in face mode), as
+      // plan_adapt tests them; each is probed at its finest cell next to the block: the leaf
+      // there is finer than the octant iff the octant is split.
+      const Octant f = octant_of(c, t, first);
+      const std::int64_t s = g.edge(f.level), at[3] = {f.x, f.y, f.z};
+      bool unsafe = false;
+      for (int w = -1; w <= 2 && !unsafe; ++w)
+        for (int v = -1; v <= 2 && !unsafe; ++v)
+          for (int u = -1; u <= 2 && !unsafe; ++u) {
+            const int d[3] = {u, v, w};
+            const int outside = (u < 0 || u > 1) + (v < 0 || v > 1) + (w < 0 || w > 1);
+            if (outside == 0 || (balance == Balance::Face && outside != 1)) continue;
+            std::int64_t probe[3];
+            bool inside_domain = true;
+            for (int a = 0; a < 3; ++a) {
+              probe[a] = d[a] < 0 ? at[a] - 1 : at[a] + d[a] * s;
+              if (probe[a] < 0 || probe[a] >= std::int64_t(g.lattice_extent(a))) inside_domain = false;
             }
-            if ((dir[a] < 0) == (bit[a] == 0)) outside_parent = true;
-            if (dir[a] < 0) {
-              if (at[a] == 0) outside_domain = true;
-              probe[a] = at[a] - 1;
-            } else {
-              if (std::uint64_t(at[a]) + s >= g.lattice_extent(a)) outside_domain = true;
-              probe[a] = at[a] + s;
-            }
+            if (inside_domain &&
+                level_at(std::uint32_t(probe[0]), std::uint32_t(probe[1]), std::uint32_t(probe[2])) > f.level)
+              unsafe = true;
           }
-          if (!outside_parent || outside_domain) continue;
-          if (level_at(probe[0], probe[1], probe[2]) > o.level) d.unsafe = 1;
-        }
-  });
+      data(first).unsafe = unsafe;
+      i += P8EST_CHILDREN - 1;
+    }
+  }
   return received;
 }
 

@@ -30,7 +30,11 @@ std::string piece_name(const std::string& stem, int rank) { return stem + "_" + 
 
 }  // namespace
 
-void write_pvtu(MPI_Comm comm, const std::string& pvtu_path, const Forest& g, const std::vector<LeafRecord>& local) {
+void write_pvtu(MPI_Comm comm, const std::string& pvtu_path, const Forest& g, const std::vector<LeafRecord>& all,
+                std::optional<std::int32_t> drop_material) {
+  std::vector<LeafRecord> local;
+  for (const LeafRecord& r : all)
+    if (!drop_material || r.material != *drop_material) local.push_back(r);
   int rank = 0, size = 1;
   MPI_Comm_rank(comm, &rank);
   MPI_Comm_size(comm, &size);

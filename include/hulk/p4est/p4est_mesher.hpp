@@ -6,6 +6,7 @@
 #include <mpi.h>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,8 +61,9 @@ Forest forest_from_leaves(const Box3& box, const std::array<int, 3>& roots, int 
                           std::vector<LeafRecord>& leaves, std::vector<std::int32_t>& material);
 
 // Per-rank VTU pieces `<stem>_<rank>.vtu` and, from rank 0, the index `<stem>.pvtu` (path given
-// with the .pvtu extension). Collective. Cells carry material, level and rank.
+// with the .pvtu extension). Collective. Cells carry material, level and rank; cells of
+// `drop_material` (the background with --drop-background) are left out.
 void write_pvtu(MPI_Comm comm, const std::string& pvtu_path, const Forest& geometry,
-                const std::vector<LeafRecord>& local);
+                const std::vector<LeafRecord>& local, std::optional<std::int32_t> drop_material = std::nullopt);
 
 }  // namespace hulk::p4est
