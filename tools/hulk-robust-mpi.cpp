@@ -46,11 +46,16 @@ void add_options(CLI::App& app, Args& a) {
   app.add_flag("--no-gather", a.no_gather, "do not gather the leaves to rank 0 (no -o, no --digest)");
   app.add_option("--box", a.box, "domain box xmin,ymin,zmin,xmax,ymax,zmax");
   app.add_option("--grid", a.grid, "background grid NXxNYxNZ");
-  app.add_option("--cells", a.mesh.cells, "background cell count, near-cubic cells (default 32768)");
+  app.add_option("--cells", a.mesh.cells,
+                 "background cell count, near-cubic cells (default " + std::to_string(hulk::kDefaultBackgroundCells) +
+                     "; adaptive: chosen from the formations' thickness)");
   app.add_option("--initial-refinement", a.mesh.initial_refinement, "roots = grid coarsened R times (default 2)");
-  app.add_option("--cycles", a.mesh.cycles, "refinement cycles at most (default 4)");
+  app.add_option("--cycles", a.mesh.cycles,
+                 "refinement cycles at most (default " + std::to_string(hulk::kAdaptiveDefaultCycles) + " adaptive, " +
+                     std::to_string(hulk::kPaperDefaultCycles) + " paper/uniform)");
   app.add_option("--max-cells", a.mesh.max_cells,
-                 "global cell budget: adaptive refines the largest errors first within it (default 2000000); "
+                 "global cell budget: adaptive refines the largest errors first within it (default " +
+                     std::to_string(hulk::kAdaptiveDefaultMaxCells) + "); "
                  "paper/uniform stop before a cycle would exceed it");
   app.add_option("--eps-factor", a.mesh.eps_factor, "eps = factor x max box extent (default 0.005)");
   app.add_option("--max-level", a.mesh.max_level, "finest refinement level (default R + cycles, at most 18)");

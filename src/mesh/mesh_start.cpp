@@ -45,7 +45,7 @@ MeshStart plan_mesh_start(const Model& model, const MeshOptions& opt, MeshResult
     throw InputError("the domain box is too large for double arithmetic (its volume overflows)");
   if (!(opt.targets.tolerance_percent >= 0) || !(opt.targets.misassigned_percent >= 0))
     throw InputError("--tolerance and --misassigned must be >= 0");
-  const int cycles = opt.cycles >= 0 ? opt.cycles : adaptive ? 8 : 4;
+  const int cycles = opt.cycles >= 0 ? opt.cycles : adaptive ? kAdaptiveDefaultCycles : kPaperDefaultCycles;
   const std::size_t max_cells = opt.max_cells ? opt.max_cells : adaptive ? kAdaptiveDefaultMaxCells : 0;
 
   res.strategy = opt.strategy;
@@ -75,14 +75,14 @@ MeshStart plan_mesh_start(const Model& model, const MeshOptions& opt, MeshResult
                  std::to_string((*opt.grid)[2]);
     res.grid_choice = "grid given (--grid)";
   } else if (adaptive && opt.cells == 0) {
-    GridChoice g = automatic_roots(box, model, res.thickness, 32768, R, levels_after_background, max_cells);
+    GridChoice g = automatic_roots(box, model, res.thickness, kDefaultBackgroundCells, R, levels_after_background, max_cells);
     roots = g.roots;
     res.grid_choice = g.reason;
     for (int i = 0; i < 3; ++i) start_cells *= static_cast<unsigned>(roots[i]);
     start_cells <<= 3 * R;
     start_what = "the automatic start grid";
   } else {
-    std::size_t cells = opt.cells ? opt.cells : 32768;
+    std::size_t cells = opt.cells ? opt.cells : kDefaultBackgroundCells;
     std::size_t root_cells = std::max<std::size_t>(1, cells >> (3 * R));
     roots = background_grid(box, root_cells);
     for (int i = 0; i < 3; ++i) start_cells *= static_cast<unsigned>(roots[i]);

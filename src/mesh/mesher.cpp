@@ -136,8 +136,8 @@ void check_mesh_options(const MeshOptions& opt) {
   if (opt.box && !std::isfinite(opt.box->volume()))
     throw InputError("--box: the domain box is too large for double arithmetic (its volume overflows)");
   // The start grid (before any model is read): --grid exactly, --cells about that many.
-  // --cells 0 is the default 32768 (adaptive: an automatic grid, checked when it is chosen).
-  unsigned __int128 start = opt.cells ? opt.cells : 32768;
+  // --cells 0 is the default kDefaultBackgroundCells (adaptive: an automatic grid, checked when it is chosen).
+  unsigned __int128 start = opt.cells ? opt.cells : kDefaultBackgroundCells;
   std::string what = "--cells " + std::to_string(static_cast<unsigned long long>(start));
   if (opt.grid) {
     start = 1;
