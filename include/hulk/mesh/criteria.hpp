@@ -32,6 +32,13 @@ struct FlagResult {
 // Paper: refine on face-neighbour mismatch unless a surface of the cell's solid is within eps,
 // coarsen where all neighbours match. Uniform: refine every mismatch, never coarsen.
 FlagResult paper_flags(const FlagInput& in, bool uniform);
+// The same decision for one leaf (what paper_flags does per leaf), for the distributed mesher.
+struct LeafFlag {
+  std::int8_t flag = kKeep;
+  bool eps_stopped = false;
+};
+LeafFlag paper_leaf_flag(const Model& model, bool differs, int level, int material, const Vec3& centre,
+                         double eps_squared, int max_level, bool uniform);
 
 // A material counts against the targets when its exact volume is known and positive.
 bool has_target(const MaterialFigures& f);
@@ -43,6 +50,17 @@ bool within_targets(const MaterialFigures& f, const AccuracyTargets& t);
 // material is exact over the box, so a merged family keeps every formation's volume.
 FlagResult adaptive_flags(const FlagInput& in, const AccuracyEstimate& acc, const CycleReport& report,
                           const AccuracyTargets& targets);
+
+// The same decision for one leaf. `material_ok`/`other_ok`: whether the leaf's material and its
+// sampled other material are within target this cycle.
+struct AdaptiveLeafFlag {
+  std::int8_t flag = kKeep;
+  bool eps_stopped = false;
+  bool at_max_level = false;
+};
+AdaptiveLeafFlag adaptive_leaf_flag(const Model& model, bool cut, std::uint16_t disagree, int material, int level,
+                                    const Vec3& centre, bool material_ok, bool other_ok, double eps_squared,
+                                    int max_level);
 
 // Drops the lowest-priority refine flags (formations with the smallest misassigned share last,
 // then leaves with fewer disagreeing samples) until the adapted forest has at most `max_cells`
