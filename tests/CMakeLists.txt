@@ -53,5 +53,6 @@ foreach(py ${HULK_PY_TESTS})
 endforeach()
 # 40 mpirun launches with up to 4 ranks on 2 cores: longer than the other scripts.
 if(TEST e2e_mpi)
-  set_tests_properties(e2e_mpi PROPERTIES TIMEOUT 600)
+  # COST: started first, so a -j2 run overlaps it with the rest of the suite.
+  set_tests_properties(e2e_mpi PROPERTIES TIMEOUT 600 COST 1000)
 endif()
