@@ -210,6 +210,35 @@ std::vector<std::int32_t> random_materials(std::size_t n, std::uint32_t seed) {
   return m;
 }
 
+// The conversion is split into ranges of cells whose size depends on the thread count; the
+// result must not.
+void require_same(const ConformingMesh& a, const ConformingMesh& b) {
+  REQUIRE(a.node_lattice() == b.node_lattice());
+  REQUIRE(a.nodes() == b.nodes());
+  REQUIRE(a.types() == b.types());
+  REQUIRE(a.offsets() == b.offsets());
+  REQUIRE(a.connectivity() == b.connectivity());
+  REQUIRE(a.material() == b.material());
+  REQUIRE(a.level() == b.level());
+  REQUIRE(a.source_cell() == b.source_cell());
+  auto same_sides = [](const std::vector<ElementSide>& x, const std::vector<ElementSide>& y) {
+    REQUIRE(x.size() == y.size());
+    for (std::size_t i = 0; i < x.size(); ++i) REQUIRE((x[i].element == y[i].element && x[i].side == y[i].side));
+  };
+  for (int s = 0; s < 6; ++s) same_sides(a.box_sides(s), b.box_sides(s));
+  same_sides(a.dropped_sides(), b.dropped_sides());
+  REQUIRE(a.interface_sides().size() == b.interface_sides().size());
+  for (std::size_t i = 0; i < a.interface_sides().size(); ++i) {
+    const auto &x = a.interface_sides()[i], &y = b.interface_sides()[i];
+    REQUIRE((x.material == y.material && x.other == y.other && x.element == y.element && x.side == y.side));
+  }
+  REQUIRE(a.stats().count == b.stats().count);
+  REQUIRE(a.stats().added_nodes == b.stats().added_nodes);
+  REQUIRE(a.stats().transition_cells == b.stats().transition_cells);
+  REQUIRE(a.stats().min_scaled_jacobian == b.stats().min_scaled_jacobian);
+  REQUIRE(a.stats().max_scaled_jacobian == b.stats().max_scaled_jacobian);
+}
+
 }  // namespace
 
 TEST_CASE("uniform forest stays all hexes", "[conforming]") {
@@ -292,10 +321,10 @@ TEST_CASE("random forests, both balance modes, every face pattern", "[conforming
       auto p = face_patterns(hex);
       codes.insert(p.face_codes.begin(), p.face_codes.end());
       quarter |= p.quarter_points;
-      // Threads do not change the result.
-      ConformingMesh serial = make_conforming(hex, 1);
-      REQUIRE(serial.connectivity() == m.connectivity());
-      REQUIRE(serial.node_lattice() == m.node_lattice());
+      // Threads (and so the ranges the cells are converted in) do not change the result.
+      require_same(make_conforming(hex, 1), m);
+      require_same(make_conforming(hex, 1, 1), m);
+      require_same(make_conforming(hex, 3, 7), m);
     }
     // All 16 subsets of edge midpoints without a centre, and the centre with all four.
     for (int code = 0; code < 16; ++code) CHECK(codes.count(code) == 1);
@@ -318,6 +347,20 @@ TEST_CASE("dropped cells: faces against them are listed, the rest conforms", "[c
     auto r = check_conforming(hex, m);
     REQUIRE(r.dropped_faces > 0);
     REQUIRE(r.dropped_faces == m.dropped_sides().size());
+    // Corners of dropped leaves that kept cells' splits use become new nodes, which cells
+    // converted in different ranges share.
+    std::set<P> dropped_corners;
+    for (std::size_t n = 0; n < f.size(); ++n) {
+      if (hex.leaf_cell()[n] != HexMesh::kNoCell) continue;
+      const std::uint32_t s = f.edge(f[n].level);
+      for (const auto& k : kHexCorner) dropped_corners.insert({f[n].x + k[0] * s, f[n].y + k[1] * s, f[n].z + k[2] * s});
+    }
+    std::size_t new_dropped_corners = 0;
+    for (std::size_t v = m.original_nodes(); v < m.num_nodes(); ++v)
+      new_dropped_corners += dropped_corners.count(m.node_lattice()[v]);
+    REQUIRE(new_dropped_corners > 0);
+    require_same(make_conforming(hex, 1, 1), m);
+    require_same(make_conforming(hex, 2, 5), m);
   }
 }
 
@@ -334,6 +377,7 @@ TEST_CASE("generated models meshed in both balance modes", "[conforming]") {
       HexMesh hex(res.forest, res.material);
       ConformingMesh m = make_conforming(hex, 2);
       check_conforming(hex, m);
+      require_same(make_conforming(hex, 1, 3), m);
       REQUIRE(m.stats().transition_cells > 0);
       REQUIRE(m.stats().count[1] > 0);
       REQUIRE(m.stats().count[2] > 0);

@@ -1,5 +1,5 @@
-// Conforming conversion: transition cells split into pyramids and tetrahedra around their centre;
-// every face is split by a rule that looks only at the lattice nodes on that face.
+// Conforming conversion: the per-cell classification, the cells split in parallel ranges
+// (conforming_split.cpp), and the ranges merged in cell order.
 #include "hulk/hexmesh/conforming.hpp"
 
 #include <algorithm>
@@ -7,7 +7,7 @@
 #include <tuple>
 
 #include "hulk/common/parallel.hpp"
-#include "node_table.hpp"
+#include "conforming_split.hpp"
 
 namespace hulk {
 
@@ -27,303 +27,200 @@ __int128 orient_lattice(const std::array<std::uint32_t, 3>& a, const std::array<
          u[2] * (v[0] * w[1] - v[1] * w[0]);
 }
 
-using Point = std::array<std::uint32_t, 3>;
-
+// Conversion in three passes: classification per cell (parallel), the cells' elements per
+// range of cells with range-local new nodes (parallel), then new nodes numbered in cell order
+// (serial, they are few) and the ranges copied into place (parallel).
 class ConformingBuilder {
  public:
   ConformingBuilder(const HexMesh& mesh, ConformingMesh& out)
-      : mesh_(mesh), f_(mesh.forest()), out_(out), corners_(mesh.num_nodes() + 64), added_(1024) {}
+      : mesh_(mesh), f_(mesh.forest()), out_(out), corners_(mesh.num_nodes() + 64) {}
 
-  void run(unsigned threads) {
+  void run(unsigned threads, std::size_t chunk) {
+    threads = std::max(1u, threads);
     index_corners();
     const std::size_t nc = mesh_.num_cells();
-    std::vector<std::uint8_t> transition(nc);
+    std::vector<std::uint8_t> transition(nc), contact(nc);
+    const detail::ConformingInput in{mesh_, corners_, corner_level_, transition, contact};
     parallel_for(nc, threads, [&](std::size_t b, std::size_t e) {
-      for (std::size_t c = b; c < e; ++c) transition[c] = has_hanging_nodes(c);
+      for (std::size_t c = b; c < e; ++c) {
+        // Every leaf across a face of c touches a corner of c (2:1 balance across faces): if
+        // no corner sees another material or a dropped leaf, no face does.
+        bool mixed = false;
+        for (std::uint32_t v : mesh_.hex(c)) mixed |= corner_mixed_[v];
+        transition[c] = detail::has_hanging_nodes(in, c);
+        contact[c] = mixed ? detail::contact_faces(mesh_, c) : 0;
+      }
     });
-    mark_contact_faces();
-    out_.nodes_ = mesh_.nodes();
-    out_.node_lattice_ = mesh_.node_lattice();
-    out_.original_nodes_ = mesh_.num_nodes();
+    // Several ranges per thread to even out the load; the result does not depend on them.
+    if (!chunk) chunk = std::max<std::size_t>(256, nc / (8 * threads) + 1);
+    std::vector<detail::ConformingPart> parts((nc + chunk - 1) / chunk);
+    parallel_tasks(parts.size(), threads, [&](std::size_t i) {
+      detail::convert_cells(in, i * chunk, std::min(nc, (i + 1) * chunk), parts[i]);
+    });
     out_.materials_ = mesh_.materials();
     out_.box_ = f_.box();
     for (int a = 0; a < 3; ++a) out_.extent_[a] = f_.lattice_extent(a);
-    // Room for the usual outcome (about 22 elements of ~4.3 nodes per split cell).
-    const std::size_t split = std::size_t(std::count(transition.begin(), transition.end(), 1));
-    const std::size_t elements = nc - split + 22 * split;
-    out_.conn_.reserve(8 * (nc - split) + 95 * split);
-    out_.type_.reserve(elements), out_.material_.reserve(elements), out_.level_.reserve(elements);
-    out_.source_.reserve(elements), out_.offset_.reserve(elements + 1);
-    for (std::size_t c = 0; c < nc; ++c) {
-      if (transition[c]) {
-        split_cell(std::uint32_t(c));
-        ++out_.stats_.transition_cells;
-      } else {
-        emit_hex(std::uint32_t(c));
-      }
-    }
-    auto key = [](const InterfaceSide& s) { return std::tuple(s.material, s.other, s.element, s.side); };
-    std::sort(out_.interfaces_.begin(), out_.interfaces_.end(),
-              [&](const InterfaceSide& x, const InterfaceSide& y) { return key(x) < key(y); });
-    out_.stats_.added_nodes = out_.nodes_.size() - out_.original_nodes_;
-    for (ElementType t : out_.type_) ++out_.stats_.count[int(t)];
-    measure_quality();
+    number_new_nodes(parts);
+    assemble(parts, threads);
   }
 
  private:
   // Every corner of every leaf, dropped ones included, so that the face rule sees the same
   // nodes from both sides even next to dropped cells. Kept corners are the hex mesh's nodes.
+  // Per corner also the finest level of the leaves at it, and whether those leaves differ in
+  // material or include a dropped one.
   void index_corners() {
     const auto& lat = mesh_.node_lattice();
     bool fresh;
     for (std::size_t v = 0; v < lat.size(); ++v) corners_.get(lat[v][0], lat[v][1], lat[v][2], std::uint32_t(v), fresh);
+    corner_level_.assign(lat.size(), 0), corner_mixed_.assign(lat.size(), 0);
+    std::vector<std::int32_t> material(lat.size());
+    std::vector<std::uint8_t> seen(lat.size(), 0);
+    auto visit = [&](std::uint32_t v, std::uint8_t level, bool dropped, std::int32_t m) {
+      corner_level_[v] = std::max(corner_level_[v], level);
+      if (dropped || (seen[v] && material[v] != m)) corner_mixed_[v] = 1;
+      seen[v] = 1, material[v] = m;
+    };
     std::uint32_t next = std::uint32_t(lat.size());
     for (std::size_t n = 0; n < f_.size(); ++n) {
-      if (mesh_.leaf_cell()[n] != HexMesh::kNoCell) continue;
       const Octant& o = f_[n];
+      const std::uint32_t c = mesh_.leaf_cell()[n];
+      if (c != HexMesh::kNoCell) {
+        for (std::uint32_t v : mesh_.hex(c)) visit(v, o.level, false, mesh_.material()[c]);
+        continue;
+      }
       const std::uint32_t s = f_.edge(o.level);
       for (const auto& k : kHexCorner) {
-        corners_.get(o.x + k[0] * s, o.y + k[1] * s, o.z + k[2] * s, next, fresh);
-        next += fresh;
-      }
-    }
-  }
-
-  bool is_corner(const Point& p) const { return corners_.find(p[0], p[1], p[2]) != detail::NodeTable::kNone; }
-
-  // Output node of a lattice point: a hex-mesh node, or a new one (centres, and corners of
-  // dropped leaves that a kept cell's split uses) numbered on first use.
-  std::uint32_t node(const Point& p) {
-    const std::uint32_t id = corners_.find(p[0], p[1], p[2]);
-    if (id < out_.original_nodes_) return id;
-    bool fresh;
-    const std::uint32_t n = added_.get(p[0], p[1], p[2], std::uint32_t(out_.nodes_.size()), fresh);
-    if (fresh) {
-      out_.nodes_.push_back(f_.lattice_point(p[0], p[1], p[2]));
-      out_.node_lattice_.push_back(p);
-    }
-    return n;
-  }
-
-  Point corner(const Octant& o, std::uint32_t s, int dx, int dy, int dz) const {
-    return {o.x + dx * s, o.y + dy * s, o.z + dz * s};
-  }
-
-  // A cell has hanging nodes iff a face centre or an edge midpoint is a corner of some leaf
-  // (a node at a quarter of an edge implies one at its middle: the leaves touching the edge
-  // there subdivide the octant beside it).
-  bool has_hanging_nodes(std::size_t c) const {
-    const Octant& o = f_[mesh_.cell_leaf()[c]];
-    const std::uint32_t s = f_.edge(o.level);
-    if (s < 2) return false;
-    const std::uint32_t h = s / 2;
-    for (int a = 0; a < 3; ++a) {
-      const int u = (a + 1) % 3, v = (a + 2) % 3;
-      for (int side = 0; side < 2; ++side) {
-        Point p{o.x, o.y, o.z};
-        p[a] += side * s, p[u] += h, p[v] += h;
-        if (is_corner(p)) return true;  // face centre
-      }
-      for (int i = 0; i < 2; ++i)
-        for (int j = 0; j < 2; ++j) {
-          Point p{o.x, o.y, o.z};
-          p[a] += h, p[u] += i * s, p[v] += j * s;
-          if (is_corner(p)) return true;  // midpoint of an edge along axis a
+        const std::uint32_t v = corners_.get(o.x + k[0] * s, o.y + k[1] * s, o.z + k[2] * s, next, fresh);
+        if (fresh) {
+          ++next;
+          corner_level_.push_back(0), corner_mixed_.push_back(0), material.push_back(0), seen.push_back(0);
         }
-    }
-    return false;
-  }
-
-  // Per cell, bit f set when some leaf across face f has another material or is dropped.
-  void mark_contact_faces() {
-    contact_.assign(mesh_.num_cells(), 0);
-    const auto& mat = mesh_.material();
-    mesh_.for_each_face_connection(
-        [&](const FaceConnection& fc) {
-          const bool differs = fc.low == FaceConnection::kNone || fc.high == FaceConnection::kNone ||
-                               mat[fc.low] != mat[fc.high];
-          if (!differs) return;
-          if (fc.low != FaceConnection::kNone) contact_[fc.low] |= std::uint8_t(1u << (2 * fc.axis + 1));
-          if (fc.high != FaceConnection::kNone) contact_[fc.high] |= std::uint8_t(1u << (2 * fc.axis));
-        },
-        true);
-  }
-
-  std::uint32_t begin_element(ElementType t, std::uint32_t c) {
-    out_.type_.push_back(t);
-    out_.material_.push_back(mesh_.material()[c]);
-    out_.level_.push_back(mesh_.level()[c]);
-    out_.source_.push_back(c);
-    return std::uint32_t(out_.type_.size() - 1);
-  }
-  void end_element() { out_.offset_.push_back(out_.conn_.size()); }
-
-  // Where the square of face f of cell c whose lowest in-plane corner is `anchor` lies: on the
-  // box, against a dropped leaf, against a leaf of a higher material, or none of these.
-  struct Contact {
-    enum Kind : std::uint8_t { Inside, Box, Dropped, Interface } kind = Inside;
-    std::int32_t other = 0;
-  };
-  Contact contact(std::uint32_t c, int f, const Point& anchor) const {
-    const std::size_t leaf = mesh_.cell_leaf()[c];
-    if (f_.on_boundary(leaf, f)) return {Contact::Box};
-    if (!((contact_[c] >> f) & 1)) return {};
-    // The leaf across holds the whole square (the split refines both sides' faces).
-    Point q = anchor;
-    if (!(f & 1)) q[f / 2] -= 1;
-    const std::uint32_t oc = mesh_.leaf_cell()[f_.find(q[0], q[1], q[2], leaf)];
-    if (oc == HexMesh::kNoCell) return {Contact::Dropped};
-    const std::int32_t om = mesh_.material()[oc];
-    return mesh_.material()[c] < om ? Contact{Contact::Interface, om} : Contact{};
-  }
-  void record_side(const Contact& k, std::uint32_t c, int f, std::uint32_t e, int side) {
-    switch (k.kind) {
-      case Contact::Box: out_.box_sides_[f].push_back({e, std::uint8_t(side)}); return;
-      case Contact::Dropped: out_.dropped_.push_back({e, std::uint8_t(side)}); return;
-      case Contact::Interface:
-        out_.interfaces_.push_back({mesh_.material()[c], k.other, e, std::uint8_t(side)});
-        return;
-      case Contact::Inside: return;
+        visit(v, o.level, true, 0);
+      }
     }
   }
 
-  void emit_hex(std::uint32_t c) {
-    const std::uint32_t e = begin_element(ElementType::Hex8, c);
-    for (std::uint32_t v : mesh_.hex(c)) out_.conn_.push_back(v);
-    end_element();
-    const Octant& o = f_[mesh_.cell_leaf()[c]];
-    const std::uint32_t s = f_.edge(o.level);
-    for (int f = 0; f < 6; ++f) {
-      Point anchor{o.x, o.y, o.z};
-      if (f & 1) anchor[f / 2] += s;
-      record_side(contact(c, f, anchor), c, f, e, f);
+  // New nodes in order of first use over the cells: a part's points are in first-use order,
+  // and a point shared with an earlier part (a face centre, a dropped leaf's corner) keeps the
+  // number that part gave it.
+  void number_new_nodes(std::vector<detail::ConformingPart>& parts) {
+    const std::uint32_t original = std::uint32_t(mesh_.num_nodes());
+    std::size_t shared = 0, total = 0;
+    for (const auto& p : parts) {
+      total += p.points.size();
+      shared += p.points.size() - std::size_t(std::count(p.centre.begin(), p.centre.end(), 1));
     }
+    out_.nodes_.reserve(original + total), out_.node_lattice_.reserve(original + total);
+    out_.nodes_ = mesh_.nodes();
+    out_.node_lattice_ = mesh_.node_lattice();
+    out_.original_nodes_ = original;
+    detail::NodeTable table(shared);
+    local_to_global_.resize(parts.size());
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      const auto& p = parts[i];
+      auto& map = local_to_global_[i];
+      map.resize(p.points.size());
+      for (std::size_t k = 0; k < p.points.size(); ++k) {
+        const auto& q = p.points[k];
+        const std::uint32_t next = std::uint32_t(out_.nodes_.size());
+        bool fresh = true;
+        map[k] = p.centre[k] ? next : table.get(q[0], q[1], q[2], next, fresh);
+        if (fresh) {
+          out_.nodes_.push_back(f_.lattice_point(q[0], q[1], q[2]));
+          out_.node_lattice_.push_back(q);
+        }
+      }
+    }
+    out_.stats_.added_nodes = out_.nodes_.size() - original;
   }
 
-  void split_cell(std::uint32_t c) {
-    const Octant& o = f_[mesh_.cell_leaf()[c]];
-    const std::uint32_t s = f_.edge(o.level);
-    cell_ = c;
-    centre_ = node(corner(o, s / 2, 1, 1, 1));
-    for (int f = 0; f < 6; ++f) {
-      const int a = f / 2, u = (a + 1) % 3, v = (a + 2) % 3;
-      Point anchor{o.x, o.y, o.z};
-      if (f & 1) anchor[a] += s;
-      face_ = f, axis_ = a, u_ = u, v_ = v;
-      split_square(anchor, s);
+  // Copies the parts into the mesh at their prefix-sum positions, measuring the new elements'
+  // quality on the way.
+  void assemble(std::vector<detail::ConformingPart>& parts, unsigned threads) {
+    const std::size_t np = parts.size();
+    std::vector<std::size_t> elem_base(np + 1, 0), conn_base(np + 1, 0);
+    for (std::size_t i = 0; i < np; ++i) {
+      elem_base[i + 1] = elem_base[i] + parts[i].type.size();
+      conn_base[i + 1] = conn_base[i] + parts[i].conn.size();
+      out_.stats_.transition_cells += parts[i].transition_cells;
     }
-  }
-
-  // Lattice point of the current face plane at in-plane offsets (du, dv) from `anchor`.
-  Point in_plane(const Point& anchor, std::uint32_t du, std::uint32_t dv) const {
-    Point p = anchor;
-    p[u_] += du, p[v_] += dv;
-    return p;
-  }
-
-  // Nodes strictly inside segment p-q (length len), in order from p.
-  void edge_nodes(const Point& p, const Point& q, std::uint32_t len, std::vector<Point>& out) const {
-    if (len < 2) return;
-    Point m;
-    for (int i = 0; i < 3; ++i) m[i] = (p[i] + q[i]) / 2;
-    if (!is_corner(m)) return;
-    edge_nodes(p, m, len / 2, out);
-    out.push_back(m);
-    edge_nodes(m, q, len / 2, out);
-  }
-
-  // The face rule: a square whose centre is a node splits in four; otherwise it is one quad
-  // (no nodes on its edges), two quads (midpoints of two opposite edges), three triangles from
-  // the midpoint of one edge, or else a fan of triangles from its centre (a new node) to the
-  // segments between its boundary nodes.
-  void split_square(const Point& anchor, std::uint32_t d) {
-    if (d >= 2 && is_corner(in_plane(anchor, d / 2, d / 2))) {
-      const std::uint32_t h = d / 2;
-      for (int j = 0; j < 2; ++j)
-        for (int i = 0; i < 2; ++i) split_square(in_plane(anchor, i * h, j * h), h);
-      return;
-    }
-    // Boundary counter-clockwise seen from +axis (u x v = axis).
-    const Point sq[4] = {anchor, in_plane(anchor, d, 0), in_plane(anchor, d, d), in_plane(anchor, 0, d)};
-    cycle_.clear();
-    square_corner_.clear();
-    for (int k = 0; k < 4; ++k) {
-      cycle_.push_back(sq[k]);
-      square_corner_.push_back(1);
-      edge_nodes(sq[k], sq[(k + 1) % 4], d, cycle_);
-      square_corner_.resize(cycle_.size(), 0);
-    }
-    // Seen from the cell centre the +axis face's cycle runs clockwise: reverse it there.
-    if (face_ & 1) {
-      std::reverse(cycle_.begin() + 1, cycle_.end());
-      std::reverse(square_corner_.begin() + 1, square_corner_.end());
-    }
-    const Contact k = contact(cell_, face_, anchor);
-    ids_.clear();
-    for (const Point& p : cycle_) ids_.push_back(node(p));
-    const std::size_t n = ids_.size();
-    auto at = [&](std::size_t i) { return ids_[i % n]; };
-    auto pyramid = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t d2) {
-      const std::uint32_t e = begin_element(ElementType::Pyramid5, cell_);
-      out_.conn_.insert(out_.conn_.end(), {a, b, c, d2, centre_});
-      end_element();
-      record_side(k, cell_, face_, e, kPyramidBase);
+    const std::size_t ne = elem_base[np];
+    out_.type_.resize(ne), out_.material_.resize(ne), out_.level_.resize(ne), out_.source_.resize(ne);
+    out_.offset_.assign(ne + 1, 0);
+    out_.conn_.resize(conn_base[np]);
+    struct Range {
+      double lo = 1, hi = 1;
+      bool any = false;
     };
-    auto tet = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
-      const std::uint32_t e = begin_element(ElementType::Tet4, cell_);
-      out_.conn_.insert(out_.conn_.end(), {a, b, c, centre_});
-      end_element();
-      record_side(k, cell_, face_, e, kTetBase);
-    };
-    if (n == 4) return pyramid(at(0), at(1), at(2), at(3));
-    std::size_t first = 0;  // the first edge node
-    while (square_corner_[first]) ++first;
-    if (n == 5) {  // one midpoint m: triangles (m, next, next+1) around the square
-      for (std::size_t i = 1; i <= 3; ++i) tet(at(first), at(first + i), at(first + i + 1));
-      return;
+    std::vector<Range> quality(np);
+    const std::uint32_t original = std::uint32_t(mesh_.num_nodes());
+    parallel_tasks(np, threads, [&](std::size_t i) {
+      auto& p = parts[i];
+      const auto& map = local_to_global_[i];
+      const std::size_t e0 = elem_base[i];
+      std::uint64_t at = conn_base[i];
+      Range& q = quality[i];
+      std::array<Vec3, 8> pts;
+      for (std::size_t e = 0; e < p.type.size(); ++e) {
+        const ElementType t = p.type[e];
+        const std::uint32_t c = p.source[e];
+        out_.type_[e0 + e] = t, out_.source_[e0 + e] = c;
+        out_.material_[e0 + e] = mesh_.material()[c], out_.level_[e0 + e] = mesh_.level()[c];
+        const int k = kElementNodes[int(t)];
+        for (int j = 0; j < k; ++j) {
+          const std::uint32_t v = p.conn[at - conn_base[i] + j];
+          const std::uint32_t g = v < original ? v : map[v - original];
+          out_.conn_[at + j] = g;
+          pts[j] = out_.nodes_[g];
+        }
+        at += k;
+        out_.offset_[e0 + e + 1] = at;
+        if (t == ElementType::Hex8) continue;  // boxes: 1
+        const double s = scaled_jacobian(t, std::span<const Vec3>(pts.data(), std::size_t(k)));
+        if (!q.any) q.lo = q.hi = s, q.any = true;
+        q.lo = std::min(q.lo, s), q.hi = std::max(q.hi, s);
+      }
+      std::vector<ElementType>().swap(p.type);
+      std::vector<std::uint32_t>().swap(p.conn);
+      std::vector<std::uint32_t>().swap(p.source);
+    });
+    for (std::size_t i = 0; i < np; ++i) {
+      const auto shift = [&](std::vector<ElementSide>& to, const std::vector<ElementSide>& from) {
+        for (ElementSide s : from) to.push_back({std::uint32_t(s.element + elem_base[i]), s.side});
+      };
+      for (int f = 0; f < 6; ++f) shift(out_.box_sides_[f], parts[i].box[f]);
+      shift(out_.dropped_, parts[i].dropped);
+      for (InterfaceSide s : parts[i].interfaces) {
+        s.element = std::uint32_t(s.element + elem_base[i]);
+        out_.interfaces_.push_back(s);
+      }
     }
-    if (n == 6 && !square_corner_[(first + 3) % n]) {  // midpoints of two opposite edges
-      pyramid(at(first), at(first + 1), at(first + 2), at(first + 3));
-      pyramid(at(first + 3), at(first + 4), at(first + 5), at(first + 6));
-      return;
+    auto key = [](const InterfaceSide& s) { return std::tuple(s.material, s.other, s.element, s.side); };
+    std::sort(out_.interfaces_.begin(), out_.interfaces_.end(),
+              [&](const InterfaceSide& x, const InterfaceSide& y) { return key(x) < key(y); });
+    for (ElementType t : out_.type_) ++out_.stats_.count[int(t)];
+    Range all;
+    for (const Range& q : quality) {
+      if (!q.any) continue;
+      if (!all.any) all = q;
+      all.lo = std::min(all.lo, q.lo), all.hi = std::max(all.hi, q.hi);
     }
-    const std::uint32_t mid = node(in_plane(anchor, d / 2, d / 2));
-    for (std::size_t i = 0; i < n; ++i) tet(at(i), at(i + 1), mid);
-  }
-
-  // Scaled Jacobian range of the new elements only: the hexes are boxes (1).
-  void measure_quality() {
-    double lo = 1, hi = 1;
-    bool any = false;
-    std::vector<Vec3> pts;
-    for (std::size_t e = 0; e < out_.num_cells(); ++e) {
-      if (out_.type(e) == ElementType::Hex8) continue;
-      pts.clear();
-      for (std::uint32_t v : out_.element(e)) pts.push_back(out_.nodes()[v]);
-      const double q = scaled_jacobian(out_.type(e), pts);
-      if (!any) lo = hi = q, any = true;
-      lo = std::min(lo, q), hi = std::max(hi, q);
-    }
-    out_.stats_.min_scaled_jacobian = lo, out_.stats_.max_scaled_jacobian = hi;
+    out_.stats_.min_scaled_jacobian = all.lo, out_.stats_.max_scaled_jacobian = all.hi;
   }
 
   const HexMesh& mesh_;
   const Forest& f_;
   ConformingMesh& out_;
-  detail::NodeTable corners_, added_;
-  std::vector<std::uint8_t> contact_;
-  // Current cell and face of split_cell.
-  std::uint32_t cell_ = 0, centre_ = 0;
-  int face_ = 0, axis_ = 0, u_ = 1, v_ = 2;
-  std::vector<Point> cycle_;
-  std::vector<std::uint8_t> square_corner_;  // per cycle_ entry: a corner of the square
-  std::vector<std::uint32_t> ids_;
+  detail::NodeTable corners_;
+  std::vector<std::uint8_t> corner_level_, corner_mixed_;  // per corner-table id
+  std::vector<std::vector<std::uint32_t>> local_to_global_;  // per part: its points' node ids
 };
 
-ConformingMesh make_conforming(const HexMesh& mesh, unsigned threads) {
+ConformingMesh make_conforming(const HexMesh& mesh, unsigned threads, std::size_t cells_per_range) {
   const auto t0 = std::chrono::steady_clock::now();
   ConformingMesh out;
-  ConformingBuilder(mesh, out).run(threads);
+  ConformingBuilder(mesh, out).run(threads, cells_per_range);
   out.stats_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

@@ -91,7 +91,7 @@ class ConformingMesh {
 
  private:
   friend class ConformingBuilder;
-  friend ConformingMesh make_conforming(const HexMesh&, unsigned);
+  friend ConformingMesh make_conforming(const HexMesh&, unsigned, std::size_t);
   std::vector<Vec3> nodes_;
   std::vector<std::array<std::uint32_t, 3>> node_lattice_;
   std::size_t original_nodes_ = 0;
@@ -111,8 +111,10 @@ class ConformingMesh {
 };
 
 // The conforming mesh of `mesh` (whose forest must be 2:1 balanced, by faces or by vertices).
-// Pure function of the hex mesh: node and element order do not depend on `threads`.
-ConformingMesh make_conforming(const HexMesh& mesh, unsigned threads = 1);
+// Pure function of the hex mesh: node and element order depend neither on `threads` nor on
+// `cells_per_range`, the size of the ranges of cells converted in parallel (0: chosen from the
+// thread count; tests vary it).
+ConformingMesh make_conforming(const HexMesh& mesh, unsigned threads = 1, std::size_t cells_per_range = 0);
 
 // Scaled Jacobian of an element (corners in the order above): the minimum over its corners of
 // the determinant of the unit edge vectors leaving that corner (for a pyramid's base corners
