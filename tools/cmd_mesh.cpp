@@ -2,6 +2,7 @@
 // with its report and end-of-run accuracy warnings.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <exception>
 #include <cstdlib>
 #include <cstdio>
@@ -234,10 +235,12 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
     progress.hook()("cycle " + std::to_string(r.cycle) + " done", static_cast<std::size_t>(r.cycle) + 1, cycles_planned);
   };
   auto t_mesh = Clock::now();
+  const std::clock_t cpu_mesh = std::clock();  // process CPU time, all threads
   progress.begin("cycles", cycles_planned);
   hulk::MeshResult result = hulk::run_mesher(model, a.mesh, on_cycle);
   progress.end(std::to_string(result.cycles.size()) + " cycle(s), stopped by " + result.stop_reason);
   double mesh_s = seconds(t_mesh);
+  const double mesh_cpu_s = double(std::clock() - cpu_mesh) / CLOCKS_PER_SEC;
   for (const auto& w : result.warnings) std::cerr << "warning: " << w << std::endl;
   auto t_write = Clock::now();
 
@@ -269,7 +272,7 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
     j["bsp_nodes"] = bsp_nodes;
     j["threads"] = a.mesh.threads;
     j["kernel"] = hulk::kernel_name();
-    j["timing"] = {{"load_repair_build", load_s}, {"mesh", mesh_s}, {"write", write_s}};
+    j["timing"] = {{"load_repair_build", load_s}, {"mesh", mesh_s}, {"mesh_cpu", mesh_cpu_s}, {"write", write_s}};
     j["overlaps"] = nlohmann::json::array();
     for (const auto& o : overlaps)
       j["overlaps"].push_back({{"first", model.solids()[o.a].name}, {"second", model.solids()[o.b].name},

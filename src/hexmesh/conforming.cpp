@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <tuple>
 
+#include "hulk/common/huge_pages.hpp"
 #include "hulk/common/parallel.hpp"
 #include "conforming_split.hpp"
 
@@ -111,7 +113,7 @@ class ConformingBuilder {
       total += p.points.size();
       shared += p.points.size() - std::size_t(std::count(p.centre.begin(), p.centre.end(), 1));
     }
-    out_.nodes_.reserve(original + total), out_.node_lattice_.reserve(original + total);
+    reserve_huge(out_.nodes_, original + total), reserve_huge(out_.node_lattice_, original + total);
     out_.nodes_ = mesh_.nodes();
     out_.node_lattice_ = mesh_.node_lattice();
     out_.original_nodes_ = original;
@@ -146,6 +148,8 @@ class ConformingBuilder {
       out_.stats_.transition_cells += parts[i].transition_cells;
     }
     const std::size_t ne = elem_base[np];
+    reserve_huge(out_.type_, ne), reserve_huge(out_.material_, ne), reserve_huge(out_.level_, ne);
+    reserve_huge(out_.source_, ne), reserve_huge(out_.offset_, ne + 1), reserve_huge(out_.conn_, conn_base[np]);
     out_.type_.resize(ne), out_.material_.resize(ne), out_.level_.resize(ne), out_.source_.resize(ne);
     out_.offset_.assign(ne + 1, 0);
     out_.conn_.resize(conn_base[np]);
@@ -219,9 +223,11 @@ class ConformingBuilder {
 
 ConformingMesh make_conforming(const HexMesh& mesh, unsigned threads, std::size_t cells_per_range) {
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t cpu0 = std::clock();
   ConformingMesh out;
   ConformingBuilder(mesh, out).run(threads, cells_per_range);
   out.stats_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.stats_.cpu_seconds = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
   return out;
 }
 

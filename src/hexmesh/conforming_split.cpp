@@ -4,6 +4,7 @@
 #include <bit>
 
 #include "conforming_split.hpp"
+#include "hulk/common/huge_pages.hpp"
 
 namespace hulk::detail {
 
@@ -41,8 +42,8 @@ class CellSplitter {
     // Room for the usual outcome: about 16 elements of ~4.3 nodes per split cell.
     const std::size_t split = std::size_t(std::count(in_.transition.begin() + begin, in_.transition.begin() + end, 1));
     const std::size_t elements = end - begin + 16 * split;
-    part_.type.reserve(elements), part_.source.reserve(elements);
-    part_.conn.reserve(8 * (end - begin - split) + 72 * split);
+    reserve_huge(part_.type, elements), reserve_huge(part_.source, elements);
+    reserve_huge(part_.conn, 8 * (end - begin - split) + 72 * split);
     for (std::size_t c = begin; c < end; ++c) {
       if (in_.transition[c]) {
         split_cell(std::uint32_t(c));

@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "hulk/common/huge_pages.hpp"
+
 namespace hulk::detail {
 
 // Open-addressing map from lattice point to node index. Numbering is by first insertion, so
@@ -13,7 +15,7 @@ class NodeTable {
   explicit NodeTable(std::size_t expected) {
     std::size_t cap = 1024;
     while (cap < 2 * expected) cap <<= 1;
-    slots_.assign(cap, Slot{});
+    allocate(cap);
     mask_ = cap - 1;
   }
   // Index of the node at (x,y,z); `fresh` says whether it was just created with index `next`.
@@ -67,7 +69,8 @@ class NodeTable {
   }
   void grow() {
     std::vector<Slot> old = std::move(slots_);
-    slots_.assign(old.size() * 2, Slot{});
+    slots_ = {};
+    allocate(old.size() * 2);
     mask_ = slots_.size() - 1;
     for (const Slot& s : old) {
       if (s.value == kEmpty) continue;
@@ -75,6 +78,10 @@ class NodeTable {
       while (slots_[h].value != kEmpty) h = (h + 1) & mask_;
       slots_[h] = s;
     }
+  }
+  void allocate(std::size_t cap) {
+    reserve_huge(slots_, cap);  // look-ups land anywhere in the table
+    slots_.assign(cap, Slot{});
   }
   std::vector<Slot> slots_;
   std::size_t mask_ = 0, size_ = 0;

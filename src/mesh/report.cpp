@@ -152,7 +152,8 @@ nlohmann::json conforming_json(const ConformingStats& s) {
           {"added_nodes", s.added_nodes},
           {"min_scaled_jacobian", s.min_scaled_jacobian},
           {"max_scaled_jacobian", s.max_scaled_jacobian},
-          {"seconds", s.seconds}};
+          {"seconds", s.seconds},
+          {"cpu_seconds", s.cpu_seconds}};
 }
 
 }  // namespace hulk

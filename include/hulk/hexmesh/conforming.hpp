@@ -52,7 +52,8 @@ struct ConformingStats {
   std::size_t added_nodes = 0;                     // cell centres and face centres
   // Scaled Jacobian (see scaled_jacobian) over the pyramids and tets; 1 and 1 when none.
   double min_scaled_jacobian = 1, max_scaled_jacobian = 1;
-  double seconds = 0;  // wall time of the conversion
+  double seconds = 0;      // wall time of the conversion
+  double cpu_seconds = 0;  // CPU time of the process during it (all threads)
 };
 
 class ConformingMesh {
