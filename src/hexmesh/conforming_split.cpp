@@ -162,10 +162,9 @@ class CellSplitter {
   }
 
   // The face rule: a square whose centre is a node splits in four; otherwise it is one quad
-  // (no nodes on its edges), two quads (midpoints of two opposite edges), or else a fan of
-  // triangles from its centre (a new node) to the segments between its boundary nodes (for one
-  // midpoint too: its three-triangle split without a new node makes flatter tets, see
-  // docs/CONFORMING.md). `ids`: the square's corners' table ids.
+  // (no nodes on its edges), two quads (midpoints of two opposite edges), three triangles from
+  // the midpoint of one edge, or else a fan of triangles from its centre (a new node) to the
+  // segments between its boundary nodes. `ids`: the square's corners' table ids.
   void split_square(const Point& anchor, std::uint32_t d, const std::array<std::uint32_t, 4>& ids) {
     const Point sq[4] = {anchor, in_plane(anchor, d, 0), in_plane(anchor, d, d), in_plane(anchor, 0, d)};
     if (d >= 2 && finer(ids[0], d) && finer(ids[1], d) && finer(ids[2], d) && finer(ids[3], d)) {
@@ -218,6 +217,10 @@ class CellSplitter {
     if (n == 4) return pyramid(at(0), at(1), at(2), at(3));
     std::size_t first = 0;  // the first edge node
     while (square_corner_[first]) ++first;
+    if (n == 5) {  // one midpoint m: triangles (m, next, next+1) around the square
+      for (std::size_t i = 1; i <= 3; ++i) tet(at(first), at(first + i), at(first + i + 1));
+      return;
+    }
     if (n == 6 && !square_corner_[(first + 3) % n]) {  // midpoints of two opposite edges
       pyramid(at(first), at(first + 1), at(first + 2), at(first + 3));
       pyramid(at(first + 3), at(first + 4), at(first + 5), at(first + 6));
