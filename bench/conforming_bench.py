@@ -1,20 +1,21 @@
 #!/usr/bin/env python3
 """Cost of --conforming: the conversion's time and memory against the meshing time.
 
-For each case, runs `hulk-robust mesh ... --strategy paper --cycles 4 -o out.vtu --report`
-alternately without and with --conforming (R times each) and prints a Markdown table: cells,
+For each case, runs `hulk-robust mesh ... -o out.vtu --report` alternately without and with --conforming (R times each) and prints a Markdown table: cells,
 elements by type, added nodes; median cycle time (wall and CPU), median conversion time (the
 report's `conforming.seconds` and `cpu_seconds`) and their ratios (target < 20%); median time of
 the write phase without the conversion (the report's `write` covers the hex mesh, the
 conversion and the writer); peak RSS both ways (max RSS of the child).
 
-  bench/conforming_bench.py --build build [--cases faulted-bundled,faulted-bundled-4x] [--repeat 3]
+  bench/conforming_bench.py --build build [--cases faulted-bundled,faulted-bundled-4x,thin-2M] [--repeat 3]
 
-`faulted-bundled` is data/faulted (32,200 triangles) with the default 32,768 background cells;
-`faulted-bundled-4x` the same model with 4x the background cells (--cells 131072, about 1.5 M
-cells after 4 cycles); the other names are the generated cases of mesh_bench.py (faulted-1.5M
-etc. have about as many cells as faulted-bundled: their extra triangles only lengthen the BSP
-build).
+`faulted-bundled` is data/faulted (32,200 triangles) with `--strategy paper --cycles 4` and the
+default 32,768 background cells (586 k cells); `faulted-bundled-4x` the same with 4x the
+background cells (--cells 131072, 812 k cells); `thin-2M` the `hulk-gen thin` model (UTM,
+formations 40-500 m thick) with the default options (adaptive strategy, flat cells, stopped by
+the 2 M cell budget). Other names are the generated cases of mesh_bench.py, run with
+`--strategy paper --cycles 4` (faulted-1.5M etc. have about as many cells as faulted-bundled:
+their extra triangles only lengthen the BSP build).
 
 CPU seconds are the process's (all threads, std::clock) over the phase: more stable than wall
 seconds on a shared machine, and their ratio is the work ratio whatever the thread count.
@@ -24,20 +25,23 @@ import json
 import os
 import shutil
 import statistics
+import subprocess
 import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from mesh_bench import CASES, ensure_model, run_child  # noqa: E402
 
-BUNDLED = {"faulted-bundled": [], "faulted-bundled-4x": ["--cells", "131072"]}
+PAPER4 = ["--strategy", "paper", "--cycles", "4"]
+BUNDLED = {"faulted-bundled": PAPER4, "faulted-bundled-4x": PAPER4 + ["--cells", "131072"]}
+GENERATED = {"thin-2M": ("thin", [])}  # hulk-gen kind, mesh options
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--build", default="build")
     ap.add_argument("--source", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-    ap.add_argument("--cases", default="faulted-bundled,faulted-bundled-4x")
+    ap.add_argument("--cases", default="faulted-bundled,faulted-bundled-4x,thin-2M")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--threads", type=int, default=0)
     ap.add_argument("--keep", help="directory to keep generated models in (default: temporary)")
@@ -45,21 +49,28 @@ def main():
     cli = os.path.join(a.build, "hulk-robust")
     gen = os.path.join(a.build, "hulk-gen")
     work = a.keep or tempfile.mkdtemp(prefix="hulk-conf-bench-")
+    os.makedirs(work, exist_ok=True)
     rows = []
     for name in a.cases.split(","):
         if name in BUNDLED:
             manifest, extra = os.path.join(a.source, "data", "faulted", "model.json"), BUNDLED[name]
+        elif name in GENERATED:
+            kind, extra = GENERATED[name]
+            model_dir = os.path.join(work, name)
+            if not os.path.exists(os.path.join(model_dir, "model.json")):
+                subprocess.run([gen, kind, "-o", model_dir], check=True, stdout=subprocess.DEVNULL)
+            manifest = os.path.join(model_dir, "model.json")
         else:
             assert name in CASES, name
             model_dir, extra = ensure_model(gen, name, work)
+            extra = PAPER4 + extra
             manifest = os.path.join(model_dir, "model.json")
         runs = {False: [], True: []}
         for _ in range(a.repeat):
             for conforming in (False, True):
                 rep = os.path.join(work, name + ".json")
                 out = os.path.join(work, name + ".vtu")
-                cmd = [cli, "mesh", manifest, "-o", out, "--report", rep, "--strategy", "paper",
-                       "--cycles", "4", "-q"] + extra
+                cmd = [cli, "mesh", manifest, "-o", out, "--report", rep, "-q"] + extra
                 if conforming:
                     cmd.append("--conforming")
                 if a.threads:

@@ -3,6 +3,7 @@
 // of every hanging-node pattern a face can show, in both balance modes.
 #include <catch2/catch.hpp>
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <random>
 #include <set>
@@ -189,10 +190,11 @@ Patterns face_patterns(const HexMesh& hex) {
   return out;
 }
 
-Forest random_forest(std::uint32_t seed, int rounds, Balance mode) {
+// 3 x 2 x 2 roots over `box` (by default cells of aspect 1 : 1 : 0.75).
+Forest random_forest(std::uint32_t seed, int rounds, Balance mode, Box3 box = Box3{{-2, 0, 1}, {1, 2, 2.5}}) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
-  Forest f(Box3{{-2, 0, 1}, {1, 2, 2.5}}, 3, 2, 2, 6);
+  Forest f(box, 3, 2, 2, 6);
   AdaptOptions opts;
   opts.balance = mode;
   for (int r = 0; r < rounds; ++r) {
@@ -333,6 +335,24 @@ TEST_CASE("random forests, both balance modes, every face pattern", "[conforming
     CHECK(codes.size() == 17);
     // Face balance lets an edge carry quarter points (a neighbour two levels finer across it).
     CHECK(quarter == (mode == Balance::Face));
+  }
+}
+
+TEST_CASE("quality bound of the templates on cubic cells", "[conforming]") {
+  // docs/CONFORMING.md works the worst element of every face pattern out: on cubic cells
+  // sqrt(2/15) in vertex balance (the three triangles of a one-midpoint face) and 1/9 in face
+  // balance (the fan over a quarter of a face whose outer edges carry quarter points). The
+  // random forests show every pattern, so the bound is reached, never passed.
+  for (auto [mode, bound] : {std::pair{Balance::Vertex, std::sqrt(2.0 / 15.0)}, std::pair{Balance::Face, 1.0 / 9.0}}) {
+    double lo = 1;
+    for (std::uint32_t seed = 1; seed <= 6; ++seed) {
+      Forest f = random_forest(seed, 4, mode, Box3{{0, 0, 0}, {3, 2, 2}});
+      HexMesh hex(f, random_materials(f.size(), seed));
+      ConformingMesh m = make_conforming(hex, 2);
+      REQUIRE(m.stats().min_scaled_jacobian >= bound - 1e-12);
+      lo = std::min(lo, m.stats().min_scaled_jacobian);
+    }
+    REQUIRE(lo == Approx(bound).epsilon(1e-12));
   }
 }
 
