@@ -1,6 +1,6 @@
 // Large vectors on transparent huge pages (Linux, where the kernel grants them on request):
 // the first write to a 4 KiB page is a page fault, and on a virtual machine a costly one (the
-// conforming conversion spent 70% of its merge step faulting its output arrays in).
+// conforming conversion spent two thirds of its merge step faulting its output arrays in).
 #pragma once
 #include <cstddef>
 #include <cstdint>
