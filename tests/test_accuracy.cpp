@@ -105,6 +105,30 @@ TEST_CASE("misassigned estimate equals brute-force sampling on the same points, 
   CHECK(r.cycles.back().misassigned_box_percent == 100.0 * e4.misassigned / f.box().volume());
 }
 
+TEST_CASE("misassigned estimate equals one query per sample for odd and even lattices on a refined forest") {
+  // The sampler answers surface-free sub-lattices with one query; per sample and leaf it must
+  // give what classifying every sample alone gives, whatever the lattice's split (odd s too).
+  Model model = model_of(make_faulted(3, 12));
+  MeshOptions opt;
+  opt.strategy = Strategy::Paper;
+  opt.cells = 1000;
+  opt.cycles = 2;
+  MeshResult r = run_mesher(model, opt);
+  for (int s : {1, 2, 3, 4, 5}) {
+    INFO("s = " << s);
+    AccuracyEstimate e = estimate_misassigned(r.forest, r.material, model, s, 2);
+    Sums b = brute_force(r.forest, r.material, model, s);
+    // s = 1 samples the centres, which gave the leaves their materials: nothing is wrong.
+    if (s == 1) CHECK(b.total == 0);
+    else REQUIRE(e.misassigned > 0);
+    CHECK(e.misassigned == Approx(b.total).epsilon(1e-12));
+    for (const auto& [m, v] : e.per_material) {
+      CHECK(v.wrongly_in == Approx(b.in[m]).epsilon(1e-12).margin(1e-9));
+      CHECK(v.wrongly_out == Approx(b.out[m]).epsilon(1e-12).margin(1e-9));
+    }
+  }
+}
+
 TEST_CASE("misassigned estimate is exactly 0 when every interface lies on cell faces") {
   // 8^3 roots over [0,8]^3: cuts at z = 2 and 5 are faces of level-0 cells.
   Model model = test::slabs(Box3{{0, 0, 0}, {8, 8, 8}}, {2, 5});

@@ -152,3 +152,73 @@ TEST_CASE("within agrees with the brute-force exact predicate on random and dege
   CHECK(hits > 2000);  // both answers well represented
   CHECK(hits < 18000);
 }
+
+namespace {
+
+bool brute_meets(const TriangleSoup& s, const hulk::Box3& b) {
+  K::Iso_cuboid_3 q(K::Point_3(b.lo.x, b.lo.y, b.lo.z), K::Point_3(b.hi.x, b.hi.y, b.hi.z));
+  for (const Tri& t : s.triangles) {
+    auto pt = [&](int k) {
+      const Vec3& v = s.points[t[k]];
+      return K::Point_3(v.x, v.y, v.z);
+    };
+    if (CGAL::do_intersect(q, K::Triangle_3(pt(0), pt(1), pt(2)))) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+TEST_CASE("meets agrees with the brute-force exact box-triangle test, touching boxes included") {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-10, 10);
+  auto lattice = [&](double step) { return std::round(u(rng) / step) * step; };
+  TriangleSoup s;
+  for (int i = 0; i < 80; ++i) {  // general triangles
+    Vec3 a{u(rng), u(rng), u(rng)};
+    add(s, a, {a.x + u(rng) / 4, a.y + u(rng) / 4, a.z + u(rng) / 4}, {a.x + u(rng) / 4, a.y + u(rng) / 4, a.z});
+  }
+  for (int i = 0; i < 80; ++i) {  // lattice triangles: boxes touch them at faces, edges, corners
+    Vec3 a{lattice(0.5), lattice(0.5), lattice(0.5)};
+    Vec3 b = a, c = a;
+    b.x += 1.5;
+    c.y += 1;
+    if (i % 2) c.z += 0.5;
+    add(s, a, b, c);
+  }
+  add(s, {5e5 + 0.125, 5e6, -200}, {5e5 + 40, 5e6 + 3, -199.5}, {5e5 + 7, 5e6 + 50, -230});  // UTM
+  hulk::SurfaceIndex idx(std::make_shared<const TriangleSoup>(s));
+  int hits = 0, misses = 0;
+  for (int i = 0; i < 6000; ++i) {
+    hulk::Box3 b;
+    switch (i % 4) {
+      case 0: {  // anywhere, any size
+        Vec3 lo{u(rng), u(rng), u(rng)};
+        b = {lo, {lo.x + std::fabs(u(rng)) / 8, lo.y + std::fabs(u(rng)) / 8, lo.z + std::fabs(u(rng)) / 8}};
+        break;
+      }
+      case 1: {  // on the lattice: faces, edges and corners touch lattice triangles exactly
+        Vec3 lo{lattice(0.25), lattice(0.25), lattice(0.25)};
+        b = {lo, {lo.x + 0.25 * (1 + rng() % 3), lo.y + 0.25 * (1 + rng() % 3), lo.z + 0.25 * (rng() % 3)}};
+        break;
+      }
+      case 2: {  // a point box at a vertex or one ulp off it
+        Vec3 v = s.points[rng() % s.points.size()];
+        if (i % 8 == 2) v.z = std::nextafter(v.z, INFINITY);
+        b = {v, v};
+        break;
+      }
+      default: {  // near the UTM triangle
+        Vec3 lo{5e5 + 10 + u(rng), 5e6 + 10 + u(rng), -205 + u(rng)};
+        b = {lo, {lo.x + std::fabs(u(rng)), lo.y + std::fabs(u(rng)), lo.z + std::fabs(u(rng)) / 4}};
+      }
+    }
+    const bool want = brute_meets(s, b);
+    INFO("box " << std::setprecision(17) << b.lo.x << " " << b.lo.y << " " << b.lo.z << " - " << b.hi.x << " "
+                << b.hi.y << " " << b.hi.z);
+    REQUIRE(idx.meets(b) == want);
+    (want ? hits : misses) += 1;
+  }
+  CHECK(hits > 500);  // both answers exercised
+  CHECK(misses > 500);
+}

@@ -11,6 +11,7 @@
 #include <CGAL/Mpzf.h>
 #endif
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -208,6 +209,35 @@ class WithinTraversal {
   bool found_ = false;
 };
 
+// AABB traversal for meets(): nodes and triangles are first compared with the closed query box
+// by their bounding boxes in doubles (comparisons only, so exact; CGAL's own node test goes
+// through interval arithmetic, which dominated the misassigned-volume estimate), then CGAL's
+// exact box-triangle test on the primitives left, until one answers yes.
+class MeetsTraversal {
+ public:
+  using Node = CGAL::AABB_node<Traits>;
+  MeetsTraversal(const TriangleSoup* soup, const Box3& box) : soup_(soup), box_(box) {}
+  bool go_further() const { return !found_; }
+  void intersection(const K::Iso_cuboid_3& q, const TrianglePrimitive& prim) {
+    const Tri& t = soup_->triangles[prim.index];
+    const Vec3 &a = soup_->points[t[0]], &b = soup_->points[t[1]], &c = soup_->points[t[2]];
+    const CGAL::Bbox_3 tb(std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::min({a.z, b.z, c.z}),
+                          std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z}));
+    if (overlaps(tb) && CGAL::do_intersect(q, prim.datum(soup_))) found_ = true;
+  }
+  bool do_intersect(const K::Iso_cuboid_3&, const Node& node) const { return overlaps(node.bbox()); }
+  bool found() const { return found_; }
+
+ private:
+  bool overlaps(const CGAL::Bbox_3& n) const {
+    return !(n.xmax() < box_.lo.x || n.xmin() > box_.hi.x || n.ymax() < box_.lo.y || n.ymin() > box_.hi.y ||
+             n.zmax() < box_.lo.z || n.zmin() > box_.hi.z);
+  }
+  const TriangleSoup* soup_;
+  Box3 box_;
+  bool found_ = false;
+};
+
 }  // namespace
 
 struct SurfaceIndex::Impl {
@@ -237,7 +267,10 @@ bool SurfaceIndex::within(Vec3 p, double eps_squared) const {
 }
 
 bool SurfaceIndex::meets(const Box3& b) const {
-  return impl_->tree.do_intersect(K::Iso_cuboid_3(b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z));
+  if (impl_->tree.empty()) return false;
+  MeetsTraversal traversal(impl_->soup.get(), b);
+  impl_->tree.traversal(K::Iso_cuboid_3(b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z), traversal);
+  return traversal.found();
 }
 
 Vec3 SurfaceIndex::closest_point(Vec3 p, Vec3 hint) const {

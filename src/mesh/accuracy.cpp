@@ -1,11 +1,124 @@
 #include "hulk/mesh/accuracy.hpp"
 
 #include <algorithm>
+#include <array>
 
 #include "hulk/common/error.hpp"
 #include "hulk/common/parallel.hpp"
 
 namespace hulk {
+
+namespace {
+
+// The s^3 sample lattice of one leaf, classified exactly. A part whose surface misses the box
+// answers once for the whole box; for a part whose surface meets it, the lattice is split in
+// octants recursively and a sub-lattice whose (closed, tight) bounding box the surface misses is
+// connected and surface-free, so one query answers all of its samples. Only samples in sub-boxes
+// the surface reaches are located one by one. Same answers as one query per sample and part.
+class Sampler {
+ public:
+  Sampler(const Model& model, int s) : model_(model), s_(s), per_cell_(static_cast<std::size_t>(s) * s * s) {
+    for (const Solid& solid : model.solids())
+      for (const SolidPart& part : solid.parts) parts_.push_back({&part, solid.material});
+    inside_.resize(parts_.size());
+    state_.resize(parts_.size());
+    pts_.resize(per_cell_);
+  }
+
+  // False (and `truth` untouched) when no surface meets the closed box.
+  bool classify(const Box3& box, std::vector<std::int32_t>& truth) {
+    auto disjoint = [&](const Box3& b) {
+      return b.hi.x < box.lo.x || b.lo.x > box.hi.x || b.hi.y < box.lo.y || b.lo.y > box.hi.y ||
+             b.hi.z < box.lo.z || b.lo.z > box.hi.z;
+    };
+    bool cut = false;
+    for (std::size_t i = 0; i < parts_.size(); ++i) {
+      const SolidPart& part = *parts_[i].part;
+      state_[i] = disjoint(part.bbox()) ? kOut : part.surface().meets(box) ? kCut : kUnknown;
+      cut = cut || state_[i] == kCut;
+    }
+    if (!cut) return false;
+    const Vec3 size = box.extent();
+    for (int i = 0; i < 3; ++i)
+      for (int a = 0; a < s_; ++a) coord_[i][a] = box.lo[i] + (a + 0.5) * size[i] / s_;
+    std::size_t k = 0;
+    for (int c = 0; c < s_; ++c)
+      for (int b = 0; b < s_; ++b)
+        for (int a = 0; a < s_; ++a) pts_[k++] = {coord_[0][a], coord_[1][b], coord_[2][c]};
+    for (std::size_t i = 0; i < parts_.size(); ++i) {
+      if (state_[i] == kUnknown)  // surface-free box: one side for all of it
+        state_[i] = parts_[i].part->bsp().side(pts_[0]) == Side::Outside ? kOut : kIn;
+      if (state_[i] != kCut) continue;
+      inside_[i].assign(per_cell_, 0);
+      split(i, {0, 0, 0}, {s_, s_, s_});
+    }
+    truth.resize(per_cell_);
+    for (std::size_t k2 = 0; k2 < per_cell_; ++k2) {
+      std::int32_t m = model_.background();
+      for (std::size_t i = 0; i < parts_.size(); ++i)
+        if (state_[i] == kIn || (state_[i] == kCut && inside_[i][k2])) {
+          m = parts_[i].material;  // parts are in solid order: the first solid holding it wins
+          break;
+        }
+      truth[k2] = m;
+    }
+    return true;
+  }
+
+  std::size_t per_cell() const { return per_cell_; }
+
+ private:
+  enum : std::uint8_t { kOut, kIn, kCut, kUnknown };
+  struct Part {
+    const SolidPart* part;
+    std::int32_t material;
+  };
+
+  std::size_t index(int a, int b, int c) const { return (static_cast<std::size_t>(c) * s_ + b) * s_ + a; }
+
+  void split(std::size_t i, std::array<int, 3> lo, std::array<int, 3> hi) {
+    const SolidPart& part = *parts_[i].part;
+    std::vector<std::uint8_t>& in = inside_[i];
+    const bool single = hi[0] - lo[0] == 1 && hi[1] - lo[1] == 1 && hi[2] - lo[2] == 1;
+    if (single) {
+      in[index(lo[0], lo[1], lo[2])] = part.bsp().side(pts_[index(lo[0], lo[1], lo[2])]) != Side::Outside;
+      return;
+    }
+    const Box3 tight{{coord_[0][lo[0]], coord_[1][lo[1]], coord_[2][lo[2]]},
+                     {coord_[0][hi[0] - 1], coord_[1][hi[1] - 1], coord_[2][hi[2] - 1]}};
+    if (!part.surface().meets(tight)) {
+      const std::uint8_t v = part.bsp().side(pts_[index(lo[0], lo[1], lo[2])]) != Side::Outside;
+      for (int c = lo[2]; c < hi[2]; ++c)
+        for (int b = lo[1]; b < hi[1]; ++b)
+          for (int a = lo[0]; a < hi[0]; ++a) in[index(a, b, c)] = v;
+      return;
+    }
+    std::array<int, 3> mid;
+    for (int d = 0; d < 3; ++d) mid[d] = hi[d] - lo[d] > 1 ? (lo[d] + hi[d]) / 2 : hi[d];
+    for (int oc = 0; oc < 8; ++oc) {
+      std::array<int, 3> l, h;
+      bool empty = false;
+      for (int d = 0; d < 3; ++d) {
+        const bool upper = (oc >> d) & 1;
+        l[d] = upper ? mid[d] : lo[d];
+        h[d] = upper ? hi[d] : mid[d];
+        empty = empty || l[d] >= h[d];
+      }
+      if (!empty) split(i, l, h);
+    }
+  }
+
+  const Model& model_;
+  int s_;
+  std::size_t per_cell_;
+  std::vector<Part> parts_;
+  std::vector<std::uint8_t> state_;
+  std::vector<std::vector<std::uint8_t>> inside_;
+  std::vector<Vec3> pts_;
+  std::array<std::array<double, 16>, 3> coord_{};
+};
+
+}  // namespace
 
 AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::int32_t>& mat, const Model& model,
                                       int s, unsigned threads, const AccuracyEstimate* previous,
@@ -25,7 +138,7 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
   wrong.assign(n_leaves, {});
   std::vector<std::uint8_t> reused(n_leaves, 0);
   parallel_for(n_leaves, threads, [&](std::size_t b, std::size_t e) {
-    std::vector<Vec3> pts(per_cell);
+    Sampler sampler(model, s);
     std::vector<std::int32_t> truth(per_cell);
     std::vector<std::pair<std::int32_t, std::uint16_t>> tally;
     for (std::size_t n = b; n < e; ++n) {
@@ -38,17 +151,8 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
         reused[n] = 1;
         continue;
       }
-      Box3 box = f.cell_box(n);
-      if (!model.surface_meets(box)) continue;
+      if (!sampler.classify(f.cell_box(n), truth)) continue;
       est.cut[n] = 1;
-      Vec3 size = box.extent();
-      std::size_t k = 0;
-      for (int c = 0; c < s; ++c)
-        for (int bj = 0; bj < s; ++bj)
-          for (int a = 0; a < s; ++a)
-            pts[k++] = {box.lo.x + (a + 0.5) * size.x / s, box.lo.y + (bj + 0.5) * size.y / s,
-                        box.lo.z + (c + 0.5) * size.z / s};
-      model.materials_in_box(box, pts, truth);
       tally.clear();
       for (std::int32_t t : truth) {
         if (t == mat[n]) continue;
