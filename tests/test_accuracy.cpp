@@ -176,3 +176,29 @@ TEST_CASE("adaptive coarsening never changes a formation's exact lattice volume"
   }
   CHECK(merged > 0);  // the property was exercised
 }
+
+TEST_CASE("solids tiling the box up to their vertices' rounding leave no background formation") {
+  // Two slabs over a 10 x 10 x 1 km box at UTM-size coordinates; the top face of the upper one
+  // is `gap` below the box's top, and the box is set to the full extent.
+  auto run = [](double gap) {
+    const Box3 box{{5e5, 5e6, -1000}, {5.1e5, 5.01e6, 0}};
+    std::vector<SolidInput> solids;
+    solids.push_back({"lower", 1, {test::box_soup({box.lo, {box.hi.x, box.hi.y, -500}}, "lower")}});
+    solids.push_back({"upper", 2, {test::box_soup({{box.lo.x, box.lo.y, -500}, {box.hi.x, box.hi.y, -gap}}, "upper")}});
+    Model model = Model::from_solids(std::move(solids), {}, 0);
+    model.set_box(box);
+    MeshOptions opt;
+    opt.strategy = Strategy::Paper;
+    opt.cells = 512;
+    opt.cycles = 0;
+    return run_mesher(model, opt);
+  };
+  // float32 spacing at 5e6 is 0.5: a 1 mm gap is below what rounding makes, 8 m is not.
+  MeshResult sliver = run(1e-3);
+  CHECK(sliver.cycles.back().materials.count(0) == 0);
+  CHECK(sliver.warnings.empty());
+  MeshResult gap = run(8);
+  REQUIRE(gap.cycles.back().materials.count(0) == 1);
+  CHECK(gap.cycles.back().materials.at(0).exact_volume == Approx(1e4 * 1e4 * 8));
+  CHECK_FALSE(gap.warnings.empty());  // 8 m under 30 m cells: no background cell at all
+}

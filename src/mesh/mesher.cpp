@@ -75,7 +75,8 @@ std::vector<std::int32_t> classify_adapted(const Forest& old, const std::vector<
 
 void fill_report(CycleReport& r, const Forest& f, const std::vector<std::int32_t>& mat,
                  const std::vector<std::uint8_t>& interface_cell, const Model& model,
-                 const std::map<int, double>& exact, double box_volume, bool box_holds_solids) {
+                 const std::map<int, double>& exact, double box_volume, bool box_holds_solids,
+                 double rounding_gap) {
   r.cells = f.size();
   r.cells_per_level = f.count_per_level();
   while (r.cells_per_level.size() > 1 && r.cells_per_level.back() == 0) r.cells_per_level.pop_back();
@@ -95,19 +96,20 @@ void fill_report(CycleReport& r, const Forest& f, const std::vector<std::int32_t
   double solids_volume = 0;
   for (auto& [m, v] : exact)
     if (m != model.background()) solids_volume += v;
+  const bool no_background = box_holds_solids && box_volume - solids_volume <= rounding_gap;
   auto figures = [&](int m) -> MaterialFigures& {
     MaterialFigures& fig = r.materials[m];
     auto nm = model.material_names().find(m);
     fig.name = nm == model.material_names().end() ? std::to_string(m) : nm->second;
     if (m == model.background())
-      fig.exact_volume = box_holds_solids ? box_volume - solids_volume : std::nan("");
+      fig.exact_volume = !box_holds_solids ? std::nan("") : no_background ? 0 : box_volume - solids_volume;
     else
       fig.exact_volume = exact.count(m) ? exact.at(m) : std::nan("");
     return fig;
   };
   for (auto& [m, v] : exact) figures(m);
   // The background only when it exists: solids that tile the box leave none.
-  if (!box_holds_solids || box_volume - solids_volume > 1e-9 * box_volume) figures(model.background());
+  if (!no_background) figures(model.background());
   for (auto& [m, u] : units) {
     MaterialFigures& fig = figures(m);
     fig.cells = cells[m];
@@ -313,6 +315,14 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
   for (const Solid& s : model.solids())
     box_holds_solids = box_holds_solids && box.contains(s.bbox.lo) && box.contains(s.bbox.hi);
   const std::map<int, double> exact = model.material_volumes();
+  // Solids that tile the box leave no background but a gap from the rounding of their vertices
+  // (float32 in STL): up to about (box area) x (largest coordinate) x 2^-24. Below 4x that, the
+  // background is such a sliver, not a formation with a target.
+  const Vec3 ext = box.extent();
+  double largest = 0;
+  for (int i = 0; i < 3; ++i) largest = std::max({largest, std::abs(box.lo[i]), std::abs(box.hi[i])});
+  const double area = 2 * (ext.x * ext.y + ext.y * ext.z + ext.z * ext.x);
+  const double rounding_gap = std::max(1e-9 * box.volume(), area * largest * 0x1p-22);
 
   AdaptOptions aopt;
   aopt.balance = opt.balance;
@@ -341,7 +351,7 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
     rep.times.flag = since(tf);
 
     auto tr = Clock::now();
-    fill_report(rep, forest, mat, differs, model, exact, box.volume(), box_holds_solids);
+    fill_report(rep, forest, mat, differs, model, exact, box.volume(), box_holds_solids, rounding_gap);
     const mesh_detail::DistanceFigures dist =
         distances.update(forest, mat, differs, cycle == 0 ? nullptr : &provenance, model, threads);
     rep.mean_interface_distance = dist.mean;
