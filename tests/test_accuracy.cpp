@@ -202,3 +202,101 @@ TEST_CASE("solids tiling the box up to their vertices' rounding leave no backgro
   CHECK(gap.cycles.back().materials.at(0).exact_volume == Approx(1e4 * 1e4 * 8));
   CHECK_FALSE(gap.warnings.empty());  // 8 m under 30 m cells: no background cell at all
 }
+
+TEST_CASE("refinement lookahead: samples left in each child's minority, against one query per sample") {
+  Model model = model_of(make_faulted(3, 12));
+  MeshOptions opt;
+  opt.strategy = Strategy::Paper;
+  opt.cells = 512;
+  opt.cycles = 1;
+  MeshResult r = run_mesher(model, opt);
+  const Forest& f = r.forest;
+  for (int s : {2, 4, 5}) {
+    AccuracyEstimate e = estimate_misassigned(f, r.material, model, s, 2);
+    std::size_t checked = 0, helps = 0;
+    for (std::size_t n = 0; n < f.size(); ++n) {
+      if (!e.disagree[n]) continue;
+      Box3 b = f.cell_box(n);
+      Vec3 x = b.extent();
+      std::map<int, std::map<int, int>> per_child;  // child -> material -> samples
+      for (int k = 0; k < s; ++k)
+        for (int j = 0; j < s; ++j)
+          for (int i = 0; i < s; ++i) {
+            Vec3 p{b.lo.x + (i + 0.5) * x.x / s, b.lo.y + (j + 0.5) * x.y / s, b.lo.z + (k + 0.5) * x.z / s};
+            const int h = (s + 1) / 2;
+            ++per_child[(i >= h) + 2 * (j >= h) + 4 * (k >= h)][model.material_at(p)];
+          }
+      int minority = 0;
+      for (const auto& [c, counts] : per_child) {
+        int all = 0, best = 0;
+        for (const auto& [m, k] : counts) {
+          all += k;
+          best = std::max(best, k);
+        }
+        minority += all - best;
+      }
+      INFO("s = " << s << ", leaf " << n);
+      CHECK(e.after_refine[n] == minority);
+      CHECK(e.after_refine[n] <= e.disagree[n]);
+      helps += e.after_refine[n] < e.disagree[n];
+      ++checked;
+    }
+    CHECK(checked > 20);
+    CHECK(helps > 0);
+  }
+}
+
+TEST_CASE("select_by_need keeps only what formations out of target need") {
+  Model model = model_of(make_faulted(3, 12));
+  MeshOptions opt;
+  opt.strategy = Strategy::Paper;
+  opt.cells = 4096;
+  opt.cycles = 1;
+  MeshResult r = run_mesher(model, opt);
+  const Forest& f = r.forest;
+  const CycleReport& rep = r.cycles.back();
+  AccuracyEstimate acc = estimate_misassigned(f, r.material, model, 4, 2);
+  std::vector<std::int8_t> all(f.size(), kKeep);
+  std::size_t candidates = 0;
+  for (std::size_t n = 0; n < f.size(); ++n)
+    if (acc.disagree[n]) all[n] = kRefine, ++candidates;
+  REQUIRE(candidates > 100);
+  auto kept = [&](const AccuracyTargets& t, std::vector<std::int8_t>& flags) {
+    flags = all;
+    select_by_need(f, flags, acc, rep, t, r.material);
+    return static_cast<std::size_t>(std::count(flags.begin(), flags.end(), kRefine));
+  };
+  std::vector<std::int8_t> flags;
+  AccuracyTargets loose{100, 100};  // every formation within: nothing is needed
+  CHECK(kept(loose, flags) == 0);
+  AccuracyTargets none{100, 0};  // the whole misassigned volume (plus margin) exceeds any gain
+  CHECK(kept(none, flags) == candidates);
+  AccuracyTargets exact{0, 100};  // every formation out of its deviation tolerance keeps all
+  CHECK(kept(exact, flags) == candidates);
+  // Half of each formation's share: a proper subset, whose expected gain covers every need.
+  double worst = 0;
+  for (const auto& [m, fig] : rep.materials)
+    if (has_target(fig)) worst = std::max(worst, fig.misassigned_percent);
+  AccuracyTargets half{100, 0.5 * worst};
+  const std::size_t k = kept(half, flags);
+  CHECK(k > 0);
+  CHECK(k < candidates);
+  const Vec3 h = f.lattice_spacing();
+  const double unit = h.x * h.y * h.z / 64;
+  for (const auto& [m, fig] : rep.materials) {
+    if (!has_target(fig) || fig.misassigned_percent <= half.misassigned_percent) continue;
+    double gain = 0;
+    for (std::size_t n = 0; n < f.size(); ++n) {
+      if (flags[n] != kRefine) continue;
+      const double e = f.edge(f.level(n));
+      const double w = acc.disagree[n] * e * e * e, g = acc.disagree[n] > acc.after_refine[n]
+                                                             ? (acc.disagree[n] - acc.after_refine[n]) * e * e * e
+                                                             : 0.25 * w;
+      if (r.material[n] == m) gain += g;
+      for (const auto& [t, c] : acc.wrong[n])
+        if (t == m) gain += g * c / acc.disagree[n];
+    }
+    INFO("formation " << m);
+    CHECK(gain * unit >= 1.1 * (fig.misassigned_percent - half.misassigned_percent) / 100 * fig.exact_volume * 0.999);
+  }
+}

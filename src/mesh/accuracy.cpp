@@ -67,6 +67,39 @@ class Sampler {
 
   std::size_t per_cell() const { return per_cell_; }
 
+  // Samples that differ from the most frequent material of their child's samples (children
+  // split each axis at s / 2; for odd s the middle layer goes to the lower child).
+  std::uint16_t minority_per_child(const std::vector<std::int32_t>& truth) const {
+    std::uint16_t minority = 0;
+    const int half = (s_ + 1) / 2;
+    for (int oc = 0; oc < 8; ++oc) {
+      std::array<int, 3> lo, hi;
+      for (int d = 0; d < 3; ++d) {
+        const bool upper = (oc >> d) & 1;
+        lo[d] = upper ? half : 0;
+        hi[d] = upper ? s_ : half;
+      }
+      std::array<std::pair<std::int32_t, std::uint16_t>, 8> seen{};
+      int kinds = 0;
+      std::uint16_t count = 0, best = 0;
+      for (int c = lo[2]; c < hi[2]; ++c)
+        for (int b = lo[1]; b < hi[1]; ++b)
+          for (int a = lo[0]; a < hi[0]; ++a) {
+            const std::int32_t t = truth[index(a, b, c)];
+            ++count;
+            int k = 0;
+            while (k < kinds && seen[k].first != t) ++k;
+            if (k == kinds) {
+              if (kinds == 8) continue;  // more than 8 materials in one child: counted as minority
+              seen[kinds++] = {t, 0};
+            }
+            best = std::max(best, ++seen[k].second);
+          }
+      minority = static_cast<std::uint16_t>(minority + count - best);
+    }
+    return minority;
+  }
+
  private:
   enum : std::uint8_t { kOut, kIn, kCut, kUnknown };
   struct Part {
@@ -129,6 +162,7 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
   const std::size_t n_leaves = f.size();
   est.cut.assign(n_leaves, 0);
   est.disagree.assign(n_leaves, 0);
+  est.after_refine.assign(n_leaves, 0);
   est.other.assign(mat.begin(), mat.end());
   const std::size_t per_cell = static_cast<std::size_t>(s) * s * s;
 
@@ -146,6 +180,7 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
         const std::size_t o = (*from)[n].old;
         est.cut[n] = previous->cut[o];
         est.disagree[n] = previous->disagree[o];
+        est.after_refine[n] = previous->after_refine[o];
         est.other[n] = previous->other[o];
         wrong[n] = previous->wrong[o];
         reused[n] = 1;
@@ -169,6 +204,7 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
         }
       }
       est.disagree[n] = total;
+      if (total) est.after_refine[n] = sampler.minority_per_child(truth);
       wrong[n] = tally;
     }
   }, 64);

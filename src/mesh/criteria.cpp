@@ -72,6 +72,64 @@ FlagResult adaptive_flags(const FlagInput& in, const AccuracyEstimate& acc, cons
   return r;
 }
 
+std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags, const AccuracyEstimate& acc,
+                           const CycleReport& report, const AccuracyTargets& targets,
+                           const std::vector<std::int32_t>& material) {
+  // Misassigned volume to remove per formation, in units of (finest lattice cell) / s^3, with a
+  // margin for the guess below. A formation out of its deviation tolerance keeps all its cells.
+  constexpr double kMargin = 1.1;
+  const Vec3 h = forest.lattice_spacing();
+  const double unit = h.x * h.y * h.z / std::pow(double(acc.samples_per_axis), 3);
+  std::map<int, double> need;
+  std::map<int, bool> all;
+  for (const auto& [m, fig] : report.materials) {
+    if (!has_target(fig) || within_targets(fig, targets)) continue;
+    if (fig.cells == 0 || std::abs(fig.deviation_percent) > targets.tolerance_percent) {
+      all[m] = true;
+      continue;
+    }
+    need[m] = kMargin * (fig.misassigned_percent - targets.misassigned_percent) / 100 * fig.exact_volume / unit;
+  }
+  std::vector<std::uint32_t> refine;
+  std::vector<double> gain(flags.size(), 0), wrong(flags.size(), 0);
+  for (std::size_t n = 0; n < flags.size(); ++n) {
+    if (flags[n] != kRefine) continue;
+    refine.push_back(static_cast<std::uint32_t>(n));
+    const double e = forest.edge(forest.level(n));
+    wrong[n] = acc.disagree[n] * e * e * e;  // exact: small integers times powers of 2
+    gain[n] = (acc.disagree[n] - acc.after_refine[n]) * e * e * e;
+  }
+  // Largest expected gain first (the samples' lookahead), then largest misassigned volume, until
+  // every such formation's excess is covered.
+  std::stable_sort(refine.begin(), refine.end(), [&](std::uint32_t a, std::uint32_t b) {
+    if (gain[a] != gain[b]) return gain[a] > gain[b];
+    return wrong[a] > wrong[b];
+  });
+  std::size_t dropped = 0;
+  for (std::uint32_t n : refine) {
+    const int m = material[n];
+    auto wanted = [&](int f) {
+      if (all.count(f)) return true;
+      auto it = need.find(f);
+      return it != need.end() && it->second > 0;
+    };
+    bool take = wanted(m);
+    for (const auto& [t, c] : acc.wrong[n]) take = take || wanted(t);
+    if (!take) {
+      flags[n] = kKeep;
+      ++dropped;
+      continue;
+    }
+    // A leaf whose lookahead promises nothing is still taken (it is next in line), counted as
+    // removing a quarter of its misassigned volume.
+    const double g = gain[n] > 0 ? gain[n] : 0.25 * wrong[n];
+    if (auto it = need.find(m); it != need.end()) it->second -= g;
+    for (const auto& [t, c] : acc.wrong[n])
+      if (auto it = need.find(t); it != need.end()) it->second -= g * c / acc.disagree[n];
+  }
+  return dropped;
+}
+
 std::size_t trim_to_budget(const Forest& forest, std::vector<std::int8_t>& flags, const AdaptOptions& aopt,
                            std::size_t max_cells, const AccuracyEstimate& acc, const CycleReport& report,
                            const std::vector<std::int32_t>& material, bool& fits) {

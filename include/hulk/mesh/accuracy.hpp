@@ -31,6 +31,9 @@ struct AccuracyEstimate {
   std::vector<std::uint8_t> cut;
   std::vector<std::uint16_t> disagree;
   std::vector<std::int32_t> other;
+  // Per leaf: the samples that would still disagree after one refinement if each child took the
+  // most frequent true material of the samples it holds (a lookahead for where refining pays).
+  std::vector<std::uint16_t> after_refine;
   // Per leaf: (true material, samples) for each material its samples found other than its own.
   std::vector<std::vector<std::pair<std::int32_t, std::uint16_t>>> wrong;
   std::size_t reused = 0;  // leaves whose samples were taken over from the previous cycle

@@ -44,6 +44,15 @@ bool within_targets(const MaterialFigures& f, const AccuracyTargets& t);
 FlagResult adaptive_flags(const FlagInput& in, const AccuracyEstimate& acc, const CycleReport& report,
                           const AccuracyTargets& targets);
 
+// Keeps, of the refine flags, only what the formations out of target need: leaves by their
+// estimated misassigned volume, largest first, each taken to remove half of it, until every such
+// formation's excess over its target (with a margin) is covered; every leaf of a formation out
+// of its deviation tolerance stays. Refining more would overshoot the targets by up to 4x the
+// cells a cycle. Returns the number of flags dropped.
+std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags, const AccuracyEstimate& acc,
+                           const CycleReport& report, const AccuracyTargets& targets,
+                           const std::vector<std::int32_t>& material);
+
 // Drops the lowest-priority refine flags (formations with the smallest misassigned share last,
 // then leaves with fewer disagreeing samples) until the adapted forest has at most `max_cells`
 // leaves. Returns the predicted leaf count; false in `fits` when not even one refinement fits.
