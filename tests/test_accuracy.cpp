@@ -227,16 +227,33 @@ TEST_CASE("refinement lookahead: samples left in each child's minority, against 
             ++per_child[(i >= h) + 2 * (j >= h) + 4 * (k >= h)][model.material_at(p)];
           }
       int minority = 0;
+      bool tie = false;
+      std::map<int, int> delta{{r.material[n], -s * s * s}};
       for (const auto& [c, counts] : per_child) {
-        int all = 0, best = 0;
+        int all = 0, best = 0, leader = 0, leaders = 0;
         for (const auto& [m, k] : counts) {
           all += k;
-          best = std::max(best, k);
+          if (k > best) best = k, leader = m, leaders = 1;
+          else if (k == best) ++leaders;
         }
         minority += all - best;
+        tie = tie || leaders > 1;
+        delta[leader] += all;
       }
       INFO("s = " << s << ", leaf " << n);
       CHECK(e.after_refine[n] == minority);
+      std::map<int, int> got;
+      int sum = 0;
+      for (const auto& [m, d] : e.refine_delta[n]) {
+        CHECK(d != 0);
+        got[m] = d;
+        sum += d;
+      }
+      CHECK(sum == 0);  // refinement moves volume between materials, never creates it
+      if (!tie) {  // a tied child may go either way
+        std::erase_if(delta, [](const auto& p) { return p.second == 0; });
+        CHECK(got == delta);
+      }
       CHECK(e.after_refine[n] <= e.disagree[n]);
       helps += e.after_refine[n] < e.disagree[n];
       ++checked;
@@ -271,8 +288,32 @@ TEST_CASE("select_by_need keeps only what formations out of target need") {
   CHECK(kept(loose, flags) == 0);
   AccuracyTargets none{100, 0};  // the whole misassigned volume (plus margin) exceeds any gain
   CHECK(kept(none, flags) == candidates);
-  AccuracyTargets exact{0, 100};  // every formation out of its deviation tolerance keeps all
-  CHECK(kept(exact, flags) == candidates);
+  // Tolerance 0: every formation is out of it; the kept leaves are expected to move each one's
+  // volume at least to its exact volume, or all its leaves are kept.
+  AccuracyTargets exact{0, 100};
+  const std::size_t kx = kept(exact, flags);
+  CHECK(kx > 0);
+  {
+    const Vec3 h = f.lattice_spacing();
+    for (const auto& [m, fig] : rep.materials) {
+      if (!has_target(fig) || fig.deviation_percent == 0) continue;
+      const double sign = fig.volume < fig.exact_volume ? 1 : -1;
+      double moved = 0;
+      bool every = true;
+      for (std::size_t n = 0; n < f.size(); ++n) {
+        bool involved = r.material[n] == m;
+        for (const auto& [t, c] : acc.wrong[n]) involved = involved || t == m;
+        if (all[n] != kRefine || !involved) continue;
+        every = every && flags[n] == kRefine;
+        if (flags[n] != kRefine) continue;
+        const double e = f.edge(f.level(n));
+        for (const auto& [t, d] : acc.refine_delta[n])
+          if (t == m) moved += sign * d * e * e * e * h.x * h.y * h.z / 64;
+      }
+      INFO("formation " << m << ": moved " << moved << " of " << std::abs(fig.volume - fig.exact_volume));
+      CHECK((every || moved >= std::abs(fig.volume - fig.exact_volume) * 0.999));
+    }
+  }
   // Half of each formation's share: a proper subset, whose expected gain covers every need.
   double worst = 0;
   for (const auto& [m, fig] : rep.materials)

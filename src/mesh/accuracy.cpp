@@ -67,11 +67,21 @@ class Sampler {
 
   std::size_t per_cell() const { return per_cell_; }
 
-  // Samples that differ from the most frequent material of their child's samples (children
-  // split each axis at s / 2; for odd s the middle layer goes to the lower child).
-  std::uint16_t minority_per_child(const std::vector<std::int32_t>& truth) const {
+  // One refinement predicted from the samples: each child takes the most frequent true material
+  // of the samples it holds (children split each axis at s / 2; for odd s the middle layer goes
+  // to the lower child). Returns the samples then still wrong; `delta` gets each material's
+  // volume change, in samples.
+  std::uint16_t lookahead(const std::vector<std::int32_t>& truth, std::int32_t own,
+                          std::vector<std::pair<std::int32_t, std::int32_t>>& delta) const {
     std::uint16_t minority = 0;
     const int half = (s_ + 1) / 2;
+    delta.clear();
+    auto add = [&](std::int32_t m, std::int32_t v) {
+      auto it = std::find_if(delta.begin(), delta.end(), [&](const auto& p) { return p.first == m; });
+      if (it == delta.end()) delta.emplace_back(m, v);
+      else it->second += v;
+    };
+    add(own, -static_cast<std::int32_t>(per_cell_));
     for (int oc = 0; oc < 8; ++oc) {
       std::array<int, 3> lo, hi;
       for (int d = 0; d < 3; ++d) {
@@ -80,8 +90,8 @@ class Sampler {
         hi[d] = upper ? s_ : half;
       }
       std::array<std::pair<std::int32_t, std::uint16_t>, 8> seen{};
-      int kinds = 0;
-      std::uint16_t count = 0, best = 0;
+      int kinds = 0, best = -1;
+      std::uint16_t count = 0;
       for (int c = lo[2]; c < hi[2]; ++c)
         for (int b = lo[1]; b < hi[1]; ++b)
           for (int a = lo[0]; a < hi[0]; ++a) {
@@ -93,10 +103,14 @@ class Sampler {
               if (kinds == 8) continue;  // more than 8 materials in one child: counted as minority
               seen[kinds++] = {t, 0};
             }
-            best = std::max(best, ++seen[k].second);
+            ++seen[k].second;
+            if (best < 0 || seen[k].second > seen[best].second) best = k;  // first to lead wins ties
           }
-      minority = static_cast<std::uint16_t>(minority + count - best);
+      if (best < 0) continue;  // an empty child (s = 1)
+      minority = static_cast<std::uint16_t>(minority + count - seen[best].second);
+      add(seen[best].first, count);
     }
+    delta.erase(std::remove_if(delta.begin(), delta.end(), [](const auto& p) { return p.second == 0; }), delta.end());
     return minority;
   }
 
@@ -163,6 +177,7 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
   est.cut.assign(n_leaves, 0);
   est.disagree.assign(n_leaves, 0);
   est.after_refine.assign(n_leaves, 0);
+  est.refine_delta.assign(n_leaves, {});
   est.other.assign(mat.begin(), mat.end());
   const std::size_t per_cell = static_cast<std::size_t>(s) * s * s;
 
@@ -181,6 +196,7 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
         est.cut[n] = previous->cut[o];
         est.disagree[n] = previous->disagree[o];
         est.after_refine[n] = previous->after_refine[o];
+        est.refine_delta[n] = previous->refine_delta[o];
         est.other[n] = previous->other[o];
         wrong[n] = previous->wrong[o];
         reused[n] = 1;
@@ -204,7 +220,7 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
         }
       }
       est.disagree[n] = total;
-      if (total) est.after_refine[n] = sampler.minority_per_child(truth);
+      if (total) est.after_refine[n] = sampler.lookahead(truth, mat[n], est.refine_delta[n]);
       wrong[n] = tally;
     }
   }, 64);

@@ -75,20 +75,27 @@ FlagResult adaptive_flags(const FlagInput& in, const AccuracyEstimate& acc, cons
 std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags, const AccuracyEstimate& acc,
                            const CycleReport& report, const AccuracyTargets& targets,
                            const std::vector<std::int32_t>& material) {
-  // Misassigned volume to remove per formation, in units of (finest lattice cell) / s^3, with a
-  // margin for the guess below. A formation out of its deviation tolerance keeps all its cells.
+  // Needs in units of (finest lattice cell) / s^3. Misassigned: the excess over the target, with
+  // a margin for the lookahead's guess. Deviation: down to half the tolerance, in the direction
+  // of the exact volume. A formation with no cells keeps every leaf that samples it.
   constexpr double kMargin = 1.1;
   const Vec3 h = forest.lattice_spacing();
   const double unit = h.x * h.y * h.z / std::pow(double(acc.samples_per_axis), 3);
-  std::map<int, double> need;
+  std::map<int, double> need, dev_need;
+  std::map<int, int> dev_sign;
   std::map<int, bool> all;
   for (const auto& [m, fig] : report.materials) {
     if (!has_target(fig) || within_targets(fig, targets)) continue;
-    if (fig.cells == 0 || std::abs(fig.deviation_percent) > targets.tolerance_percent) {
+    if (fig.cells == 0) {
       all[m] = true;
       continue;
     }
-    need[m] = kMargin * (fig.misassigned_percent - targets.misassigned_percent) / 100 * fig.exact_volume / unit;
+    if (fig.misassigned_percent > targets.misassigned_percent)
+      need[m] = kMargin * (fig.misassigned_percent - targets.misassigned_percent) / 100 * fig.exact_volume / unit;
+    if (std::abs(fig.deviation_percent) > targets.tolerance_percent) {
+      dev_need[m] = (std::abs(fig.volume - fig.exact_volume) - 0.5 * targets.tolerance_percent / 100 * fig.exact_volume) / unit;
+      dev_sign[m] = fig.volume < fig.exact_volume ? 1 : -1;
+    }
   }
   std::vector<std::uint32_t> refine;
   std::vector<double> gain(flags.size(), 0), wrong(flags.size(), 0);
@@ -99,13 +106,25 @@ std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags
     wrong[n] = acc.disagree[n] * e * e * e;  // exact: small integers times powers of 2
     gain[n] = (acc.disagree[n] - acc.after_refine[n]) * e * e * e;
   }
-  // Largest expected gain first (the samples' lookahead), then largest misassigned volume, until
-  // every such formation's excess is covered.
+  auto involves = [&](std::uint32_t n, int f) {
+    if (material[n] == f) return true;
+    for (const auto& [t, c] : acc.wrong[n])
+      if (t == f) return true;
+    return false;
+  };
+  auto delta = [&](std::uint32_t n, int f) {  // volume change of f if n is refined, lattice units
+    const double e = forest.edge(forest.level(n));
+    for (const auto& [t, d] : acc.refine_delta[n])
+      if (t == f) return d * e * e * e;
+    return 0.0;
+  };
+  // Misassigned: largest expected gain first (the samples' lookahead), then largest misassigned
+  // volume, until every such formation's excess is covered.
   std::stable_sort(refine.begin(), refine.end(), [&](std::uint32_t a, std::uint32_t b) {
     if (gain[a] != gain[b]) return gain[a] > gain[b];
     return wrong[a] > wrong[b];
   });
-  std::size_t dropped = 0;
+  std::vector<std::uint8_t> take(flags.size(), 0);
   for (std::uint32_t n : refine) {
     const int m = material[n];
     auto wanted = [&](int f) {
@@ -113,13 +132,10 @@ std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags
       auto it = need.find(f);
       return it != need.end() && it->second > 0;
     };
-    bool take = wanted(m);
-    for (const auto& [t, c] : acc.wrong[n]) take = take || wanted(t);
-    if (!take) {
-      flags[n] = kKeep;
-      ++dropped;
-      continue;
-    }
+    bool want = wanted(m);
+    for (const auto& [t, c] : acc.wrong[n]) want = want || wanted(t);
+    if (!want) continue;
+    take[n] = 1;
     // A leaf whose lookahead promises nothing is still taken (it is next in line), counted as
     // removing a quarter of its misassigned volume.
     const double g = gain[n] > 0 ? gain[n] : 0.25 * wrong[n];
@@ -127,6 +143,45 @@ std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags
     for (const auto& [t, c] : acc.wrong[n])
       if (auto it = need.find(t); it != need.end()) it->second -= g * c / acc.disagree[n];
   }
+  // Deviation: what the leaves taken so far are expected to move, then the leaves that move the
+  // formation's volume most towards its exact volume, until half the tolerance is reached. Leaves
+  // taken for one formation move others too, so the pass repeats until no formation needs more
+  // (a few rounds); a formation the lookahead cannot cover takes every leaf that samples it.
+  for (int round = 0; round < 4; ++round) {
+    bool changed = false;
+    for (const auto& [m, need_m] : dev_need) {
+      const int sign = dev_sign[m];
+      double left = need_m;
+      std::vector<std::pair<double, std::uint32_t>> towards;
+      for (std::uint32_t n : refine) {
+        if (!involves(n, m)) continue;
+        const double d = sign * delta(n, m);
+        if (take[n]) left -= d;
+        else if (d > 0) towards.emplace_back(d, n);
+      }
+      if (left <= 0) continue;
+      changed = true;
+      double available = 0;
+      for (const auto& [d, n] : towards) available += d;
+      if (available < left || round == 3) {
+        for (std::uint32_t n : refine) take[n] = take[n] || involves(n, m);
+        continue;
+      }
+      std::stable_sort(towards.begin(), towards.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+      for (const auto& [d, n] : towards) {
+        if (left <= 0) break;
+        take[n] = 1;
+        left -= d;
+      }
+    }
+    if (!changed) break;
+  }
+  std::size_t dropped = 0;
+  for (std::uint32_t n : refine)
+    if (!take[n]) {
+      flags[n] = kKeep;
+      ++dropped;
+    }
   return dropped;
 }
 

@@ -34,6 +34,8 @@ struct AccuracyEstimate {
   // Per leaf: the samples that would still disagree after one refinement if each child took the
   // most frequent true material of the samples it holds (a lookahead for where refining pays).
   std::vector<std::uint16_t> after_refine;
+  // ...and each material's volume change then, in samples of the leaf (leaves that disagree).
+  std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> refine_delta;
   // Per leaf: (true material, samples) for each material its samples found other than its own.
   std::vector<std::vector<std::pair<std::int32_t, std::uint16_t>>> wrong;
   std::size_t reused = 0;  // leaves whose samples were taken over from the previous cycle

@@ -44,11 +44,13 @@ bool within_targets(const MaterialFigures& f, const AccuracyTargets& t);
 FlagResult adaptive_flags(const FlagInput& in, const AccuracyEstimate& acc, const CycleReport& report,
                           const AccuracyTargets& targets);
 
-// Keeps, of the refine flags, only what the formations out of target need: leaves by their
-// estimated misassigned volume, largest first, each taken to remove half of it, until every such
-// formation's excess over its target (with a margin) is covered; every leaf of a formation out
-// of its deviation tolerance stays. Refining more would overshoot the targets by up to 4x the
-// cells a cycle. Returns the number of flags dropped.
+// Keeps, of the refine flags, only what the formations out of target need. Misassigned: leaves
+// by the samples' lookahead (samples no longer wrong after one refinement), then by misassigned
+// volume, until each such formation's excess over its target (with a margin) is covered.
+// Deviation: the leaves whose lookahead moves the formation's volume most towards its exact
+// volume, until half the tolerance is reached (all leaves sampling it when that cannot). A
+// formation with no cells keeps every leaf that samples it. Refining everything would overshoot a
+// target by up to a cycle's 4x cells. Returns the number of flags dropped.
 std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags, const AccuracyEstimate& acc,
                            const CycleReport& report, const AccuracyTargets& targets,
                            const std::vector<std::int32_t>& material);
