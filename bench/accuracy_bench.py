@@ -10,7 +10,8 @@ and 2x the time). One run per configuration (the figures other than seconds are 
   bench/accuracy_bench.py --build build [--models faulted,ring_A1,...] [--threads 2] [--json out.json]
 
 Models: the bundled faulted basin, ../shared/realdata ring_A1/A2/A4 (skipped when absent), and
-the generator's models named with --gen KIND (run through hulk-gen into a temporary directory).
+any other name as a hulk-gen model kind (thin, pinchout, wedge; generated into a temporary
+directory). The load average is printed before and after (the machine is shared).
 """
 import argparse
 import glob
@@ -71,13 +72,14 @@ def run(cli, margs, extra, work, threads):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--build", default="build")
-    ap.add_argument("--models", default="faulted,ring_A1,ring_A2,ring_A4")
+    ap.add_argument("--models", default="thin,pinchout,wedge,faulted,ring_A1,ring_A2,ring_A4")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--json")
     a = ap.parse_args()
     cli = os.path.join(a.build, "hulk-robust")
     gen = os.path.join(a.build, "hulk-gen")
     results = {}
+    print(f"load average before: {os.getloadavg()}", file=sys.stderr, flush=True)
     with tempfile.TemporaryDirectory() as work:
         for name in a.models.split(","):
             margs = model_args(name, gen, work)
@@ -95,6 +97,7 @@ def main():
             half = 0.5 * rows["paper 4"]["mean_mis"]
             rows[f"adaptive --misassigned {half:.2f}"] = run(cli, margs, ["--misassigned", f"{half:.4f}"], work, a.threads)
             print(name, list(rows)[-1], rows[list(rows)[-1]], file=sys.stderr, flush=True)
+    print(f"load average after: {os.getloadavg()}", file=sys.stderr, flush=True)
     print("| model | run | cycles | cells | wall s | CPU s | worst dev % | mean dev % | worst mis % | mean mis % | box mis % | stop |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name, rows in results.items():

@@ -341,3 +341,37 @@ TEST_CASE("select_by_need keeps only what formations out of target need") {
     CHECK(gain * unit >= 1.1 * (fig.misassigned_percent - half.misassigned_percent) / 100 * fig.exact_volume * 0.999);
   }
 }
+
+TEST_CASE("the mean misassigned target: met when the run stops on it, named when the budget stops it") {
+  Model model = model_of(make_faulted(3, 12));
+  MeshOptions opt;
+  opt.strategy = Strategy::Adaptive;
+  opt.cells = 4096;
+  opt.threads = 2;
+  opt.targets.misassigned_percent = 100;  // only the mean binds
+  opt.targets.tolerance_percent = 100;
+  MeshResult first = run_mesher(model, opt);
+  REQUIRE(first.stop_reason == "targets met");
+  const double start = mean_misassigned(first.cycles.front());
+  opt.targets.mean_misassigned_percent = start / 3;
+  MeshResult r = run_mesher(model, opt);
+  CHECK(r.stop_reason == "targets met");
+  CHECK(r.cycles.size() > 1);
+  // Stopped at the first cycle within it (an independent mean of the report's figures).
+  for (std::size_t c = 0; c < r.cycles.size(); ++c) {
+    double sum = 0;
+    int n = 0;
+    for (const auto& [m, f] : r.cycles[c].materials)
+      if (std::isfinite(f.exact_volume) && f.exact_volume > 0) sum += f.misassigned_percent, ++n;
+    INFO("cycle " << c << ": mean " << sum / n);
+    CHECK((sum / n <= start / 3) == (c + 1 == r.cycles.size()));
+  }
+  CHECK(r.warnings.empty());
+  // A budget that cannot reach it: one warning line names the mean, its target and the limit.
+  opt.max_cells = r.cycles.front().cells;
+  MeshResult capped = run_mesher(model, opt);
+  CHECK(capped.stop_reason == "max-cells");
+  REQUIRE(capped.warnings.size() == 1);
+  CHECK(capped.warnings[0].find("mean misassigned") != std::string::npos);
+  CHECK(capped.warnings[0].find("limited by the cell budget") != std::string::npos);
+}

@@ -14,7 +14,8 @@ TEST_CASE("mesh options: every manifest key sets its field") {
   const json o = {{"cycles", 7},          {"cells", 999},          {"grid", "4x6x8"},
                   {"initial_refinement", 1}, {"max_cells", 123456}, {"eps_factor", 0.25},
                   {"max_level", 9},        {"balance", "face"},     {"strategy", "uniform"},
-                  {"drop_background", true}};
+                  {"drop_background", true}, {"tolerance", 0.5},   {"misassigned", 7.5},
+                  {"misassigned_mean", 2.25}};
   const MeshOptions m = mesh_options_from_json(o);
   CHECK(m.cycles == 7);
   CHECK(m.cells == 999);
@@ -27,6 +28,9 @@ TEST_CASE("mesh options: every manifest key sets its field") {
   CHECK(m.balance == Balance::Face);
   CHECK(m.strategy == Strategy::Uniform);
   CHECK(m.drop_background);
+  CHECK(m.targets.tolerance_percent == 0.5);
+  CHECK(m.targets.misassigned_percent == 7.5);
+  CHECK(m.targets.mean_misassigned_percent == 2.25);
 }
 
 TEST_CASE("mesh options: an empty object keeps the defaults; unknown keys are ignored") {

@@ -354,6 +354,8 @@ hulk::cli::Registrar reg("mesh", 10, [](CLI::App& app) {
                  "adaptive target: every formation's |volume deviation| in % (default 1)");
   app.add_option("--misassigned", a->mesh.targets.misassigned_percent,
                  "adaptive target: every formation's estimated misassigned volume in % of it (default 10)");
+  app.add_option("--misassigned-mean", a->mesh.targets.mean_misassigned_percent,
+                 "adaptive target: also the mean of that figure over the formations (default none)");
   app.add_option("--samples", a->mesh.samples_per_axis,
                  "misassigned-volume estimate: N^3 exact samples per cell a surface meets (default 4)")
       ->check(CLI::Range(1, 16));

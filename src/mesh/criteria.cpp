@@ -38,12 +38,28 @@ bool within_targets(const MaterialFigures& f, const AccuracyTargets& t) {
   return std::abs(f.deviation_percent) <= t.tolerance_percent && f.misassigned_percent <= t.misassigned_percent;
 }
 
+double mean_misassigned(const CycleReport& report) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& [m, f] : report.materials)
+    if (has_target(f)) {
+      sum += f.cells ? f.misassigned_percent : 100;  // no cells: all of it is elsewhere
+      ++n;
+    }
+  return n ? sum / n : 0;
+}
+
+bool mean_within(const CycleReport& report, const AccuracyTargets& t) {
+  return !(t.mean_misassigned_percent > 0) || mean_misassigned(report) <= t.mean_misassigned_percent;
+}
+
 FlagResult adaptive_flags(const FlagInput& in, const AccuracyEstimate& acc, const CycleReport& report,
                           const AccuracyTargets& targets) {
   const Forest& f = in.forest;
+  const bool mean_ok = mean_within(report, targets);
   auto ok = [&](int m) {
     auto it = report.materials.find(m);
-    return it == report.materials.end() || within_targets(it->second, targets);
+    return it == report.materials.end() || (within_targets(it->second, targets) && (mean_ok || !has_target(it->second)));
   };
   FlagResult r;
   r.flags.assign(f.size(), kKeep);
@@ -84,6 +100,18 @@ std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags
   std::map<int, double> need, dev_need;
   std::map<int, int> dev_sign;
   std::map<int, bool> all;
+  // Mean target: the excess of the mean, as a sum of shares (% of each formation's volume).
+  double mean_need = 0;
+  std::map<int, double> share_per_unit;  // % of the formation per unit of volume
+  if (!mean_within(report, targets)) {
+    int count = 0;
+    for (const auto& [m, fig] : report.materials)
+      if (has_target(fig)) {
+        share_per_unit[m] = 100 * unit / fig.exact_volume;
+        ++count;
+      }
+    mean_need = kMargin * (mean_misassigned(report) - targets.mean_misassigned_percent) * count;
+  }
   for (const auto& [m, fig] : report.materials) {
     if (!has_target(fig) || within_targets(fig, targets)) continue;
     if (fig.cells == 0) {
@@ -142,6 +170,31 @@ std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags
     if (auto it = need.find(m); it != need.end()) it->second -= g;
     for (const auto& [t, c] : acc.wrong[n])
       if (auto it = need.find(t); it != need.end()) it->second -= g * c / acc.disagree[n];
+  }
+  // Mean: what the leaves taken so far remove from the sum of shares, then the leaves that remove
+  // the most of it (a leaf of a small formation counts more), until the mean's excess is covered.
+  if (mean_need > 0) {
+    auto share = [&](std::uint32_t n) {  // expected drop of the sum of shares if n is refined
+      const double g = gain[n] > 0 ? gain[n] : 0.25 * wrong[n];
+      auto per = [&](int f) {
+        auto it = share_per_unit.find(f);
+        return it == share_per_unit.end() ? 0.0 : it->second;
+      };
+      double s = g * per(material[n]);
+      for (const auto& [t, c] : acc.wrong[n]) s += g * c / acc.disagree[n] * per(t);
+      return s;
+    };
+    std::vector<std::pair<double, std::uint32_t>> rest;
+    for (std::uint32_t n : refine) {
+      if (take[n]) mean_need -= share(n);
+      else rest.emplace_back(share(n), n);
+    }
+    std::stable_sort(rest.begin(), rest.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+    for (const auto& [s, n] : rest) {
+      if (mean_need <= 0) break;
+      take[n] = 1;
+      mean_need -= s;
+    }
   }
   // Deviation: what the leaves taken so far are expected to move, then the leaves that move the
   // formation's volume most towards its exact volume, until half the tolerance is reached. Leaves

@@ -52,7 +52,7 @@ void apply_mesh_options(const nlohmann::json& o, MeshOptions& opt, const std::st
   // Unknown keys are refused: a typo would otherwise silently mesh with the default.
   static const char* const known[] = {"cycles",    "cells",     "grid",    "initial_refinement", "max_cells",
                                       "eps_factor", "max_level", "balance", "strategy",           "drop_background",
-                                      "tolerance", "misassigned", "conforming"};
+                                      "tolerance", "misassigned", "misassigned_mean", "conforming"};
   for (const auto& [key, value] : o.items())
     if (std::find(std::begin(known), std::end(known), key) == std::end(known)) {
       std::string list;
@@ -77,6 +77,8 @@ void apply_mesh_options(const nlohmann::json& o, MeshOptions& opt, const std::st
     if (given("tolerance")) opt.targets.tolerance_percent = json_real(o["tolerance"], 0, 1e6, where + " \"tolerance\"");
     if (given("misassigned"))
       opt.targets.misassigned_percent = json_real(o["misassigned"], 0, 1e6, where + " \"misassigned\"");
+    if (given("misassigned_mean"))
+      opt.targets.mean_misassigned_percent = json_real(o["misassigned_mean"], 0, 1e6, where + " \"misassigned_mean\"");
     if (given("conforming")) {
       if (!o["conforming"].is_boolean()) throw InputError(where + " \"conforming\" must be true or false");
       opt.conforming = o["conforming"].get<bool>();

@@ -142,6 +142,7 @@ void add_accuracy(CycleReport& r, const AccuracyEstimate& acc, double box_volume
 }
 
 bool all_within(const CycleReport& r, const AccuracyTargets& t) {
+  if (!mean_within(r, t)) return false;
   for (const auto& [m, fig] : r.materials)
     if (!within_targets(fig, t)) return false;
   return true;
@@ -241,8 +242,9 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
   if (box.empty() || !(box.volume() > 0)) throw ModelError("the domain box is empty or flat");
   if (!std::isfinite(box.volume()) || !std::isfinite(box.max_extent()))
     throw InputError("the domain box is too large for double arithmetic (its volume overflows)");
-  if (!(opt.targets.tolerance_percent >= 0) || !(opt.targets.misassigned_percent >= 0))
-    throw InputError("--tolerance and --misassigned must be >= 0");
+  if (!(opt.targets.tolerance_percent >= 0) || !(opt.targets.misassigned_percent >= 0) ||
+      !(opt.targets.mean_misassigned_percent >= 0))
+    throw InputError("--tolerance, --misassigned and --misassigned-mean must be >= 0");
   const int cycles = opt.cycles >= 0 ? opt.cycles : adaptive ? 8 : 4;
   const std::size_t max_cells = opt.max_cells ? opt.max_cells : adaptive ? kAdaptiveDefaultMaxCells : 0;
 

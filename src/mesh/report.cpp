@@ -90,7 +90,8 @@ nlohmann::json report_json(const MeshResult& res) {
   j["strategy"] = strategy_name(res.strategy);
   j["grid_choice"] = res.grid_choice;
   j["targets"] = {{"tolerance_percent", res.targets.tolerance_percent},
-                  {"misassigned_percent", res.targets.misassigned_percent}};
+                  {"misassigned_percent", res.targets.misassigned_percent},
+                  {"mean_misassigned_percent", res.targets.mean_misassigned_percent}};
   j["max_level"] = res.max_level;
   j["max_cells"] = res.max_cells;
   j["misassigned_samples_per_axis"] = res.samples_per_axis;

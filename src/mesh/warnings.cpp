@@ -55,6 +55,12 @@ std::vector<std::string> accuracy_warnings(const MeshResult& r) {
     out.push_back("formation '" + f.name + "' (material " + std::to_string(m) + ") " +
                   (empty ? "is missing from the mesh: " : "out of target: ") + size + "; " + what_limited(r));
   }
+  if (!mean_within(last, r.targets)) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "mean misassigned volume over the formations %.3g%% (target %g%%, --misassigned-mean); ",
+                  mean_misassigned(last), r.targets.mean_misassigned_percent);
+    out.push_back(buf + what_limited(r));
+  }
   return out;
 }
 

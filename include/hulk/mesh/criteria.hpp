@@ -36,6 +36,10 @@ FlagResult paper_flags(const FlagInput& in, bool uniform);
 // A material counts against the targets when its exact volume is known and positive.
 bool has_target(const MaterialFigures& f);
 bool within_targets(const MaterialFigures& f, const AccuracyTargets& t);
+// Mean misassigned share over the materials with a target (0 when none), and whether it is within
+// the mean target (always, when that is not set).
+double mean_misassigned(const CycleReport& report);
+bool mean_within(const CycleReport& report, const AccuracyTargets& t);
 
 // Adaptive: refine leaves whose box meets a surface and whose sub-samples disagree with their
 // material (thin-feature lookahead); the eps rule only stops leaves whose material and sampled

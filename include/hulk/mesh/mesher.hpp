@@ -23,6 +23,7 @@ enum class Strategy { Paper, Uniform, Adaptive };
 struct AccuracyTargets {
   double tolerance_percent = 1;     // |volume deviation|
   double misassigned_percent = 10;  // wrongly in + wrongly out, as % of the exact volume
+  double mean_misassigned_percent = 0;  // also on the mean over formations when > 0
 };
 
 constexpr std::size_t kAdaptiveDefaultMaxCells = 2'000'000;
