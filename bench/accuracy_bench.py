@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Accuracy against cells: `paper` at 2-5 cycles against `adaptive` at its defaults.
+"""Accuracy against cells: `paper` at 2-5 cycles against `adaptive` at its defaults and aimed at
+half paper-4's mean misassigned share (per formation, --misassigned; and the mean, --misassigned-mean).
 
 For each model: cells, seconds (meshing cycles from --report, wall; and CPU seconds of the whole run), worst and mean |volume
 deviation| per formation, worst and mean misassigned volume per formation (the 4^3 estimate),
@@ -93,10 +94,12 @@ def main():
                 print(name, f"paper {c}", rows[f"paper {c}"], file=sys.stderr, flush=True)
             rows["adaptive"] = run(cli, margs, [], work, a.threads)
             print(name, "adaptive", rows["adaptive"], file=sys.stderr, flush=True)
-            # The issue's comparison: every formation at most half paper-4's mean misassigned share.
+            # The issue's comparison (mean misassigned at most half paper-4's), reached two ways:
+            # every formation within it (stronger than needed), and the mean target itself.
             half = 0.5 * rows["paper 4"]["mean_mis"]
-            rows[f"adaptive --misassigned {half:.2f}"] = run(cli, margs, ["--misassigned", f"{half:.4f}"], work, a.threads)
-            print(name, list(rows)[-1], rows[list(rows)[-1]], file=sys.stderr, flush=True)
+            for opt in ("--misassigned", "--misassigned-mean"):
+                rows[f"adaptive {opt} {half:.2f}"] = run(cli, margs, [opt, f"{half:.4f}"], work, a.threads)
+                print(name, list(rows)[-1], rows[list(rows)[-1]], file=sys.stderr, flush=True)
     print(f"load average after: {os.getloadavg()}", file=sys.stderr, flush=True)
     print("| model | run | cycles | cells | wall s | CPU s | worst dev % | mean dev % | worst mis % | mean mis % | box mis % | stop |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
@@ -105,15 +108,20 @@ def main():
             print(f"| {name} | {run_name} | {r['cycles']} | {r['cells']:,} | {r['seconds']:.1f} | {r['cpu']:.1f} | {r['worst_dev']:.3f} | "
                   f"{r['mean_dev']:.3f} | {r['worst_mis']:.2f} | {r['mean_mis']:.2f} | {r['box_mis']:.3f} | {r['stop']} |")
     print()
-    print("Last adaptive run (--misassigned = half paper-4's mean) against paper at 4 cycles:")
+    print("Adaptive runs aimed at half paper-4's mean misassigned share, against paper at 4 cycles:")
     print()
-    print("| model | every formation within 1% | mean mis <= half paper-4 | cells / paper-4 | CPU time / paper-4 |")
-    print("|---|---|---|---|---|")
+    print("| model | run | every formation within 1% | mean mis <= half paper-4 | cells / paper-4 | CPU time / paper-4 | all four |")
+    print("|---|---|---|---|---|---|---|")
     for name, rows in results.items():
-        ad, p4 = list(rows.values())[-1], rows["paper 4"]
-        print(f"| {name} | {'yes' if ad['worst_dev'] <= 1 else 'NO'} ({ad['worst_dev']:.3f}%) | "
-              f"{'yes' if ad['mean_mis'] <= 0.5 * p4['mean_mis'] else 'NO'} ({ad['mean_mis']:.2f} vs {p4['mean_mis']:.2f}) | "
-              f"{ad['cells'] / p4['cells']:.2f} | {ad['cpu'] / p4['cpu']:.2f} |")
+        p4 = rows["paper 4"]
+        for run_name, ad in rows.items():
+            if "--misassigned" not in run_name:
+                continue
+            ok = [ad["worst_dev"] <= 1, ad["mean_mis"] <= 0.5 * p4["mean_mis"], ad["cells"] <= 2 * p4["cells"],
+                  ad["cpu"] <= 2 * p4["cpu"]]
+            print(f"| {name} | {run_name} | {'yes' if ok[0] else 'NO'} ({ad['worst_dev']:.3f}%) | "
+                  f"{'yes' if ok[1] else 'NO'} ({ad['mean_mis']:.2f} vs {p4['mean_mis']:.2f}) | "
+                  f"{ad['cells'] / p4['cells']:.2f} | {ad['cpu'] / p4['cpu']:.2f} | {'**met**' if all(ok) else 'missed'} |")
     if a.json:
         with open(a.json, "w") as f:
             json.dump(results, f, indent=2)
