@@ -94,11 +94,14 @@ def main():
                 print(name, f"paper {c}", rows[f"paper {c}"], file=sys.stderr, flush=True)
             rows["adaptive"] = run(cli, margs, [], work, a.threads)
             print(name, "adaptive", rows["adaptive"], file=sys.stderr, flush=True)
-            # The issue's comparison (mean misassigned at most half paper-4's), reached two ways:
-            # every formation within it (stronger than needed), and the mean target itself.
+            # The issue's comparison (mean misassigned at most half paper-4's), aimed at two ways:
             half = 0.5 * rows["paper 4"]["mean_mis"]
-            for opt in ("--misassigned", "--misassigned-mean"):
-                rows[f"adaptive {opt} {half:.2f}"] = run(cli, margs, [opt, f"{half:.4f}"], work, a.threads)
+            # every formation within it (stronger than needed), and the mean target alone (the
+            # per-formation target relaxed to 100%).
+            for label, extra in ((f"--misassigned {half:.2f}", ["--misassigned", f"{half:.4f}"]),
+                                 (f"--misassigned-mean {half:.2f} --misassigned 100",
+                                  ["--misassigned-mean", f"{half:.4f}", "--misassigned", "100"])):
+                rows["adaptive " + label] = run(cli, margs, extra, work, a.threads)
                 print(name, list(rows)[-1], rows[list(rows)[-1]], file=sys.stderr, flush=True)
     print(f"load average after: {os.getloadavg()}", file=sys.stderr, flush=True)
     print("| model | run | cycles | cells | wall s | CPU s | worst dev % | mean dev % | worst mis % | mean mis % | box mis % | stop |")
