@@ -95,9 +95,9 @@ def main():
             rows["adaptive"] = run(cli, margs, [], work, a.threads)
             print(name, "adaptive", rows["adaptive"], file=sys.stderr, flush=True)
             # The issue's comparison (mean misassigned at most half paper-4's), aimed at two ways:
-            half = 0.5 * rows["paper 4"]["mean_mis"]
             # every formation within it (stronger than needed), and the mean target alone (the
             # per-formation target relaxed to 100%).
+            half = 0.5 * rows["paper 4"]["mean_mis"]
             for label, extra in ((f"--misassigned {half:.2f}", ["--misassigned", f"{half:.4f}"]),
                                  (f"--misassigned-mean {half:.2f} --misassigned 100",
                                   ["--misassigned-mean", f"{half:.4f}", "--misassigned", "100"])):
