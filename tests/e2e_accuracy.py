@@ -143,6 +143,23 @@ if os.path.isdir(ring):
         check(abs(dev - m["deviation_percent"]) < 1e-3, f"ring_A2 {f[:-4]}: meshio deviation {dev:+.3f}% = report")
     warned = {w.split("'")[1] for w in r["warnings"]}
     check(warned == out_of_target(r["cycles"][-1]["materials"]), f"ring_A2: warnings name exactly the formations out of target ({sorted(warned)})")
+    # At the defaults, each real model reaches both default targets within the default budget:
+    # its regions tile the box, so the float32 gaps they leave are no background formation.
+    for model in ("ring_A1", "ring_A2", "ring_A4"):
+        d = os.path.join(os.path.dirname(ring), model)
+        model_args = []
+        for f in sorted(f for f in os.listdir(d) if f.startswith("region_") and f.endswith(".stl")):
+            model_args += ["--solid", f[:-4] + "=" + os.path.join(d, f)]
+        p = run([CLI, "mesh", *model_args, "-o", os.path.join(args.work, model + ".vtu"), "--report", rep,
+                 "--threads", "2", "--strict", "-q"])
+        with open(rep) as f:
+            r = json.load(f)
+        mats = r["cycles"][-1]["materials"]
+        check(r["stop_reason"] == "targets met" and r["warnings"] == [] and p.returncode == 0,
+              f"{model}: default targets met, no warning, --strict exit 0 ({r['stop_reason']}, "
+              f"{r['cycles'][-1]['cells']} cells)")
+        check(all(m["material"] != 0 or not m["exact_volume"] for m in mats),
+              f"{model}: no background formation with a target (the regions tile the box)")
 else:
     print("skip ring_A2: ../shared/realdata absent")
 
