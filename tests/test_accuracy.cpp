@@ -338,7 +338,7 @@ TEST_CASE("select_by_need keeps only what formations out of target need") {
         if (t == m) gain += g * c / acc.disagree[n];
     }
     INFO("formation " << m);
-    CHECK(gain * unit >= (fig.misassigned_percent - 0.9 * half.misassigned_percent) / 100 * fig.exact_volume * 0.999);
+    CHECK(gain * unit >= 1.1 * (fig.misassigned_percent - half.misassigned_percent) / 100 * fig.exact_volume * 0.999);
   }
 }
 

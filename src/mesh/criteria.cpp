@@ -91,11 +91,10 @@ FlagResult adaptive_flags(const FlagInput& in, const AccuracyEstimate& acc, cons
 std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags, const AccuracyEstimate& acc,
                            const CycleReport& report, const AccuracyTargets& targets,
                            const std::vector<std::int32_t>& material) {
-  // Needs in units of (finest lattice cell) / s^3. Misassigned: down to 90% of the target, a
-  // margin for the lookahead's guess that also keeps a formation just above its target from
-  // taking cycle after cycle of a few leaves. Deviation: down to half the tolerance, in the
-  // direction of the exact volume. A formation with no cells keeps every leaf that samples it.
-  constexpr double kAim = 0.9;
+  // Needs in units of (finest lattice cell) / s^3. Misassigned: the excess over the target, with
+  // a margin for the lookahead's guess. Deviation: down to half the tolerance, in the direction
+  // of the exact volume. A formation with no cells keeps every leaf that samples it.
+  constexpr double kMargin = 1.1;
   const Vec3 h = forest.lattice_spacing();
   const double unit = h.x * h.y * h.z / std::pow(double(acc.samples_per_axis), 3);
   std::map<int, double> need, dev_need;
@@ -111,7 +110,7 @@ std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags
         share_per_unit[m] = 100 * unit / fig.exact_volume;
         ++count;
       }
-    mean_need = (mean_misassigned(report) - kAim * targets.mean_misassigned_percent) * count;
+    mean_need = kMargin * (mean_misassigned(report) - targets.mean_misassigned_percent) * count;
   }
   for (const auto& [m, fig] : report.materials) {
     if (!has_target(fig) || within_targets(fig, targets)) continue;
@@ -120,7 +119,7 @@ std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags
       continue;
     }
     if (fig.misassigned_percent > targets.misassigned_percent)
-      need[m] = (fig.misassigned_percent - kAim * targets.misassigned_percent) / 100 * fig.exact_volume / unit;
+      need[m] = kMargin * (fig.misassigned_percent - targets.misassigned_percent) / 100 * fig.exact_volume / unit;
     if (std::abs(fig.deviation_percent) > targets.tolerance_percent) {
       dev_need[m] = (std::abs(fig.volume - fig.exact_volume) - 0.5 * targets.tolerance_percent / 100 * fig.exact_volume) / unit;
       dev_sign[m] = fig.volume < fig.exact_volume ? 1 : -1;

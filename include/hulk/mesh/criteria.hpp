@@ -50,7 +50,7 @@ FlagResult adaptive_flags(const FlagInput& in, const AccuracyEstimate& acc, cons
 
 // Keeps, of the refine flags, only what the formations out of target need. Misassigned: leaves
 // by the samples' lookahead (samples no longer wrong after one refinement), then by misassigned
-// volume, until each such formation is expected at 90% of its target (a margin for the guess).
+// volume, until each such formation's excess over its target (with a margin) is covered.
 // Deviation: the leaves whose lookahead moves the formation's volume most towards its exact
 // volume, until half the tolerance is reached (all leaves sampling it when that cannot). A
 // formation with no cells keeps every leaf that samples it. Refining everything would overshoot a
