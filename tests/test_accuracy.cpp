@@ -105,6 +105,30 @@ TEST_CASE("misassigned estimate equals brute-force sampling on the same points, 
   CHECK(r.cycles.back().misassigned_box_percent == 100.0 * e4.misassigned / f.box().volume());
 }
 
+TEST_CASE("misassigned estimate equals one query per sample for odd and even lattices on a refined forest") {
+  // The sampler answers surface-free sub-lattices with one query; per sample and leaf it must
+  // give what classifying every sample alone gives, whatever the lattice's split (odd s too).
+  Model model = model_of(make_faulted(3, 12));
+  MeshOptions opt;
+  opt.strategy = Strategy::Paper;
+  opt.cells = 1000;
+  opt.cycles = 2;
+  MeshResult r = run_mesher(model, opt);
+  for (int s : {1, 2, 3, 4, 5}) {
+    INFO("s = " << s);
+    AccuracyEstimate e = estimate_misassigned(r.forest, r.material, model, s, 2);
+    Sums b = brute_force(r.forest, r.material, model, s);
+    // s = 1 samples the centres, which gave the leaves their materials: nothing is wrong.
+    if (s == 1) CHECK(b.total == 0);
+    else REQUIRE(e.misassigned > 0);
+    CHECK(e.misassigned == Approx(b.total).epsilon(1e-12));
+    for (const auto& [m, v] : e.per_material) {
+      CHECK(v.wrongly_in == Approx(b.in[m]).epsilon(1e-12).margin(1e-9));
+      CHECK(v.wrongly_out == Approx(b.out[m]).epsilon(1e-12).margin(1e-9));
+    }
+  }
+}
+
 TEST_CASE("misassigned estimate is exactly 0 when every interface lies on cell faces") {
   // 8^3 roots over [0,8]^3: cuts at z = 2 and 5 are faces of level-0 cells.
   Model model = test::slabs(Box3{{0, 0, 0}, {8, 8, 8}}, {2, 5});
@@ -151,4 +175,203 @@ TEST_CASE("adaptive coarsening never changes a formation's exact lattice volume"
     }
   }
   CHECK(merged > 0);  // the property was exercised
+}
+
+TEST_CASE("solids tiling the box up to their vertices' rounding leave no background formation") {
+  // Two slabs over a 10 x 10 x 1 km box at UTM-size coordinates; the top face of the upper one
+  // is `gap` below the box's top, and the box is set to the full extent.
+  auto run = [](double gap) {
+    const Box3 box{{5e5, 5e6, -1000}, {5.1e5, 5.01e6, 0}};
+    std::vector<SolidInput> solids;
+    solids.push_back({"lower", 1, {test::box_soup({box.lo, {box.hi.x, box.hi.y, -500}}, "lower")}});
+    solids.push_back({"upper", 2, {test::box_soup({{box.lo.x, box.lo.y, -500}, {box.hi.x, box.hi.y, -gap}}, "upper")}});
+    Model model = Model::from_solids(std::move(solids), {}, 0);
+    model.set_box(box);
+    MeshOptions opt;
+    opt.strategy = Strategy::Paper;
+    opt.cells = 512;
+    opt.cycles = 0;
+    return run_mesher(model, opt);
+  };
+  // float32 spacing at 5e6 is 0.5: a 1 mm gap is below what rounding makes, 8 m is not.
+  MeshResult sliver = run(1e-3);
+  CHECK(sliver.cycles.back().materials.count(0) == 0);
+  CHECK(sliver.warnings.empty());
+  MeshResult gap = run(8);
+  REQUIRE(gap.cycles.back().materials.count(0) == 1);
+  CHECK(gap.cycles.back().materials.at(0).exact_volume == Approx(1e4 * 1e4 * 8));
+  CHECK_FALSE(gap.warnings.empty());  // 8 m under 30 m cells: no background cell at all
+}
+
+TEST_CASE("refinement lookahead: samples left in each child's minority, against one query per sample") {
+  Model model = model_of(make_faulted(3, 12));
+  MeshOptions opt;
+  opt.strategy = Strategy::Paper;
+  opt.cells = 512;
+  opt.cycles = 1;
+  MeshResult r = run_mesher(model, opt);
+  const Forest& f = r.forest;
+  for (int s : {2, 4, 5}) {
+    AccuracyEstimate e = estimate_misassigned(f, r.material, model, s, 2);
+    std::size_t checked = 0, helps = 0;
+    for (std::size_t n = 0; n < f.size(); ++n) {
+      if (!e.disagree[n]) continue;
+      Box3 b = f.cell_box(n);
+      Vec3 x = b.extent();
+      std::map<int, std::map<int, int>> per_child;  // child -> material -> samples
+      for (int k = 0; k < s; ++k)
+        for (int j = 0; j < s; ++j)
+          for (int i = 0; i < s; ++i) {
+            Vec3 p{b.lo.x + (i + 0.5) * x.x / s, b.lo.y + (j + 0.5) * x.y / s, b.lo.z + (k + 0.5) * x.z / s};
+            const int h = (s + 1) / 2;
+            ++per_child[(i >= h) + 2 * (j >= h) + 4 * (k >= h)][model.material_at(p)];
+          }
+      int minority = 0;
+      bool tie = false;
+      std::map<int, int> delta{{r.material[n], -s * s * s}};
+      for (const auto& [c, counts] : per_child) {
+        int all = 0, best = 0, leader = 0, leaders = 0;
+        for (const auto& [m, k] : counts) {
+          all += k;
+          if (k > best) best = k, leader = m, leaders = 1;
+          else if (k == best) ++leaders;
+        }
+        minority += all - best;
+        tie = tie || leaders > 1;
+        delta[leader] += all;
+      }
+      INFO("s = " << s << ", leaf " << n);
+      CHECK(e.after_refine[n] == minority);
+      std::map<int, int> got;
+      int sum = 0;
+      for (const auto& [m, d] : e.refine_delta[n]) {
+        CHECK(d != 0);
+        got[m] = d;
+        sum += d;
+      }
+      CHECK(sum == 0);  // refinement moves volume between materials, never creates it
+      if (!tie) {  // a tied child may go either way
+        std::erase_if(delta, [](const auto& p) { return p.second == 0; });
+        CHECK(got == delta);
+      }
+      CHECK(e.after_refine[n] <= e.disagree[n]);
+      helps += e.after_refine[n] < e.disagree[n];
+      ++checked;
+    }
+    CHECK(checked > 20);
+    CHECK(helps > 0);
+  }
+}
+
+TEST_CASE("select_by_need keeps only what formations out of target need") {
+  Model model = model_of(make_faulted(3, 12));
+  MeshOptions opt;
+  opt.strategy = Strategy::Paper;
+  opt.cells = 4096;
+  opt.cycles = 1;
+  MeshResult r = run_mesher(model, opt);
+  const Forest& f = r.forest;
+  const CycleReport& rep = r.cycles.back();
+  AccuracyEstimate acc = estimate_misassigned(f, r.material, model, 4, 2);
+  std::vector<std::int8_t> all(f.size(), kKeep);
+  std::size_t candidates = 0;
+  for (std::size_t n = 0; n < f.size(); ++n)
+    if (acc.disagree[n]) all[n] = kRefine, ++candidates;
+  REQUIRE(candidates > 100);
+  auto kept = [&](const AccuracyTargets& t, std::vector<std::int8_t>& flags) {
+    flags = all;
+    select_by_need(f, flags, acc, rep, t, r.material);
+    return static_cast<std::size_t>(std::count(flags.begin(), flags.end(), kRefine));
+  };
+  std::vector<std::int8_t> flags;
+  AccuracyTargets loose{100, 100};  // every formation within: nothing is needed
+  CHECK(kept(loose, flags) == 0);
+  AccuracyTargets none{100, 0};  // the whole misassigned volume (plus margin) exceeds any gain
+  CHECK(kept(none, flags) == candidates);
+  // Tolerance 0: every formation is out of it; the kept leaves are expected to move each one's
+  // volume at least to its exact volume, or all its leaves are kept.
+  AccuracyTargets exact{0, 100};
+  const std::size_t kx = kept(exact, flags);
+  CHECK(kx > 0);
+  {
+    const Vec3 h = f.lattice_spacing();
+    for (const auto& [m, fig] : rep.materials) {
+      if (!has_target(fig) || fig.deviation_percent == 0) continue;
+      const double sign = fig.volume < fig.exact_volume ? 1 : -1;
+      double moved = 0;
+      bool every = true;
+      for (std::size_t n = 0; n < f.size(); ++n) {
+        bool involved = r.material[n] == m;
+        for (const auto& [t, c] : acc.wrong[n]) involved = involved || t == m;
+        if (all[n] != kRefine || !involved) continue;
+        every = every && flags[n] == kRefine;
+        if (flags[n] != kRefine) continue;
+        const double e = f.edge(f.level(n));
+        for (const auto& [t, d] : acc.refine_delta[n])
+          if (t == m) moved += sign * d * e * e * e * h.x * h.y * h.z / 64;
+      }
+      INFO("formation " << m << ": moved " << moved << " of " << std::abs(fig.volume - fig.exact_volume));
+      CHECK((every || moved >= std::abs(fig.volume - fig.exact_volume) * 0.999));
+    }
+  }
+  // Half of each formation's share: a proper subset, whose expected gain covers every need.
+  double worst = 0;
+  for (const auto& [m, fig] : rep.materials)
+    if (has_target(fig)) worst = std::max(worst, fig.misassigned_percent);
+  AccuracyTargets half{100, 0.5 * worst};
+  const std::size_t k = kept(half, flags);
+  CHECK(k > 0);
+  CHECK(k < candidates);
+  const Vec3 h = f.lattice_spacing();
+  const double unit = h.x * h.y * h.z / 64;
+  for (const auto& [m, fig] : rep.materials) {
+    if (!has_target(fig) || fig.misassigned_percent <= half.misassigned_percent) continue;
+    double gain = 0;
+    for (std::size_t n = 0; n < f.size(); ++n) {
+      if (flags[n] != kRefine) continue;
+      const double e = f.edge(f.level(n));
+      const double w = acc.disagree[n] * e * e * e, g = acc.disagree[n] > acc.after_refine[n]
+                                                             ? (acc.disagree[n] - acc.after_refine[n]) * e * e * e
+                                                             : 0.25 * w;
+      if (r.material[n] == m) gain += g;
+      for (const auto& [t, c] : acc.wrong[n])
+        if (t == m) gain += g * c / acc.disagree[n];
+    }
+    INFO("formation " << m);
+    CHECK(gain * unit >= 1.1 * (fig.misassigned_percent - half.misassigned_percent) / 100 * fig.exact_volume * 0.999);
+  }
+}
+
+TEST_CASE("the mean misassigned target: met when the run stops on it, named when the budget stops it") {
+  Model model = model_of(make_faulted(3, 12));
+  MeshOptions opt;
+  opt.strategy = Strategy::Adaptive;
+  opt.cells = 4096;
+  opt.threads = 2;
+  opt.targets.misassigned_percent = 100;  // only the mean binds
+  opt.targets.tolerance_percent = 100;
+  MeshResult first = run_mesher(model, opt);
+  REQUIRE(first.stop_reason == "targets met");
+  const double start = mean_misassigned(first.cycles.front());
+  opt.targets.mean_misassigned_percent = start / 3;
+  MeshResult r = run_mesher(model, opt);
+  CHECK(r.stop_reason == "targets met");
+  CHECK(r.cycles.size() > 1);
+  // Stopped at the first cycle within it (an independent mean of the report's figures).
+  for (std::size_t c = 0; c < r.cycles.size(); ++c) {
+    double sum = 0;
+    int n = 0;
+    for (const auto& [m, f] : r.cycles[c].materials)
+      if (std::isfinite(f.exact_volume) && f.exact_volume > 0) sum += f.misassigned_percent, ++n;
+    INFO("cycle " << c << ": mean " << sum / n);
+    CHECK((sum / n <= start / 3) == (c + 1 == r.cycles.size()));
+  }
+  CHECK(r.warnings.empty());
+  // A budget that cannot reach it: one warning line names the mean, its target and the limit.
+  opt.max_cells = r.cycles.front().cells;
+  MeshResult capped = run_mesher(model, opt);
+  CHECK(capped.stop_reason == "max-cells");
+  REQUIRE(capped.warnings.size() == 1);
+  CHECK(capped.warnings[0].find("mean misassigned") != std::string::npos);
+  CHECK(capped.warnings[0].find("limited by the cell budget") != std::string::npos);
 }

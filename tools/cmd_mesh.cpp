@@ -371,6 +371,8 @@ hulk::cli::Registrar reg("mesh", 10, [](CLI::App& app) {
   app.add_option("--misassigned", a->mesh.targets.misassigned_percent,
                  "adaptive target: every formation's estimated misassigned volume in % of it (default " +
                      shortest(defaults.targets.misassigned_percent) + ")");
+  app.add_option("--misassigned-mean", a->mesh.targets.mean_misassigned_percent,
+                 "adaptive target: also the mean of that figure over the formations (default none)");
   app.add_option("--samples", a->mesh.samples_per_axis,
                  "misassigned-volume estimate: N^3 exact samples per cell a surface meets (default " +
                      std::to_string(defaults.samples_per_axis) + ")")

@@ -43,8 +43,9 @@ MeshStart plan_mesh_start(const Model& model, const MeshOptions& opt, MeshResult
   if (box.empty() || !(box.volume() > 0)) throw ModelError("the domain box is empty or flat");
   if (!std::isfinite(box.volume()) || !std::isfinite(box.max_extent()))
     throw InputError("the domain box is too large for double arithmetic (its volume overflows)");
-  if (!(opt.targets.tolerance_percent >= 0) || !(opt.targets.misassigned_percent >= 0))
-    throw InputError("--tolerance and --misassigned must be >= 0");
+  if (!(opt.targets.tolerance_percent >= 0) || !(opt.targets.misassigned_percent >= 0) ||
+      !(opt.targets.mean_misassigned_percent >= 0))
+    throw InputError("--tolerance, --misassigned and --misassigned-mean must be >= 0");
   const int cycles = opt.cycles >= 0 ? opt.cycles : adaptive ? kAdaptiveDefaultCycles : kPaperDefaultCycles;
   const std::size_t max_cells = opt.max_cells ? opt.max_cells : adaptive ? kAdaptiveDefaultMaxCells : 0;
 
@@ -127,6 +128,13 @@ MeshStart plan_mesh_start(const Model& model, const MeshOptions& opt, MeshResult
   st.eps_squared = res.eps * res.eps;
   st.box_holds_solids = box_holds_solids;
   st.exact = model.material_volumes();
+  // Up to about (box area) x (largest coordinate) x 2^-24 for float32 vertices; below 4x that,
+  // the background is a sliver.
+  const Vec3 ext = box.extent();
+  double largest = 0;
+  for (int i = 0; i < 3; ++i) largest = std::max({largest, std::abs(box.lo[i]), std::abs(box.hi[i])});
+  const double area = 2 * (ext.x * ext.y + ext.y * ext.z + ext.z * ext.x);
+  st.rounding_gap = std::max(1e-9 * box.volume(), area * largest * 0x1p-22);
   return st;
 }
 
@@ -136,19 +144,20 @@ void fill_material_figures(CycleReport& r, const std::map<int, MaterialTally>& t
   double solids_volume = 0;
   for (auto& [m, v] : start.exact)
     if (m != model.background()) solids_volume += v;
+  const bool no_background = start.box_holds_solids && box_volume - solids_volume <= start.rounding_gap;
   auto figures = [&](int m) -> MaterialFigures& {
     MaterialFigures& fig = r.materials[m];
     auto nm = model.material_names().find(m);
     fig.name = nm == model.material_names().end() ? std::to_string(m) : nm->second;
     if (m == model.background())
-      fig.exact_volume = start.box_holds_solids ? box_volume - solids_volume : std::nan("");
+      fig.exact_volume = !start.box_holds_solids ? std::nan("") : no_background ? 0 : box_volume - solids_volume;
     else
       fig.exact_volume = start.exact.count(m) ? start.exact.at(m) : std::nan("");
     return fig;
   };
   for (auto& [m, v] : start.exact) figures(m);
   // The background only when it exists: solids that tile the box leave none.
-  if (!start.box_holds_solids || box_volume - solids_volume > 1e-9 * box_volume) figures(model.background());
+  if (!no_background) figures(model.background());
   const double unit_volume = h.x * h.y * h.z;
   for (auto& [m, t] : tally) {
     MaterialFigures& fig = figures(m);
@@ -180,6 +189,7 @@ void add_accuracy_figures(CycleReport& r, const AccuracyEstimate& acc, double bo
 }
 
 bool all_within_targets(const CycleReport& r, const AccuracyTargets& t) {
+  if (!mean_within(r, t)) return false;
   for (const auto& [m, fig] : r.materials)
     if (!within_targets(fig, t)) return false;
   return true;

@@ -43,6 +43,10 @@ LeafFlag paper_leaf_flag(const Model& model, bool differs, int level, int materi
 // A material counts against the targets when its exact volume is known and positive.
 bool has_target(const MaterialFigures& f);
 bool within_targets(const MaterialFigures& f, const AccuracyTargets& t);
+// Mean misassigned share over the materials with a target (0 when none), and whether it is within
+// the mean target (always, when that is not set).
+double mean_misassigned(const CycleReport& report);
+bool mean_within(const CycleReport& report, const AccuracyTargets& t);
 
 // Adaptive: refine leaves whose box meets a surface and whose sub-samples disagree with their
 // material (thin-feature lookahead); the eps rule only stops leaves whose material and sampled
@@ -61,6 +65,17 @@ struct AdaptiveLeafFlag {
 AdaptiveLeafFlag adaptive_leaf_flag(const Model& model, bool cut, std::uint16_t disagree, int material, int level,
                                     const Vec3& centre, bool material_ok, bool other_ok, double eps_squared,
                                     int max_level);
+
+// Keeps, of the refine flags, only what the formations out of target need. Misassigned: leaves
+// by the samples' lookahead (samples no longer wrong after one refinement), then by misassigned
+// volume, until each such formation's excess over its target (with a margin) is covered.
+// Deviation: the leaves whose lookahead moves the formation's volume most towards its exact
+// volume, until half the tolerance is reached (all leaves sampling it when that cannot). A
+// formation with no cells keeps every leaf that samples it. Refining everything would overshoot a
+// target by up to a cycle's 4x cells. Returns the number of flags dropped.
+std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags, const AccuracyEstimate& acc,
+                           const CycleReport& report, const AccuracyTargets& targets,
+                           const std::vector<std::int32_t>& material);
 
 // Drops the lowest-priority refine flags (formations with the smallest misassigned share last,
 // then leaves with fewer disagreeing samples) until the adapted forest has at most `max_cells`

@@ -23,6 +23,9 @@ struct MeshStart {
   double eps_squared = 0;
   bool box_holds_solids = true;
   std::map<int, double> exact;  // exact volume per material (Model::material_volumes)
+  // Solids that tile the box leave no background but a gap from the rounding of their vertices
+  // (float32 in STL): a background no larger than this is such a sliver, not a formation.
+  double rounding_gap = 0;
 };
 
 // Checks the options against the model and chooses the root grid, initial refinement and finest

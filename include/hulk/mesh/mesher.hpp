@@ -23,6 +23,7 @@ enum class Strategy { Paper, Uniform, Adaptive };
 struct AccuracyTargets {
   double tolerance_percent = 1;     // |volume deviation|
   double misassigned_percent = 10;  // wrongly in + wrongly out, as % of the exact volume
+  double mean_misassigned_percent = 0;  // also on the mean over formations when > 0
 };
 
 // What the "0" and "-1" defaults of MeshOptions resolve to (help texts read these too).
