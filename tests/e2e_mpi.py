@@ -1,7 +1,7 @@
 """End to end: `hulk-robust-mpi mesh` under mpirun (p4est forest) against the serial mesher.
 
-For the bundled faulted model and a generated basin, both balance modes, both strategies
-(paper; adaptive with tight targets and a cell budget that trims refinement), 1-4 ranks: the
+For the bundled faulted model and a generated basin, both balance modes, the paper strategy
+(adaptive is refused under MPI until its selection by need is distributed), 1-4 ranks: the
 digest of the gathered mesh equals the serial mesher's, and so do the report's per-cycle figures
 (counts and misassigned-volume percentages exactly, volumes to 1e-12, interface distances to
 1e-9: their sum runs in another order). The .pvtu pieces read back with meshio add up to the
@@ -93,10 +93,14 @@ basin = os.path.join(gen_dir, "model.json")
 # budget it reaches, so that the distributed trim of refine flags is exercised.
 cases = [("faulted-paper", faulted, ["--strategy", "paper", "--cells", "2048", "--cycles", "2"]),
          ("basin-paper", basin, ["--strategy", "paper", "--cells", "2048", "--cycles", "2"]),
-         ("faulted-adaptive", faulted, ["--strategy", "adaptive", "--misassigned", "3", "--tolerance", "0.3",
-                                        "--cells", "4096", "--max-cells", "25000"]),
-         ("basin-adaptive", basin, ["--strategy", "adaptive", "--misassigned", "3", "--cells", "4096",
-                                    "--max-cells", "25000"])]
+         ]
+# The adaptive strategy's selection by need is not distributed yet: refused, before any
+# communication, with the reason and the way out (and no output written).
+p = mpirun(2, [faulted, "--strategy", "adaptive", "--digest", os.path.join(args.work, "refused.json")], expect=2)
+if p is not None:
+    check("not available under MPI" in p.stderr and "--strategy paper" in p.stderr,
+          f"adaptive under MPI refused with the reason: {p.stderr.strip()[:200]!r}")
+    check(not os.path.exists(os.path.join(args.work, "refused.json")), "adaptive under MPI: no output written")
 
 serial_vtu = {}
 for name, manifest, options in cases:

@@ -30,7 +30,9 @@ struct Args {
   std::string manifest, pvtu, digest_path, report_path, box, grid;
   std::vector<std::string> outputs;
   std::string balance = hulk::balance_name(hulk::MeshOptions{}.balance);
-  std::string strategy = hulk::strategy_name(hulk::MeshOptions{}.strategy);
+  // The serial default (adaptive) selects refinement by a greedy pass over every candidate leaf
+  // in order, which has no distributed version yet: paper is this binary's default.
+  std::string strategy = hulk::strategy_name(hulk::Strategy::Paper);
   hulk::MeshOptions mesh;
   bool quiet = false, allow_overlap = false, no_gather = false;
 };
@@ -61,7 +63,7 @@ void add_options(CLI::App& app, Args& a) {
   app.add_option("--max-level", a.mesh.max_level, "finest refinement level (default R + cycles, at most 18)");
   app.add_option("--balance", a.balance, "2:1 balance across vertices (default) or faces only")
       ->check(CLI::IsMember({"vertex", "face"}));
-  app.add_option("--strategy", a.strategy, "adaptive (default), paper (Algorithm 1) or uniform")
+  app.add_option("--strategy", a.strategy, "paper (Algorithm 1, default here) or uniform; adaptive is refused under MPI")
       ->check(CLI::IsMember({"adaptive", "paper", "uniform"}));
   app.add_option("--tolerance", a.mesh.targets.tolerance_percent, "adaptive target: |volume deviation| in % (default 1)");
   app.add_option("--misassigned", a.mesh.targets.misassigned_percent,
@@ -115,6 +117,10 @@ int main(int argc, char** argv) {
       a.mesh.strategy = hulk::strategy_from_name(a.strategy);
       hulk::apply_mesh_options(spec.options, a.mesh, a.manifest,
                                [&](std::string_view key) { return mesh->count(hulk::option_flag(key)) > 0; });
+      if (a.mesh.strategy == hulk::Strategy::Adaptive)
+        throw hulk::InputError("--strategy adaptive is not available under MPI: its selection of the leaves to "
+                               "refine (by need, over all candidates in order) has no distributed version yet; use "
+                               "--strategy paper or uniform, or the serial `hulk-robust mesh`");
       if (a.no_gather && (!a.outputs.empty() || !a.digest_path.empty()))
         throw hulk::InputError("--no-gather: -o and --digest need the gathered mesh");
       if (a.outputs.empty() && a.pvtu.empty() && a.digest_path.empty() && a.report_path.empty())

@@ -56,6 +56,10 @@ Session::~Session() { sc_finalize(); }
 DistributedResult run_mesher_p4est(MPI_Comm comm, const Model& model, const MeshOptions& opt, bool gather,
                                    const ProgressFn& progress) {
   check_mesh_options(opt);
+  // The adaptive passes below reproduce the serial strategy up to its selection by need
+  // (select_by_need), which is not distributed yet: refused rather than a different mesh.
+  if (opt.strategy == Strategy::Adaptive)
+    throw InputError("the adaptive strategy is not available on the p4est backend yet (paper or uniform)");
   DistributedResult out;
   MeshResult& res = out.result;
   const MeshStart start = plan_mesh_start(model, opt, res);
