@@ -17,7 +17,7 @@ set(HULK_FUZZ_SOURCES
   ${CMAKE_SOURCE_DIR}/src/io/read_points.cpp
   ${CMAKE_SOURCE_DIR}/src/model/solid_spec.cpp
   ${CMAKE_SOURCE_DIR}/src/model/model_source.cpp)
-set(HULK_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -g -O1)
+set(HULK_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -g -O1 -Wall -Wextra)
 add_library(hulk_fuzz_readers STATIC ${HULK_FUZZ_SOURCES})
 target_include_directories(hulk_fuzz_readers PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(hulk_fuzz_readers PUBLIC ZLIB::ZLIB nlohmann_json::nlohmann_json CGAL::CGAL)
