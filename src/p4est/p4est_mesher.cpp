@@ -45,6 +45,23 @@ std::vector<std::int32_t> material_ids(const Model& model) {
   return ids;
 }
 
+// --max-memory per rank: a rank's prediction counts the leaves it holds; rank 0, when it gathers
+// (it then rebuilds the serial forest and its mesh), every leaf. Collective: all ranks refuse.
+void check_rank_memory(MPI_Comm comm, const p8est_t* p, const MeshOptions& opt, bool gather, int cycle) {
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  const auto leaves = static_cast<std::uint64_t>(gather && rank == 0 ? p->global_num_quadrants : p->local_num_quadrants);
+  std::string msg;
+  try {
+    check_leaf_count(leaves, opt, "cycle " + std::to_string(cycle) + " on rank " + std::to_string(rank));
+  } catch (const InputError& e) {
+    msg = e.what();
+  }
+  int bad = !msg.empty(), any = 0;
+  MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, comm);
+  if (any) throw InputError(bad ? msg : "cycle " + std::to_string(cycle) + ": another rank's prediction exceeds --max-memory");
+}
+
 }  // namespace
 
 Session::Session(MPI_Comm comm) {
@@ -237,6 +254,7 @@ DistributedResult run_mesher_p4est(MPI_Comm comm, const Model& model, const Mesh
     traffic = CycleTraffic{};
     queries = changed[1];
     classify_time = max_over_ranks(comm, since(t0));  // the partition; classification ran in the adapt
+    if (opt.max_memory) check_rank_memory(comm, h.p, opt, gather, cycle + 1);
   }
 
   for_each_local(h.p, [&](p4est_topidx_t t, p8est_quadrant_t* q) {
