@@ -6,10 +6,14 @@ digest of the gathered mesh equals the serial mesher's, and so do the report's p
 (counts and misassigned-volume percentages exactly, volumes to 1e-12, interface distances to
 1e-9: their sum runs in another order). The .pvtu pieces read back with meshio add up to the
 serial mesh cell by cell per material. A rank that gets bad input ends the whole run with its
-error (MPMD launch: one rank reads a missing file), within a timeout instead of hanging.
+error (MPMD launch: one rank reads a missing file), within a timeout instead of hanging. With 2
+ranks, the options of `mesh` that shape the files (--conforming, --format, --zlib, the format
+options, --render, --plot) give the serial command's files, and --strict and --max-memory its
+exit codes.
 Skips (77) when hulk-robust-mpi or mpirun is missing."""
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -164,6 +168,66 @@ for tag, vtu in serial_vtu.items():
     check([list(r) for r in ranks] == [[0], [1], [2]], f"{tag}: piece i holds rank i's cells only")
     box = ref.points.max(axis=0) - ref.points.min(axis=0)
     check(abs(volume - float(np.prod(box))) <= 1e-9 * float(np.prod(box)), f"{tag}: pieces tile the box")
+
+# Rank 0 runs the serial command's outputs on the gathered forest: the same options give the
+# same files as `mesh` (run in twin directories: --render prints the first -o's name), and
+# --strict the same exit code. Provenance differs on purpose: the `command:` line names
+# hulk-robust-mpi and Exodus stamps the time, so those lines are left out of the comparison.
+NCDUMP = shutil.which("ncdump")
+PROVENANCE = re.compile(r'command: |^\s*"\d\d:\d\d:\d\d"|^\s*"\d{4}/\d\d/\d\d"')
+
+
+def content(path):
+    if path.endswith(".exo"):
+        text = subprocess.run([NCDUMP, path], capture_output=True, text=True, check=True).stdout
+        lines = text.splitlines()[1:]  # the first line names the file
+    else:
+        with open(path, "rb") as f:
+            data = f.read()
+        if not path.endswith((".grdecl", ".mfem")):
+            return data
+        lines = data.decode().splitlines()
+    return [l for l in lines if not PROVENANCE.search(l)]
+
+
+def serial_and_mpi(tag, model, options, files, expect):
+    dirs = [os.path.join(args.work, tag, side) for side in ["serial", "mpi"]]
+    for d in dirs:
+        os.makedirs(d, exist_ok=True)
+    p = subprocess.run([CLI, "mesh", model] + options, cwd=dirs[0], capture_output=True, text=True)
+    check(p.returncode == expect, f"{tag}: serial exit {p.returncode}, expected {expect}")
+    q = subprocess.run([MPIEXEC, "-n", "2", "--oversubscribe", MPI_CLI, "mesh", model] + options, cwd=dirs[1],
+                       capture_output=True, text=True, timeout=240)
+    if q.returncode != p.returncode:
+        print("stderr:", q.stderr[-3000:])
+    check(q.returncode == p.returncode, f"{tag}: mpirun -n 2 exit {q.returncode} equals the serial exit {p.returncode}")
+    for f in files:
+        if f.endswith(".exo") and not NCDUMP:
+            print(f"note: ncdump missing, {f} not compared")
+            continue
+        a, b = (os.path.join(d, f) for d in dirs)
+        same = os.path.exists(a) and os.path.exists(b) and content(a) == content(b)
+        check(same, f"{tag}: {f} from 2 ranks equals the serial file")
+    return p, q
+
+
+paper1 = ["--strategy", "paper", "--cells", "2048", "--cycles", "1", "-q"]
+p, q = serial_and_mpi("conforming", faulted, paper1 + ["--conforming", "--zlib", "--strict", "-o", "x.vtu", "-o", "x.msh",
+                      "-o", "x.exo", "--render", "x.png", "--plot", "p.png", "--report", "r.json"],
+                      ["x.vtu", "x.msh", "x.exo", "x.png", "p.png"], expect=1)
+check("--strict: 5 formation(s) out of target" in q.stderr, "--strict under MPI says why it exits 1")
+sr, mr = (load(os.path.join(args.work, "conforming", d, "r.json")) for d in ["serial", "mpi"])
+check(sr["conforming"] == mr["conforming"] and sr["written_cells"] == mr["written_cells"] and mr["ranks"] == 2,
+      f"--conforming: the report's conversion figures equal the serial ones ({sr['written_cells']} elements)")
+serial_and_mpi("format", faulted, ["--strategy", "paper", "--cells", "2048", "--cycles", "0", "-q", "--no-material-sidesets", "--grdecl-keyword", "SATNUM",
+               "--vtk-legacy", "3.0", "-o", "x.exo", "-o", "x.grdecl", "-o", "x.vtk", "-o", "x.mfem"],
+               ["x.exo", "x.grdecl", "x.vtk", "x.mfem"], expect=0)
+serial_and_mpi("format-strict", basin, ["--strategy", "adaptive", "--cells", "2048", "--tolerance", "50", "--misassigned",
+               "100", "--format", "gmsh-binary", "--strict", "-q", "-o", "x.bin"], ["x.bin"], expect=0)
+# --max-memory: a limit per rank, here too small for the start grid on any rank.
+p, q = serial_and_mpi("max-memory", faulted, paper1 + ["--max-memory", "1M", "-o", "x.vtu"], [], expect=2)
+check("--max-memory" in q.stderr and not os.path.exists(os.path.join(args.work, "max-memory", "mpi", "x.vtu")),
+      "--max-memory under MPI: refused with the option named, nothing written")
 
 # One rank with bad input (a missing manifest) ends every rank with its error, no hang.
 good = faulted
