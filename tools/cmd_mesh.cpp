@@ -1,7 +1,6 @@
 // hulk-robust mesh: solids in, adaptive hex mesh out (adaptive strategy or the paper's Algorithm 1),
 // with its report and end-of-run accuracy warnings. The options and the outputs are mesh_cli's,
 // shared with hulk-robust-mpi.
-#include <chrono>
 #include <iostream>
 
 #include "commands.hpp"
@@ -17,12 +16,10 @@ int run_mesh(CLI::App& app, MeshArgs& a) {
   const hulk::io::WriteOptions wo = hulk::cli::prepare_mesh_run(app, a, spec, true, true);
   hulk::Progress progress(hulk::progress_mode(a.quiet), std::cerr);
   const hulk::cli::LoadedModel m = hulk::cli::load_model(a, spec, progress);
-  const auto t_mesh = std::chrono::steady_clock::now();
   hulk::cli::CycleProgress cycles(progress, a);
   hulk::MeshResult result = hulk::run_mesher(m.model, a.mesh, cycles.fn());
-  cycles.end(result);
-  const double mesh_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_mesh).count();
-  return hulk::cli::finish_mesh_run(a, m, result, wo, progress, mesh_s, {});
+  const hulk::cli::CycleTimes mesh_time = cycles.end(result);
+  return hulk::cli::finish_mesh_run(a, m, result, wo, progress, mesh_time, {});
 }
 
 hulk::cli::Registrar reg("mesh", 10, [](CLI::App& app) {

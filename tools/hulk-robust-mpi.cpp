@@ -134,13 +134,11 @@ int main(int argc, char** argv) {
       // Phase 2, collective: any failure now aborts every rank.
       hulk::p4est::DistributedResult d;
       nlohmann::json extra;
-      double mesh_s = 0;
+      hulk::cli::CycleTimes mesh_time;
       try {
-        const double t = now();
         hulk::cli::CycleProgress cycles(*progress, a);
         d = hulk::p4est::run_mesher_p4est(MPI_COMM_WORLD, model->model, a.mesh, !m.no_gather, cycles.fn());
-        cycles.end(d.result);
-        mesh_s = now() - t;
+        mesh_time = cycles.end(d.result);
         const double tw = now();
         if (!m.pvtu.empty()) {
           const hulk::MeshResult& r = d.result;
@@ -162,7 +160,7 @@ int main(int argc, char** argv) {
           char summary[160];
           std::snprintf(summary, sizeof summary, "%d ranks, %llu cells (at most %llu on one rank at any cycle)\n", size,
                         static_cast<unsigned long long>(d.global_cells), static_cast<unsigned long long>(peak_max));
-          code = hulk::cli::finish_mesh_run(a, *model, d.result, wo, *progress, mesh_s, {extra, summary}, !m.no_gather);
+          code = hulk::cli::finish_mesh_run(a, *model, d.result, wo, *progress, mesh_time, {extra, summary}, !m.no_gather);
         } catch (const std::exception& e) {
           std::cerr << "hulk-robust-mpi: error: " << e.what() << std::endl;
           code = exit_code(e);

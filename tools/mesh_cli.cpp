@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <exception>
 #include <iostream>
 #include <optional>
@@ -190,6 +191,8 @@ void add_mesh_options(CLI::App& app, MeshArgs* a) {
   app.add_option("--misassigned", a->mesh.targets.misassigned_percent,
                  "adaptive target: every formation's estimated misassigned volume in % of it (default " +
                      shortest(defaults.targets.misassigned_percent) + ")");
+  app.add_option("--misassigned-mean", a->mesh.targets.mean_misassigned_percent,
+                 "adaptive target: also the mean of that figure over the formations (default none)");
   app.add_option("--samples", a->mesh.samples_per_axis,
                  "misassigned-volume estimate: N^3 exact samples per cell a surface meets (default " +
                      std::to_string(defaults.samples_per_axis) + ")")
@@ -291,7 +294,10 @@ LoadedModel load_model(const MeshArgs& a, const hulk::ModelSpec& spec, hulk::Pro
 }
 
 CycleProgress::CycleProgress(hulk::Progress& progress, const MeshArgs& a)
-    : progress_(progress), planned_(static_cast<std::size_t>(a.mesh.cycles) + 1) {
+    : progress_(progress),
+      planned_(static_cast<std::size_t>(a.mesh.cycles) + 1),
+      start_(std::chrono::steady_clock::now()),
+      cpu_start_(std::clock()) {
   progress_.begin("cycles", planned_);
 }
 
@@ -302,14 +308,17 @@ hulk::ProgressFn CycleProgress::fn() {
   };
 }
 
-void CycleProgress::end(const hulk::MeshResult& result) {
+CycleTimes CycleProgress::end(const hulk::MeshResult& result) {
   progress_.end(std::to_string(result.cycles.size()) + " cycle(s), stopped by " + result.stop_reason);
+  return {std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(),
+          double(std::clock() - cpu_start_) / CLOCKS_PER_SEC};
 }
 
 int finish_mesh_run(const MeshArgs& a, const LoadedModel& m, hulk::MeshResult& result, hulk::io::WriteOptions wo,
-                    hulk::Progress& progress, double mesh_s, const RunExtras& extras, bool have_forest) {
+                    hulk::Progress& progress, CycleTimes mesh_time, const RunExtras& extras, bool have_forest) {
   using Clock = std::chrono::steady_clock;
   const hulk::Model& model = m.model;
+  const double mesh_s = mesh_time.wall;
   for (const auto& w : result.warnings) std::cerr << "warning: " << w << std::endl;
   auto t_write = Clock::now();
 
@@ -344,7 +353,8 @@ int finish_mesh_run(const MeshArgs& a, const LoadedModel& m, hulk::MeshResult& r
     j["bsp_nodes"] = m.bsp_nodes;
     j["threads"] = a.mesh.threads;
     j["kernel"] = hulk::kernel_name();
-    j["timing"] = {{"load_repair_build", m.load_seconds}, {"mesh", mesh_s}, {"write", write_s}};
+    j["timing"] = {{"load_repair_build", m.load_seconds}, {"mesh", mesh_s}, {"mesh_cpu", mesh_time.cpu},
+                   {"write", write_s}};
     j["overlaps"] = nlohmann::json::array();
     for (const auto& o : m.overlaps)
       j["overlaps"].push_back({{"first", model.solids()[o.a].name}, {"second", model.solids()[o.b].name},

@@ -3,6 +3,8 @@
 // mesh`: both register the same options and, with the same forest, write the same files.
 #pragma once
 #include <CLI/CLI.hpp>
+#include <chrono>
+#include <ctime>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -56,16 +58,23 @@ struct LoadedModel {
 // Reads, repairs and indexes the solids, then finds overlaps (refused unless --allow-overlap).
 LoadedModel load_model(const MeshArgs& a, const hulk::ModelSpec& spec, hulk::Progress& progress);
 
-// Progress of the cycles: a line per cycle; end() gives the stop reason.
+struct CycleTimes {
+  double wall = 0, cpu = 0;  // cpu: this process's CPU time, all threads
+};
+
+// Progress of the cycles, from construction: a line per cycle; end() gives the stop reason and
+// returns the time they took.
 class CycleProgress {
  public:
   CycleProgress(hulk::Progress& progress, const MeshArgs& a);
   hulk::ProgressFn fn();
-  void end(const hulk::MeshResult& result);
+  CycleTimes end(const hulk::MeshResult& result);
 
  private:
   hulk::Progress& progress_;
   std::size_t planned_;
+  std::chrono::steady_clock::time_point start_;
+  std::clock_t cpu_start_;
 };
 
 // What the caller adds to the report JSON and to the final table.
@@ -79,6 +88,6 @@ struct RunExtras {
 // --render may be asked). Returns the exit code (--strict: 1 with a formation out of target);
 // throws the write error after writing what it could.
 int finish_mesh_run(const MeshArgs& a, const LoadedModel& m, hulk::MeshResult& result, hulk::io::WriteOptions wo,
-                    hulk::Progress& progress, double mesh_seconds, const RunExtras& extras, bool have_forest = true);
+                    hulk::Progress& progress, CycleTimes mesh_time, const RunExtras& extras, bool have_forest = true);
 
 }  // namespace hulk::cli

@@ -90,7 +90,8 @@ nlohmann::json report_json(const MeshResult& res) {
   j["strategy"] = strategy_name(res.strategy);
   j["grid_choice"] = res.grid_choice;
   j["targets"] = {{"tolerance_percent", res.targets.tolerance_percent},
-                  {"misassigned_percent", res.targets.misassigned_percent}};
+                  {"misassigned_percent", res.targets.misassigned_percent},
+                  {"mean_misassigned_percent", res.targets.mean_misassigned_percent}};
   j["max_level"] = res.max_level;
   j["max_cells"] = res.max_cells;
   j["misassigned_samples_per_axis"] = res.samples_per_axis;
@@ -152,7 +153,8 @@ nlohmann::json conforming_json(const ConformingStats& s) {
           {"added_nodes", s.added_nodes},
           {"min_scaled_jacobian", s.min_scaled_jacobian},
           {"max_scaled_jacobian", s.max_scaled_jacobian},
-          {"seconds", s.seconds}};
+          {"seconds", s.seconds},
+          {"cpu_seconds", s.cpu_seconds}};
 }
 
 }  // namespace hulk
