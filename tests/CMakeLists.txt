@@ -51,7 +51,7 @@ foreach(py ${HULK_PY_TESTS})
     set_tests_properties(${name} PROPERTIES ENVIRONMENT "${env}")
   endif()
 endforeach()
-# 40 mpirun launches with up to 4 ranks on 2 cores: longer than the other scripts.
+# 44 mpirun launches with up to 4 ranks on 2 cores: longer than the other scripts.
 if(TEST e2e_mpi)
   # COST: started first, so a -j2 run overlaps it with the rest of the suite.
   set_tests_properties(e2e_mpi PROPERTIES TIMEOUT 600 COST 1000)

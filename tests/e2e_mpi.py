@@ -217,7 +217,12 @@ p, q = serial_and_mpi("conforming", faulted, paper1 + ["--conforming", "--zlib",
                       ["x.vtu", "x.msh", "x.exo", "x.png", "p.png"], expect=1)
 check("--strict: 5 formation(s) out of target" in q.stderr, "--strict under MPI says why it exits 1")
 sr, mr = (load(os.path.join(args.work, "conforming", d, "r.json")) for d in ["serial", "mpi"])
-check(sr["conforming"] == mr["conforming"] and sr["written_cells"] == mr["written_cells"] and mr["ranks"] == 2,
+def untimed(figures):
+    return {k: v for k, v in figures.items() if "seconds" not in k}
+
+
+check(untimed(sr["conforming"]) == untimed(mr["conforming"]) and len(untimed(sr["conforming"])) > 3
+      and sr["written_cells"] == mr["written_cells"] and mr["ranks"] == 2,
       f"--conforming: the report's conversion figures equal the serial ones ({sr['written_cells']} elements)")
 serial_and_mpi("format", faulted, ["--strategy", "paper", "--cells", "2048", "--cycles", "0", "-q", "--no-material-sidesets", "--grdecl-keyword", "SATNUM",
                "--vtk-legacy", "3.0", "-o", "x.exo", "-o", "x.grdecl", "-o", "x.vtk", "-o", "x.mfem"],
