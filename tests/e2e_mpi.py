@@ -234,6 +234,21 @@ p, q = serial_and_mpi("max-memory", faulted, paper1 + ["--max-memory", "1M", "-o
 check("--max-memory" in q.stderr and not os.path.exists(os.path.join(args.work, "max-memory", "mpi", "x.vtu")),
       "--max-memory under MPI: refused with the option named, nothing written")
 
+# Per cycle, each rank predicts its resident memory plus kBytesPerLeaf (256) per leaf it holds;
+# rank 0, gathering, all leaves. A limit halfway between a rank's half and the whole mesh (above
+# the peak resident memory of a run without it) stops the gathering run and lets --no-gather pass.
+mm = [faulted, "--strategy", "paper", "--cells", "4096", "--cycles", "3", "-q"]
+ref = os.path.join(args.work, "mm-ref.json")
+if mpirun(2, mm + ["--no-gather", "--report", ref]) is not None and os.path.exists(ref):
+    r = load(ref)
+    limit = max(r["peak_rss_bytes_per_rank"]) + 256 * r["global_cells"] * 3 // 4
+    p = mpirun(2, mm + ["--max-memory", str(limit), "--digest", os.path.join(args.work, "mm.json")], expect=None)
+    check(p is not None and p.returncode == 2 and "cycle 3 on rank 0" in p.stderr and "--max-memory" in p.stderr,
+          f"--max-memory {limit} ({r['global_cells']} cells): rank 0, gathering them all, refuses cycle 3")
+    p = mpirun(2, mm + ["--max-memory", str(limit), "--no-gather", "--report", os.path.join(args.work, "mm-r.json")])
+    check(p is not None and max(load(os.path.join(args.work, "mm-r.json"))["peak_cells_per_rank"]) < r["global_cells"],
+          "--max-memory: the same limit holds each rank's share without the gather")
+
 # One rank with bad input (a missing manifest) ends every rank with its error, no hang.
 good = faulted
 missing = os.path.join(args.work, "no-such-model.json")

@@ -57,9 +57,15 @@ void check_rank_memory(MPI_Comm comm, const p8est_t* p, const MeshOptions& opt, 
   } catch (const InputError& e) {
     msg = e.what();
   }
-  int bad = !msg.empty(), any = 0;
-  MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, comm);
-  if (any) throw InputError(bad ? msg : "cycle " + std::to_string(cycle) + ": another rank's prediction exceeds --max-memory");
+  // Every rank throws the first failing rank's message, so whichever prints before the abort says why.
+  int first = msg.empty() ? std::numeric_limits<int>::max() : rank, lowest = 0;
+  MPI_Allreduce(&first, &lowest, 1, MPI_INT, MPI_MIN, comm);
+  if (lowest == std::numeric_limits<int>::max()) return;
+  int length = static_cast<int>(msg.size());
+  MPI_Bcast(&length, 1, MPI_INT, lowest, comm);
+  msg.resize(static_cast<std::size_t>(length));
+  MPI_Bcast(msg.data(), length, MPI_CHAR, lowest, comm);
+  throw InputError(msg);
 }
 
 }  // namespace
