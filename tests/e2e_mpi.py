@@ -1,7 +1,7 @@
 """End to end: `hulk-robust-mpi mesh` under mpirun (p4est forest) against the serial mesher.
 
-For the bundled faulted model and a generated basin, both balance modes, both strategies
-(paper; adaptive with tight targets and a cell budget that trims refinement), 1-4 ranks: the
+For the bundled faulted model and a generated basin, both balance modes, the paper strategy
+(adaptive is refused under MPI until its selection by need is distributed), 1-4 ranks: the
 digest of the gathered mesh equals the serial mesher's, and so do the report's per-cycle figures
 (counts and misassigned-volume percentages exactly, volumes to 1e-12, interface distances to
 1e-9: their sum runs in another order). The .pvtu pieces read back with meshio add up to the
@@ -97,10 +97,14 @@ basin = os.path.join(gen_dir, "model.json")
 # budget it reaches, so that the distributed trim of refine flags is exercised.
 cases = [("faulted-paper", faulted, ["--strategy", "paper", "--cells", "2048", "--cycles", "2"]),
          ("basin-paper", basin, ["--strategy", "paper", "--cells", "2048", "--cycles", "2"]),
-         ("faulted-adaptive", faulted, ["--strategy", "adaptive", "--misassigned", "3", "--tolerance", "0.3",
-                                        "--cells", "4096", "--max-cells", "25000"]),
-         ("basin-adaptive", basin, ["--strategy", "adaptive", "--misassigned", "3", "--cells", "4096",
-                                    "--max-cells", "25000"])]
+         ]
+# The adaptive strategy's selection by need is not distributed yet: refused, before any
+# communication, with the reason and the way out (and no output written).
+p = mpirun(2, [faulted, "--strategy", "adaptive", "--digest", os.path.join(args.work, "refused.json")], expect=2)
+if p is not None:
+    check("not available under MPI" in p.stderr and "--strategy paper" in p.stderr,
+          f"adaptive under MPI refused with the reason: {p.stderr.strip()[:200]!r}")
+    check(not os.path.exists(os.path.join(args.work, "refused.json")), "adaptive under MPI: no output written")
 
 serial_vtu = {}
 for name, manifest, options in cases:
@@ -227,8 +231,8 @@ check(untimed(sr["conforming"]) == untimed(mr["conforming"]) and len(untimed(sr[
 serial_and_mpi("format", faulted, ["--strategy", "paper", "--cells", "2048", "--cycles", "0", "-q", "--no-material-sidesets", "--grdecl-keyword", "SATNUM",
                "--vtk-legacy", "3.0", "-o", "x.exo", "-o", "x.grdecl", "-o", "x.vtk", "-o", "x.mfem"],
                ["x.exo", "x.grdecl", "x.vtk", "x.mfem"], expect=0)
-serial_and_mpi("format-strict", basin, ["--strategy", "adaptive", "--cells", "2048", "--tolerance", "50", "--misassigned",
-               "100", "--format", "gmsh-binary", "--strict", "-q", "-o", "x.bin"], ["x.bin"], expect=0)
+serial_and_mpi("format-strict", basin, ["--strategy", "paper", "--cells", "2048", "--cycles", "1", "--tolerance", "50",
+               "--misassigned", "100", "--format", "gmsh-binary", "--strict", "-q", "-o", "x.bin"], ["x.bin"], expect=0)
 # --max-memory: a limit per rank, here too small for the start grid on any rank.
 p, q = serial_and_mpi("max-memory", faulted, paper1 + ["--max-memory", "1M", "-o", "x.vtu"], [], expect=2)
 check("--max-memory" in q.stderr and not os.path.exists(os.path.join(args.work, "max-memory", "mpi", "x.vtu")),
