@@ -194,14 +194,19 @@ def content(path):
     return [l for l in lines if not PROVENANCE.search(l)]
 
 
+def untimed(figures):
+    return {k: v for k, v in figures.items() if "seconds" not in k}
+
+
 def serial_and_mpi(tag, model, options, files, expect):
-    dirs = [os.path.join(args.work, tag, side) for side in ["serial", "mpi"]]
+    dirs = [os.path.abspath(os.path.join(args.work, tag, side)) for side in ["serial", "mpi"]]
+    model = os.path.abspath(model)  # the runs change directory
     for d in dirs:
         os.makedirs(d, exist_ok=True)
-    p = subprocess.run([CLI, "mesh", model] + options, cwd=dirs[0], capture_output=True, text=True)
+    p = subprocess.run([os.path.abspath(CLI), "mesh", model] + options, cwd=dirs[0], capture_output=True, text=True)
     check(p.returncode == expect, f"{tag}: serial exit {p.returncode}, expected {expect}")
-    q = subprocess.run([MPIEXEC, "-n", "2", "--oversubscribe", MPI_CLI, "mesh", model] + options, cwd=dirs[1],
-                       capture_output=True, text=True, timeout=240)
+    q = subprocess.run([MPIEXEC, "-n", "2", "--oversubscribe", os.path.abspath(MPI_CLI), "mesh", model] + options,
+                       cwd=dirs[1], capture_output=True, text=True, timeout=240)
     if q.returncode != p.returncode:
         print("stderr:", q.stderr[-3000:])
     check(q.returncode == p.returncode, f"{tag}: mpirun -n 2 exit {q.returncode} equals the serial exit {p.returncode}")
@@ -216,20 +221,19 @@ def serial_and_mpi(tag, model, options, files, expect):
 
 
 paper1 = ["--strategy", "paper", "--cells", "2048", "--cycles", "1", "-q"]
-p, q = serial_and_mpi("conforming", faulted, paper1 + ["--conforming", "--zlib", "--strict", "-o", "x.vtu", "-o", "x.msh",
-                      "-o", "x.exo", "--render", "x.png", "--plot", "p.png", "--report", "r.json"],
+p, q = serial_and_mpi("conforming", faulted,
+                      paper1 + ["--conforming", "--zlib", "--strict", "-o", "x.vtu", "-o", "x.msh", "-o", "x.exo",
+                                "--render", "x.png", "--plot", "p.png", "--report", "r.json"],
                       ["x.vtu", "x.msh", "x.exo", "x.png", "p.png"], expect=1)
-check("--strict: 5 formation(s) out of target" in q.stderr, "--strict under MPI says why it exits 1")
+strict = [l for l in p.stderr.splitlines() if l.startswith("--strict:")]
+check(len(strict) == 1 and strict[0] in q.stderr.splitlines(), f"--strict under MPI says why it exits 1: {strict}")
 sr, mr = (load(os.path.join(args.work, "conforming", d, "r.json")) for d in ["serial", "mpi"])
-def untimed(figures):
-    return {k: v for k, v in figures.items() if "seconds" not in k}
-
-
 check(untimed(sr["conforming"]) == untimed(mr["conforming"]) and len(untimed(sr["conforming"])) > 3
       and sr["written_cells"] == mr["written_cells"] and mr["ranks"] == 2,
       f"--conforming: the report's conversion figures equal the serial ones ({sr['written_cells']} elements)")
-serial_and_mpi("format", faulted, ["--strategy", "paper", "--cells", "2048", "--cycles", "0", "-q", "--no-material-sidesets", "--grdecl-keyword", "SATNUM",
-               "--vtk-legacy", "3.0", "-o", "x.exo", "-o", "x.grdecl", "-o", "x.vtk", "-o", "x.mfem"],
+serial_and_mpi("format", faulted, ["--strategy", "paper", "--cells", "2048", "--cycles", "0", "-q",
+                                   "--no-material-sidesets", "--grdecl-keyword", "SATNUM", "--vtk-legacy", "3.0",
+                                   "-o", "x.exo", "-o", "x.grdecl", "-o", "x.vtk", "-o", "x.mfem"],
                ["x.exo", "x.grdecl", "x.vtk", "x.mfem"], expect=0)
 serial_and_mpi("format-strict", basin, ["--strategy", "paper", "--cells", "2048", "--cycles", "1", "--tolerance", "50",
                "--misassigned", "100", "--format", "gmsh-binary", "--strict", "-q", "-o", "x.bin"], ["x.bin"], expect=0)
