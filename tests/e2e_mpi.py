@@ -6,10 +6,14 @@ digest of the gathered mesh equals the serial mesher's, and so do the report's p
 (counts and misassigned-volume percentages exactly, volumes to 1e-12, interface distances to
 1e-9: their sum runs in another order). The .pvtu pieces read back with meshio add up to the
 serial mesh cell by cell per material. A rank that gets bad input ends the whole run with its
-error (MPMD launch: one rank reads a missing file), within a timeout instead of hanging.
+error (MPMD launch: one rank reads a missing file), within a timeout instead of hanging. With 2
+ranks, the options of `mesh` that shape the files (--conforming, --format, --zlib, the format
+options, --render, --plot) give the serial command's files, and --strict and --max-memory its
+exit codes.
 Skips (77) when hulk-robust-mpi or mpirun is missing."""
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -168,6 +172,90 @@ for tag, vtu in serial_vtu.items():
     check([list(r) for r in ranks] == [[0], [1], [2]], f"{tag}: piece i holds rank i's cells only")
     box = ref.points.max(axis=0) - ref.points.min(axis=0)
     check(abs(volume - float(np.prod(box))) <= 1e-9 * float(np.prod(box)), f"{tag}: pieces tile the box")
+
+# Rank 0 runs the serial command's outputs on the gathered forest: the same options give the
+# same files as `mesh` (run in twin directories: --render prints the first -o's name), and
+# --strict the same exit code. Provenance differs on purpose: the `command:` line names
+# hulk-robust-mpi and Exodus stamps the time, so those lines are left out of the comparison.
+NCDUMP = shutil.which("ncdump")
+PROVENANCE = re.compile(r'command: |^\s*"\d\d:\d\d:\d\d"|^\s*"\d{4}/\d\d/\d\d"')
+
+
+def content(path):
+    if path.endswith(".exo"):
+        text = subprocess.run([NCDUMP, path], capture_output=True, text=True, check=True).stdout
+        lines = text.splitlines()[1:]  # the first line names the file
+    else:
+        with open(path, "rb") as f:
+            data = f.read()
+        if not path.endswith((".grdecl", ".mfem")):
+            return data
+        lines = data.decode().splitlines()
+    return [l for l in lines if not PROVENANCE.search(l)]
+
+
+def untimed(figures):
+    return {k: v for k, v in figures.items() if "seconds" not in k}
+
+
+def serial_and_mpi(tag, model, options, files, expect):
+    dirs = [os.path.abspath(os.path.join(args.work, tag, side)) for side in ["serial", "mpi"]]
+    model = os.path.abspath(model)  # the runs change directory
+    for d in dirs:
+        os.makedirs(d, exist_ok=True)
+    p = subprocess.run([os.path.abspath(CLI), "mesh", model] + options, cwd=dirs[0], capture_output=True, text=True)
+    check(p.returncode == expect, f"{tag}: serial exit {p.returncode}, expected {expect}")
+    q = subprocess.run([MPIEXEC, "-n", "2", "--oversubscribe", os.path.abspath(MPI_CLI), "mesh", model] + options,
+                       cwd=dirs[1], capture_output=True, text=True, timeout=240)
+    if q.returncode != p.returncode:
+        print("stderr:", q.stderr[-3000:])
+    check(q.returncode == p.returncode, f"{tag}: mpirun -n 2 exit {q.returncode} equals the serial exit {p.returncode}")
+    for f in files:
+        if f.endswith(".exo") and not NCDUMP:
+            print(f"note: ncdump missing, {f} not compared")
+            continue
+        a, b = (os.path.join(d, f) for d in dirs)
+        same = os.path.exists(a) and os.path.exists(b) and content(a) == content(b)
+        check(same, f"{tag}: {f} from 2 ranks equals the serial file")
+    return p, q
+
+
+paper1 = ["--strategy", "paper", "--cells", "2048", "--cycles", "1", "-q"]
+p, q = serial_and_mpi("conforming", faulted,
+                      paper1 + ["--conforming", "--zlib", "--strict", "-o", "x.vtu", "-o", "x.msh", "-o", "x.exo",
+                                "--render", "x.png", "--plot", "p.png", "--report", "r.json"],
+                      ["x.vtu", "x.msh", "x.exo", "x.png", "p.png"], expect=1)
+strict = [l for l in p.stderr.splitlines() if l.startswith("--strict:")]
+check(len(strict) == 1 and strict[0] in q.stderr.splitlines(), f"--strict under MPI says why it exits 1: {strict}")
+sr, mr = (load(os.path.join(args.work, "conforming", d, "r.json")) for d in ["serial", "mpi"])
+check(untimed(sr["conforming"]) == untimed(mr["conforming"]) and len(untimed(sr["conforming"])) > 3
+      and sr["written_cells"] == mr["written_cells"] and mr["ranks"] == 2,
+      f"--conforming: the report's conversion figures equal the serial ones ({sr['written_cells']} elements)")
+serial_and_mpi("format", faulted, ["--strategy", "paper", "--cells", "2048", "--cycles", "0", "-q",
+                                   "--no-material-sidesets", "--grdecl-keyword", "SATNUM", "--vtk-legacy", "3.0",
+                                   "-o", "x.exo", "-o", "x.grdecl", "-o", "x.vtk", "-o", "x.mfem"],
+               ["x.exo", "x.grdecl", "x.vtk", "x.mfem"], expect=0)
+serial_and_mpi("format-strict", basin, ["--strategy", "paper", "--cells", "2048", "--cycles", "1", "--tolerance", "50",
+               "--misassigned", "100", "--format", "gmsh-binary", "--strict", "-q", "-o", "x.bin"], ["x.bin"], expect=0)
+# --max-memory: a limit per rank, here too small for the start grid on any rank.
+p, q = serial_and_mpi("max-memory", faulted, paper1 + ["--max-memory", "1M", "-o", "x.vtu"], [], expect=2)
+check("--max-memory" in q.stderr and not os.path.exists(os.path.join(args.work, "max-memory", "mpi", "x.vtu")),
+      "--max-memory under MPI: refused with the option named, nothing written")
+
+# Per cycle, each rank predicts its resident memory plus kBytesPerLeaf (256) per leaf it holds;
+# rank 0, gathering, all leaves. A limit halfway between a rank's half and the whole mesh (above
+# the peak resident memory of a run without it) stops the gathering run and lets --no-gather pass.
+mm = [faulted, "--strategy", "paper", "--cells", "4096", "--cycles", "3", "-q"]
+ref = os.path.join(args.work, "mm-ref.json")
+if mpirun(2, mm + ["--no-gather", "--report", ref]) is not None and os.path.exists(ref):
+    r = load(ref)
+    limit = max(r["peak_rss_bytes_per_rank"]) + 256 * r["global_cells"] * 3 // 4
+    p = mpirun(2, mm + ["--max-memory", str(limit), "--digest", os.path.join(args.work, "mm.json")], expect=None)
+    check(p is not None and p.returncode == 2 and "cycle 3 on rank 0" in p.stderr and "--max-memory" in p.stderr,
+          f"--max-memory {limit} ({r['global_cells']} cells): rank 0, gathering them all, refuses cycle 3")
+    p = mpirun(2, mm + ["--max-memory", str(limit), "--no-gather", "--report", os.path.join(args.work, "mm-r.json")])
+    check(p is not None and max(load(os.path.join(args.work, "mm-r.json"))["peak_cells_per_rank"]) < r["global_cells"],
+          "--max-memory: the same limit holds each rank's share without the gather")
 
 # One rank with bad input (a missing manifest) ends every rank with its error, no hang.
 good = faulted
