@@ -184,7 +184,17 @@ PROVENANCE = re.compile(r'command: |^\s*"\d\d:\d\d:\d\d"|^\s*"\d{4}/\d\d/\d\d"')
 def content(path):
     if path.endswith(".exo"):
         text = subprocess.run([NCDUMP, path], capture_output=True, text=True, check=True).stdout
-        lines = text.splitlines()[1:]  # the first line names the file
+        # The first line names the file. The info records hold the command line, wrapped to 80
+        # characters: their count depends on its length, so they are left out whole.
+        lines, in_info = [], False
+        for l in text.splitlines()[1:]:
+            if l.strip().startswith("num_info =") or l.strip().startswith("info_records ="):
+                in_info = l.strip().startswith("info_records =") and not l.rstrip().endswith(";")
+                continue
+            if in_info:
+                in_info = not l.rstrip().endswith(";")
+                continue
+            lines.append(l)
     else:
         with open(path, "rb") as f:
             data = f.read()
