@@ -255,9 +255,14 @@ check("--max-memory" in q.stderr and not os.path.exists(os.path.join(args.work, 
 # Per cycle, each rank predicts its resident memory plus kBytesPerLeaf (256) per leaf it holds;
 # rank 0, gathering, all leaves. A limit halfway between a rank's half and the whole mesh (above
 # the peak resident memory of a run without it) stops the gathering run and lets --no-gather pass.
+# Under the sanitizer build (CI's second stage) the resident memory grows with ASan's quarantine
+# from cycle to cycle, so a limit calibrated on one run does not pin the cycle it stops at.
 mm = [faulted, "--strategy", "paper", "--cells", "4096", "--cycles", "3", "-q"]
 ref = os.path.join(args.work, "mm-ref.json")
-if mpirun(2, mm + ["--no-gather", "--report", ref]) is not None and os.path.exists(ref):
+sanitized = "libasan" in subprocess.run(["ldd", MPI_CLI], capture_output=True, text=True).stdout
+if sanitized:
+    print("note: sanitizer build, the calibrated per-rank --max-memory check is left to the normal build")
+elif mpirun(2, mm + ["--no-gather", "--report", ref]) is not None and os.path.exists(ref):
     r = load(ref)
     limit = max(r["peak_rss_bytes_per_rank"]) + 256 * r["global_cells"] * 3 // 4
     p = mpirun(2, mm + ["--max-memory", str(limit), "--digest", os.path.join(args.work, "mm.json")], expect=None)
