@@ -8,6 +8,33 @@
 
 namespace hulk {
 
+namespace {
+
+// The samples whose true material is not `material`, per true material (in order of first
+// appearance); `other` (starting at `material`) becomes the most frequent one, ties to the
+// smaller id. Returns how many samples disagree.
+std::uint16_t tally_wrong(const std::vector<std::int32_t>& truth, std::int32_t material,
+                          std::vector<std::pair<std::int32_t, std::uint16_t>>& tally, std::int32_t& other) {
+  tally.clear();
+  for (std::int32_t t : truth) {
+    if (t == material) continue;
+    auto it = std::find_if(tally.begin(), tally.end(), [&](const auto& p) { return p.first == t; });
+    if (it == tally.end()) tally.emplace_back(t, 1);
+    else ++it->second;
+  }
+  std::uint16_t total = 0, best = 0;
+  for (const auto& [t, c] : tally) {
+    total = static_cast<std::uint16_t>(total + c);
+    if (c > best || (c == best && t < other)) {
+      best = c;
+      other = t;
+    }
+  }
+  return total;
+}
+
+}  // namespace
+
 void sample_leaf(const Box3& box, std::int32_t material, const Model& model, int s, LeafSamples& out,
                  std::vector<Vec3>& pts, std::vector<std::int32_t>& truth) {
   out.cut = false;
@@ -27,22 +54,7 @@ void sample_leaf(const Box3& box, std::int32_t material, const Model& model, int
         pts[k++] = {box.lo.x + (a + 0.5) * size.x / s, box.lo.y + (bj + 0.5) * size.y / s,
                     box.lo.z + (c + 0.5) * size.z / s};
   model.materials_in_box(box, pts, truth);
-  auto& tally = out.wrong;
-  for (std::int32_t t : truth) {
-    if (t == material) continue;
-    auto it = std::find_if(tally.begin(), tally.end(), [&](const auto& p) { return p.first == t; });
-    if (it == tally.end()) tally.emplace_back(t, 1);
-    else ++it->second;
-  }
-  std::uint16_t total = 0, best = 0;
-  for (const auto& [t, c] : tally) {
-    total = static_cast<std::uint16_t>(total + c);
-    if (c > best || (c == best && t < out.other)) {
-      best = c;
-      out.other = t;
-    }
-  }
-  out.disagree = total;
+  out.disagree = tally_wrong(truth, material, out.wrong, out.other);
 }
 
 namespace {
@@ -241,21 +253,7 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
       }
       if (!sampler.classify(f.cell_box(n), truth)) continue;
       est.cut[n] = 1;
-      tally.clear();
-      for (std::int32_t t : truth) {
-        if (t == mat[n]) continue;
-        auto it = std::find_if(tally.begin(), tally.end(), [&](const auto& p) { return p.first == t; });
-        if (it == tally.end()) tally.emplace_back(t, 1);
-        else ++it->second;
-      }
-      std::uint16_t total = 0, best = 0;
-      for (const auto& [t, c] : tally) {
-        total = static_cast<std::uint16_t>(total + c);
-        if (c > best || (c == best && t < est.other[n])) {
-          best = c;
-          est.other[n] = t;
-        }
-      }
+      const std::uint16_t total = tally_wrong(truth, mat[n], tally, est.other[n]);
       est.disagree[n] = total;
       if (total) est.after_refine[n] = sampler.lookahead(truth, mat[n], est.refine_delta[n]);
       wrong[n] = tally;
