@@ -28,15 +28,13 @@ struct MpiArgs {
 
 void add_options(CLI::App& app, hulk::cli::MeshArgs& a, MpiArgs& m) {
   a.mesh.threads = 1;  // ranks share the cores
-  // The serial default (adaptive) selects refinement by a greedy pass over every candidate leaf
-  // in order, which has no distributed version yet: paper is this binary's default.
-  a.strategy = hulk::strategy_name(hulk::Strategy::Paper);
   hulk::cli::add_mesh_options(app, &a);
   auto amend = [&](const char* name, const std::string& text) {
     CLI::Option* o = app.get_option(name);
     o->description(o->get_description() + text);
   };
-  app.get_option("--strategy")->description("paper (Algorithm 1, default here) or uniform; adaptive is refused under MPI");
+  amend("--strategy", "; adaptive gathers each cycle's refine candidates to every rank for its selection by need "
+                      "and the --max-cells budget (the serial greedy passes, the serial mesh)");
   amend("--output", "; written by rank 0 from the gathered leaves");
   amend("--threads", ", per rank: reading the model, and rank 0's outputs");
   amend("--max-memory", "; under MPI each rank's own prediction: its leaves after each cycle's partition (rank 0, "
@@ -54,13 +52,8 @@ int exit_code(const std::exception& e) {
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
-// What MPI cannot do yet (adaptive), and what the options need that the serial command always
-// has: the gathered mesh, an -o.
+// What the options need that the serial command always has: the gathered mesh, an -o.
 void check_mpi_options(const hulk::cli::MeshArgs& a, const MpiArgs& m) {
-  if (a.mesh.strategy == hulk::Strategy::Adaptive)
-    throw hulk::InputError("--strategy adaptive is not available under MPI: its selection of the leaves to "
-                           "refine (by need, over all candidates in order) has no distributed version yet; use "
-                           "--strategy paper or uniform, or the serial `hulk-robust mesh`");
   if (m.no_gather && (!a.outputs.empty() || !a.digest_path.empty() || !a.render_path.empty()))
     throw hulk::InputError("--no-gather: -o, --digest and --render need the gathered mesh");
   if (a.outputs.empty() && m.pvtu.empty() && a.digest_path.empty() && a.report_path.empty() && a.plot_path.empty())
@@ -87,7 +80,8 @@ nlohmann::json mpi_report(MPI_Comm comm, const hulk::p4est::DistributedResult& d
   for (const auto& c : d.traffic)
     j["traffic"].push_back({{"ghost_quadrants", c.ghost_quadrants}, {"ghost_bytes", c.ghost_bytes},
                             {"shipped_quadrants", c.shipped_quadrants}, {"shipped_bytes", c.shipped_bytes},
-                            {"gather_bytes", c.gather_bytes}});
+                            {"gather_bytes", c.gather_bytes}, {"candidates", c.candidates},
+                            {"candidate_bytes", c.candidate_bytes}});
   return j;
 }
 

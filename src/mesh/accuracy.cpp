@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <memory>
 
 #include "hulk/common/error.hpp"
 #include "hulk/common/parallel.hpp"
@@ -32,32 +33,6 @@ std::uint16_t tally_wrong(const std::vector<std::int32_t>& truth, std::int32_t m
   }
   return total;
 }
-
-}  // namespace
-
-void sample_leaf(const Box3& box, std::int32_t material, const Model& model, int s, LeafSamples& out,
-                 std::vector<Vec3>& pts, std::vector<std::int32_t>& truth) {
-  out.cut = false;
-  out.disagree = 0;
-  out.other = material;
-  out.wrong.clear();
-  if (!model.surface_meets(box)) return;
-  out.cut = true;
-  const std::size_t per_cell = static_cast<std::size_t>(s) * s * s;
-  pts.resize(per_cell);
-  truth.resize(per_cell);
-  Vec3 size = box.extent();
-  std::size_t k = 0;
-  for (int c = 0; c < s; ++c)
-    for (int bj = 0; bj < s; ++bj)
-      for (int a = 0; a < s; ++a)
-        pts[k++] = {box.lo.x + (a + 0.5) * size.x / s, box.lo.y + (bj + 0.5) * size.y / s,
-                    box.lo.z + (c + 0.5) * size.z / s};
-  model.materials_in_box(box, pts, truth);
-  out.disagree = tally_wrong(truth, material, out.wrong, out.other);
-}
-
-namespace {
 
 // The s^3 sample lattice of one leaf, classified exactly. A part whose surface misses the box
 // answers once for the whole box; for a part whose surface meets it, the lattice is split in
@@ -214,7 +189,36 @@ class Sampler {
   std::array<std::array<double, 16>, 3> coord_{};
 };
 
+// One leaf's samples and lookahead: the estimate's per-leaf step, shared with LeafSampler.
+void sample_one(Sampler& sampler, const Box3& box, std::int32_t material, std::vector<std::int32_t>& truth,
+                LeafSamples& out) {
+  out.cut = false;
+  out.disagree = out.after_refine = 0;
+  out.other = material;
+  out.wrong.clear();
+  out.refine_delta.clear();
+  if (!sampler.classify(box, truth)) return;
+  out.cut = true;
+  out.disagree = tally_wrong(truth, material, out.wrong, out.other);
+  if (out.disagree) out.after_refine = sampler.lookahead(truth, material, out.refine_delta);
+}
+
 }  // namespace
+
+struct LeafSampler::Impl {
+  Sampler sampler;
+  std::vector<std::int32_t> truth;
+};
+
+LeafSampler::LeafSampler(const Model& model, int s) {
+  if (s < 1 || s > 16) throw ModelError("misassigned-volume samples per axis must be in 1..16");
+  impl_ = std::make_unique<Impl>(Impl{Sampler(model, s), {}});
+}
+LeafSampler::~LeafSampler() = default;
+
+void LeafSampler::sample(const Box3& box, std::int32_t material, LeafSamples& out) {
+  sample_one(impl_->sampler, box, material, impl_->truth, out);
+}
 
 AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::int32_t>& mat, const Model& model,
                                       int s, unsigned threads, const AccuracyEstimate* previous,
@@ -238,7 +242,7 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
   parallel_for(n_leaves, threads, [&](std::size_t b, std::size_t e) {
     Sampler sampler(model, s);
     std::vector<std::int32_t> truth(per_cell);
-    std::vector<std::pair<std::int32_t, std::uint16_t>> tally;
+    LeafSamples leaf;
     for (std::size_t n = b; n < e; ++n) {
       if (reuse && (*from)[n].kind == Origin::Same) {
         const std::size_t o = (*from)[n].old;
@@ -251,12 +255,14 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
         reused[n] = 1;
         continue;
       }
-      if (!sampler.classify(f.cell_box(n), truth)) continue;
+      sample_one(sampler, f.cell_box(n), mat[n], truth, leaf);
+      if (!leaf.cut) continue;
       est.cut[n] = 1;
-      const std::uint16_t total = tally_wrong(truth, mat[n], tally, est.other[n]);
-      est.disagree[n] = total;
-      if (total) est.after_refine[n] = sampler.lookahead(truth, mat[n], est.refine_delta[n]);
-      wrong[n] = tally;
+      est.disagree[n] = leaf.disagree;
+      est.other[n] = leaf.other;
+      est.after_refine[n] = leaf.after_refine;
+      est.refine_delta[n] = leaf.refine_delta;
+      wrong[n] = leaf.wrong;
     }
   }, 64);
 

@@ -79,14 +79,16 @@ bool mean_within(const CycleReport& report, const AccuracyTargets& t) {
   return !(t.mean_misassigned_percent > 0) || mean_misassigned(report) <= t.mean_misassigned_percent;
 }
 
+bool material_within(const CycleReport& report, const AccuracyTargets& targets, bool mean_ok, int m) {
+  auto it = report.materials.find(m);
+  return it == report.materials.end() || (within_targets(it->second, targets) && (mean_ok || !has_target(it->second)));
+}
+
 FlagResult adaptive_flags(const FlagInput& in, const AccuracyEstimate& acc, const CycleReport& report,
                           const AccuracyTargets& targets) {
   const Forest& f = in.forest;
   const bool mean_ok = mean_within(report, targets);
-  auto ok = [&](int m) {
-    auto it = report.materials.find(m);
-    return it == report.materials.end() || (within_targets(it->second, targets) && (mean_ok || !has_target(it->second)));
-  };
+  auto ok = [&](int m) { return material_within(report, targets, mean_ok, m); };
   FlagResult r;
   r.flags.assign(f.size(), kKeep);
   std::vector<std::uint8_t> stopped(f.size(), 0), capped(f.size(), 0);
@@ -107,15 +109,27 @@ FlagResult adaptive_flags(const FlagInput& in, const AccuracyEstimate& acc, cons
   return r;
 }
 
-std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags, const AccuracyEstimate& acc,
-                           const CycleReport& report, const AccuracyTargets& targets,
-                           const std::vector<std::int32_t>& material) {
+std::vector<Candidate> refine_candidates(const Forest& forest, const std::vector<std::int8_t>& flags,
+                                         const AccuracyEstimate& acc, const std::vector<std::int32_t>& material,
+                                         std::vector<std::uint32_t>* leaf) {
+  std::vector<Candidate> out;
+  if (leaf) leaf->clear();
+  for (std::size_t n = 0; n < flags.size(); ++n) {
+    if (flags[n] != kRefine) continue;
+    out.push_back({material[n], acc.other[n], static_cast<std::uint32_t>(forest.edge(forest.level(n))),
+                   acc.disagree[n], acc.after_refine[n], acc.wrong[n], acc.refine_delta[n]});
+    if (leaf) leaf->push_back(static_cast<std::uint32_t>(n));
+  }
+  return out;
+}
+
+std::vector<std::uint8_t> select_by_need(const std::vector<Candidate>& cand, const Vec3& h, int samples_per_axis,
+                                         const CycleReport& report, const AccuracyTargets& targets) {
   // Needs in units of (finest lattice cell) / s^3. Misassigned: the excess over the target, with
   // a margin for the lookahead's guess. Deviation: down to half the tolerance, in the direction
   // of the exact volume. A formation with no cells keeps every leaf that samples it.
   constexpr double kMargin = 1.1;
-  const Vec3 h = forest.lattice_spacing();
-  const double unit = h.x * h.y * h.z / std::pow(double(acc.samples_per_axis), 3);
+  const double unit = h.x * h.y * h.z / std::pow(double(samples_per_axis), 3);
   std::map<int, double> need, dev_need;
   std::map<int, int> dev_sign;
   std::map<int, bool> all;
@@ -144,24 +158,24 @@ std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags
       dev_sign[m] = fig.volume < fig.exact_volume ? 1 : -1;
     }
   }
-  std::vector<std::uint32_t> refine;
-  std::vector<double> gain(flags.size(), 0), wrong(flags.size(), 0);
-  for (std::size_t n = 0; n < flags.size(); ++n) {
-    if (flags[n] != kRefine) continue;
-    refine.push_back(static_cast<std::uint32_t>(n));
-    const double e = forest.edge(forest.level(n));
-    wrong[n] = acc.disagree[n] * e * e * e;  // exact: small integers times powers of 2
-    gain[n] = (acc.disagree[n] - acc.after_refine[n]) * e * e * e;
+  const std::size_t nc = cand.size();
+  std::vector<std::uint32_t> refine(nc);
+  std::vector<double> gain(nc, 0), wrong(nc, 0);
+  for (std::size_t n = 0; n < nc; ++n) {
+    refine[n] = static_cast<std::uint32_t>(n);
+    const double e = cand[n].edge;
+    wrong[n] = cand[n].disagree * e * e * e;  // exact: small integers times powers of 2
+    gain[n] = (cand[n].disagree - cand[n].after_refine) * e * e * e;
   }
   auto involves = [&](std::uint32_t n, int f) {
-    if (material[n] == f) return true;
-    for (const auto& [t, c] : acc.wrong[n])
+    if (cand[n].material == f) return true;
+    for (const auto& [t, c] : cand[n].wrong)
       if (t == f) return true;
     return false;
   };
   auto delta = [&](std::uint32_t n, int f) {  // volume change of f if n is refined, lattice units
-    const double e = forest.edge(forest.level(n));
-    for (const auto& [t, d] : acc.refine_delta[n])
+    const double e = cand[n].edge;
+    for (const auto& [t, d] : cand[n].refine_delta)
       if (t == f) return d * e * e * e;
     return 0.0;
   };
@@ -171,24 +185,24 @@ std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags
     if (gain[a] != gain[b]) return gain[a] > gain[b];
     return wrong[a] > wrong[b];
   });
-  std::vector<std::uint8_t> take(flags.size(), 0);
+  std::vector<std::uint8_t> take(nc, 0);
   for (std::uint32_t n : refine) {
-    const int m = material[n];
+    const int m = cand[n].material;
     auto wanted = [&](int f) {
       if (all.count(f)) return true;
       auto it = need.find(f);
       return it != need.end() && it->second > 0;
     };
     bool want = wanted(m);
-    for (const auto& [t, c] : acc.wrong[n]) want = want || wanted(t);
+    for (const auto& [t, c] : cand[n].wrong) want = want || wanted(t);
     if (!want) continue;
     take[n] = 1;
     // A leaf whose lookahead promises nothing is still taken (it is next in line), counted as
     // removing a quarter of its misassigned volume.
     const double g = gain[n] > 0 ? gain[n] : 0.25 * wrong[n];
     if (auto it = need.find(m); it != need.end()) it->second -= g;
-    for (const auto& [t, c] : acc.wrong[n])
-      if (auto it = need.find(t); it != need.end()) it->second -= g * c / acc.disagree[n];
+    for (const auto& [t, c] : cand[n].wrong)
+      if (auto it = need.find(t); it != need.end()) it->second -= g * c / cand[n].disagree;
   }
   // Mean: what the leaves taken so far remove from the sum of shares, then the leaves that remove
   // the most of it (a leaf of a small formation counts more), until the mean's excess is covered.
@@ -199,8 +213,8 @@ std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags
         auto it = share_per_unit.find(f);
         return it == share_per_unit.end() ? 0.0 : it->second;
       };
-      double s = g * per(material[n]);
-      for (const auto& [t, c] : acc.wrong[n]) s += g * c / acc.disagree[n] * per(t);
+      double s = g * per(cand[n].material);
+      for (const auto& [t, c] : cand[n].wrong) s += g * c / cand[n].disagree * per(t);
       return s;
     };
     std::vector<std::pair<double, std::uint32_t>> rest;
@@ -248,54 +262,88 @@ std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags
     }
     if (!changed) break;
   }
+  return take;
+}
+
+std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags, const AccuracyEstimate& acc,
+                           const CycleReport& report, const AccuracyTargets& targets,
+                           const std::vector<std::int32_t>& material) {
+  std::vector<std::uint32_t> leaf;
+  const std::vector<Candidate> cand = refine_candidates(forest, flags, acc, material, &leaf);
+  const std::vector<std::uint8_t> take =
+      select_by_need(cand, forest.lattice_spacing(), acc.samples_per_axis, report, targets);
   std::size_t dropped = 0;
-  for (std::uint32_t n : refine)
-    if (!take[n]) {
-      flags[n] = kKeep;
+  for (std::size_t i = 0; i < cand.size(); ++i)
+    if (!take[i]) {
+      flags[leaf[i]] = kKeep;
       ++dropped;
     }
   return dropped;
 }
 
-std::size_t trim_to_budget(const Forest& forest, std::vector<std::int8_t>& flags, const AdaptOptions& aopt,
-                           std::size_t max_cells, const AccuracyEstimate& acc, const CycleReport& report,
-                           const std::vector<std::int32_t>& material, bool& fits) {
-  fits = true;
-  std::size_t predicted = forest.plan_adapt(flags, aopt).count;
-  if (predicted <= max_cells) return predicted;
+std::vector<std::uint32_t> budget_order(const std::vector<Candidate>& cand, const CycleReport& report) {
   auto share = [&](int m) {
     auto it = report.materials.find(m);
     return it == report.materials.end() || !has_target(it->second) ? 0.0 : it->second.misassigned_percent;
   };
-  std::vector<std::uint32_t> refine;
-  for (std::size_t n = 0; n < flags.size(); ++n)
-    if (flags[n] == kRefine) refine.push_back(static_cast<std::uint32_t>(n));
-  std::vector<double> priority(flags.size(), 0);
-  for (auto n : refine) priority[n] = std::max(share(material[n]), share(acc.other[n]));
-  std::stable_sort(refine.begin(), refine.end(), [&](std::uint32_t a, std::uint32_t b) {
+  std::vector<std::uint32_t> order(cand.size());
+  std::vector<double> priority(cand.size(), 0);
+  for (std::size_t i = 0; i < cand.size(); ++i) {
+    order[i] = static_cast<std::uint32_t>(i);
+    priority[i] = std::max(share(cand[i].material), share(cand[i].other));
+  }
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
     if (priority[a] != priority[b]) return priority[a] > priority[b];
-    return acc.disagree[a] > acc.disagree[b];
+    return cand[a].disagree > cand[b].disagree;
   });
-  for (auto n : refine) flags[n] = kKeep;
-  const std::size_t base = forest.plan_adapt(flags, aopt).count;
-  if (base >= max_cells || refine.empty()) {
+  return order;
+}
+
+std::size_t budget_keep(std::size_t candidates, std::size_t predicted, std::size_t max_cells,
+                        const std::function<std::size_t(std::size_t)>& count, bool& fits) {
+  fits = true;
+  if (predicted <= max_cells) return candidates;
+  const std::size_t base = count(0);
+  if (base >= max_cells || candidates == 0) {
     fits = false;
-    return base;
+    return 0;
   }
   // Growth per refinement (children plus balance ripple) from the full prediction, then shrink
   // the kept prefix until the planned forest fits.
-  double growth = std::max(1.0, double(predicted - base) / double(refine.size()));
-  std::size_t keep = std::min(refine.size(), static_cast<std::size_t>(double(max_cells - base) / growth));
+  double growth = std::max(1.0, double(predicted - base) / double(candidates));
+  std::size_t keep = std::min(candidates, static_cast<std::size_t>(double(max_cells - base) / growth));
   for (int attempt = 0; attempt < 8 && keep > 0; ++attempt) {
-    for (std::size_t i = 0; i < refine.size(); ++i) flags[refine[i]] = i < keep ? kRefine : kKeep;
-    predicted = forest.plan_adapt(flags, aopt).count;
-    if (predicted <= max_cells) return predicted;
+    predicted = count(keep);
+    if (predicted <= max_cells) return keep;
     growth = std::max(1.0, double(predicted - base) / double(keep));
     keep = std::min(keep - 1, static_cast<std::size_t>(0.95 * double(max_cells - base) / growth));
   }
-  for (auto n : refine) flags[n] = kKeep;
   fits = false;
-  return base;
+  return 0;
+}
+
+std::size_t trim_to_budget(const Forest& forest, std::vector<std::int8_t>& flags, const AdaptOptions& aopt,
+                           std::size_t max_cells, const AccuracyEstimate& acc, const CycleReport& report,
+                           const std::vector<std::int32_t>& material, bool& fits) {
+  std::size_t predicted = forest.plan_adapt(flags, aopt).count;
+  fits = true;
+  if (predicted <= max_cells) return predicted;
+  std::vector<std::uint32_t> leaf;
+  const std::vector<Candidate> cand = refine_candidates(forest, flags, acc, material, &leaf);
+  const std::vector<std::uint32_t> order = budget_order(cand, report);
+  auto apply = [&](std::size_t keep) {
+    for (std::size_t i = 0; i < order.size(); ++i) flags[leaf[order[i]]] = i < keep ? kRefine : kKeep;
+  };
+  auto count = [&](std::size_t keep) {
+    apply(keep);
+    return predicted = forest.plan_adapt(flags, aopt).count;
+  };
+  const std::size_t keep = budget_keep(cand.size(), predicted, max_cells, count, fits);
+  if (keep != cand.size()) {
+    apply(keep);
+    if (!fits) predicted = forest.plan_adapt(flags, aopt).count;
+  }
+  return predicted;
 }
 
 }  // namespace hulk

@@ -86,6 +86,52 @@ void fill_distances(MPI_Comm comm, p8est_t* p, CycleReport& rep) {
   rep.distances_searched = counts[0] - counts[1];
 }
 
+void cache_samples(QData& d, const LeafSamples& s) {
+  d.sampled = 1;
+  d.cut = s.cut;
+  d.disagree = s.disagree;
+  d.after_refine = s.after_refine;
+  d.other = s.other;
+  d.own_delta = 0;
+  if (s.wrong.size() > QData::kInline) {
+    d.wrong_n = QData::kManyWrong;
+    return;
+  }
+  d.wrong_n = static_cast<std::uint8_t>(s.wrong.size());
+  for (std::size_t i = 0; i < s.wrong.size(); ++i) {
+    d.wrong_material[i] = s.wrong[i].first;
+    d.wrong_count[i] = s.wrong[i].second;
+    d.wrong_delta[i] = 0;
+  }
+  // The lookahead's materials are the samples' true ones: the leaf's own or one of `wrong`.
+  for (const auto& [m, v] : s.refine_delta) {
+    std::size_t i = 0;
+    while (i < s.wrong.size() && s.wrong[i].first != m) ++i;
+    if (i < s.wrong.size()) d.wrong_delta[i] = v;
+    else if (m == d.material) d.own_delta = v;
+    else throw std::logic_error("p4est: a lookahead material that no sample has");
+  }
+}
+
+void leaf_samples(const Context& c, p4est_topidx_t t, const p8est_quadrant_t* q, LeafSamples& out) {
+  const QData& d = data(q);
+  if (!d.sampled || d.wrong_n == QData::kManyWrong) {
+    c.sampler->sample(octant_box(*c.geometry, octant_of(c, t, q)), d.material, out);
+    return;
+  }
+  out.cut = d.cut;
+  out.disagree = d.disagree;
+  out.other = d.other;
+  out.after_refine = d.after_refine;
+  out.wrong.clear();
+  out.refine_delta.clear();
+  if (d.own_delta) out.refine_delta.emplace_back(d.material, d.own_delta);
+  for (int i = 0; i < d.wrong_n; ++i) {
+    out.wrong.emplace_back(d.wrong_material[i], d.wrong_count[i]);
+    if (d.wrong_delta[i]) out.refine_delta.emplace_back(d.wrong_material[i], d.wrong_delta[i]);
+  }
+}
+
 void fill_accuracy(MPI_Comm comm, p8est_t* p, const std::vector<std::int32_t>& ids, const MeshStart& start,
                    CycleReport& rep) {
   const Context& c = context(p);
@@ -94,8 +140,6 @@ void fill_accuracy(MPI_Comm comm, p8est_t* p, const std::vector<std::int32_t>& i
   // Layout: wrongly-in units per material, wrongly-out units per material, total, cut cells.
   std::vector<u128> sums(2 * nm + 2, 0);
   LeafSamples leaf;
-  std::vector<Vec3> pts;
-  std::vector<std::int32_t> truth;
   for_each_local(p, [&](p4est_topidx_t t, p8est_quadrant_t* q) {
     QData& d = data(q);
     const u128 e = c.geometry->edge(q->level), w = e * e * e;
@@ -106,16 +150,8 @@ void fill_accuracy(MPI_Comm comm, p8est_t* p, const std::vector<std::int32_t>& i
     };
     // An unchanged leaf has the same box and material, so the same samples.
     if (d.fresh || !d.sampled || d.wrong_n == QData::kManyWrong) {
-      sample_leaf(octant_box(*c.geometry, octant_of(c, t, q)), d.material, *c.model, s, leaf, pts, truth);
-      d.sampled = 1;
-      d.cut = leaf.cut;
-      d.disagree = leaf.disagree;
-      d.other = leaf.other;
-      d.wrong_n = leaf.wrong.size() <= 2 ? static_cast<std::uint8_t>(leaf.wrong.size()) : QData::kManyWrong;
-      for (std::size_t i = 0; i < leaf.wrong.size() && i < 2; ++i) {
-        d.wrong_material[i] = leaf.wrong[i].first;
-        d.wrong_count[i] = leaf.wrong[i].second;
-      }
+      c.sampler->sample(octant_box(*c.geometry, octant_of(c, t, q)), d.material, leaf);
+      cache_samples(d, leaf);
       for (const auto& [tm, n] : leaf.wrong) add(tm, n);
     } else {
       for (int i = 0; i < d.wrong_n; ++i) add(d.wrong_material[i], d.wrong_count[i]);

@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "hulk/forest/forest.hpp"
+#include "hulk/mesh/accuracy.hpp"
+#include "hulk/mesh/criteria.hpp"
 #include "hulk/mesh/mesh_start.hpp"
 #include "hulk/model/model.hpp"
 #include "hulk/p4est/p4est_mesher.hpp"
@@ -24,14 +26,18 @@ struct QData {
   std::uint8_t differs = 0;  // a face neighbour has another material
   // Misassigned-volume samples of this leaf (accuracy.hpp), kept while the leaf is unchanged.
   std::uint8_t sampled = 0, cut = 0;
-  std::uint16_t disagree = 0;
+  std::uint16_t disagree = 0, after_refine = 0;
   std::int32_t other = 0;
-  // The samples' true materials other than its own: up to two inline; kManyWrong: more, so
-  // they are taken again every cycle.
+  // The samples' true materials other than its own with their counts and the lookahead's volume
+  // change of each (refine_delta), up to kInline of them; kManyWrong: more, so the leaf is
+  // sampled again whenever they are needed.
+  static constexpr int kInline = 3;
   static constexpr std::uint8_t kManyWrong = 0xFF;
   std::uint8_t wrong_n = 0;
-  std::uint16_t wrong_count[2] = {0, 0};
-  std::int32_t wrong_material[2] = {0, 0};
+  std::uint16_t wrong_count[kInline] = {0, 0, 0};
+  std::int32_t wrong_material[kInline] = {0, 0, 0};
+  std::int32_t wrong_delta[kInline] = {0, 0, 0};
+  std::int32_t own_delta = 0;  // the lookahead's volume change of its own material
   double distance = -1;  // interface cells: to the nearest surface of its formation; < 0: none
 };
 
@@ -45,6 +51,7 @@ struct Context {
   std::vector<std::array<std::uint32_t, 3>> tree_anchor;  // per p8est tree: its root's lattice anchor
   bool tree_order_is_morton = false;  // p4est's tree order is our Morton order of the roots
   int samples_per_axis = 4;
+  LeafSampler* sampler = nullptr;  // this rank's misassigned-volume sampler
   bool classify = true;  // false in counting trials: new leaves copy materials, no queries
   // Counters of the running adapt (this rank).
   std::uint64_t queries = 0, refined = 0, merged = 0;
@@ -92,11 +99,41 @@ std::uint64_t adapt_forest(p8est_t* p, Balance balance, bool any_coarsen, std::u
 // Leaf count the adapt would give, on a copy (no classification).
 std::uint64_t count_adapted(p8est_t* p, Balance balance, bool any_coarsen, std::uint64_t& bytes);
 
-// The adaptive strategy's budget (trim_to_budget over all ranks): keeps the refine flags of the
-// highest-priority candidates such that the adapt gives at most max_cells leaves. `predicted`:
-// the count with every flag. False when not even one refinement fits (flags then all dropped).
-bool trim_refinement(MPI_Comm comm, p8est_t* p, Balance balance, bool any_coarsen, std::size_t max_cells,
-                     std::uint64_t predicted, const CycleReport& report, std::uint64_t& bytes);
+// A local leaf's samples, from its cache (QData) or sampled again when they did not fit there.
+void leaf_samples(const Context& c, p4est_topidx_t t, const p8est_quadrant_t* q, LeafSamples& out);
+void cache_samples(QData& d, const LeafSamples& s);
+
+// The adaptive strategy's selection by need and cell budget over all ranks: every rank's refine
+// candidates are gathered to every rank in rank order (the serial leaf order), where the serial
+// select_by_need, budget_order and budget_keep run on them; each rank keeps its own flags.
+struct Selection {
+  std::uint64_t refine = 0;  // refine flags kept, all ranks
+  std::uint64_t bytes = 0;   // candidate records gathered (what every rank receives)
+  std::uint64_t candidates = 0;
+};
+class RefineCandidates {
+ public:
+  // Gathers the candidates (local leaves flagged kRefine).
+  RefineCandidates(MPI_Comm comm, p8est_t* p);  // collective
+  // Drops the local refine flags select_by_need does not keep.
+  void select(p8est_t* p, const CycleReport& report, const AccuracyTargets& targets);
+  // The budget on the forest `p` (the gathered-from one or a copy: the same leaves in the same
+  // order): keeps the refine flags of the budget's first candidates such that the adapt gives at
+  // most max_cells leaves (`predicted`: with every flag). Collective. False when not even one
+  // refinement fits (flags then all dropped).
+  bool trim(p8est_t* p, Balance balance, bool any_coarsen, std::size_t max_cells, std::uint64_t predicted,
+            const CycleReport& report, std::uint64_t& ghost_bytes);
+  const Selection& figures() const { return fig_; }
+
+ private:
+  // Local flags: the first keep_first candidates of `order` refine (all when no order).
+  void apply(p8est_t* p, std::size_t keep_first, const std::vector<std::uint32_t>* order) const;
+  std::vector<Candidate> all_;        // every rank's remaining candidates, in leaf order
+  std::vector<std::size_t> index_;    // their position among the gathered ones
+  std::vector<std::size_t> local_leaf_;  // this rank's gathered candidates: local leaf index
+  std::size_t offset_ = 0;            // this rank's first gathered candidate
+  Selection fig_;
+};
 
 // The cycle report's figures from the local leaves, reduced: cells, levels, materials,
 // interface cells (fill_forest_figures); interface distances (kept for unchanged leaves); the

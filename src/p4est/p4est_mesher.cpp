@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 
 #include "hulk/common/error.hpp"
@@ -79,10 +80,6 @@ Session::~Session() { sc_finalize(); }
 DistributedResult run_mesher_p4est(MPI_Comm comm, const Model& model, const MeshOptions& opt, bool gather,
                                    const ProgressFn& progress) {
   check_mesh_options(opt);
-  // The adaptive passes below reproduce the serial strategy up to its selection by need
-  // (select_by_need), which is not distributed yet: refused rather than a different mesh.
-  if (opt.strategy == Strategy::Adaptive)
-    throw InputError("the adaptive strategy is not available on the p4est backend yet (paper or uniform)");
   DistributedResult out;
   MeshResult& res = out.result;
   const MeshStart start = plan_mesh_start(model, opt, res);
@@ -101,6 +98,8 @@ DistributedResult run_mesher_p4est(MPI_Comm comm, const Model& model, const Mesh
   ctx.lattice_level = start.max_level;
   ctx.max_level = start.max_level;
   ctx.samples_per_axis = opt.samples_per_axis;
+  LeafSampler sampler(model, opt.samples_per_axis);
+  ctx.sampler = &sampler;
   ForestHolder h;
   h.conn = p8est_connectivity_new_brick(start.roots[0], start.roots[1], start.roots[2], 0, 0, 0);
   ctx.tree_anchor.resize(static_cast<std::size_t>(h.conn->num_trees));
@@ -158,10 +157,8 @@ DistributedResult run_mesher_p4est(MPI_Comm comm, const Model& model, const Mesh
     bool over_budget = false;
     if (!last) {
       tf = Clock::now();
-      auto ok = [&](int m) {
-        auto it = rep.materials.find(m);
-        return it == rep.materials.end() || within_targets(it->second, opt.targets);
-      };
+      const bool mean_ok = mean_within(rep, opt.targets);
+      auto ok = [&](int m) { return material_within(rep, opt.targets, mean_ok, m); };
       // refine, coarsen, eps stopped, at max level, coarsen candidates
       std::uint64_t counts[5] = {0, 0, 0, 0, 0};
       for_each_local(h.p, [&](p4est_topidx_t t, p8est_quadrant_t* q) {
@@ -190,6 +187,14 @@ DistributedResult run_mesher_p4est(MPI_Comm comm, const Model& model, const Mesh
       rep.flagged_coarsen = counts[1];
       rep.eps_stopped = counts[2];
       rep.at_max_level = counts[3];
+      std::optional<RefineCandidates> cand;
+      if (adaptive) {
+        cand.emplace(comm, h.p);
+        cand->select(h.p, rep, opt.targets);
+        rep.flagged_refine = cand->figures().refine;
+        traffic.candidates = cand->figures().candidates;
+        traffic.candidate_bytes = cand->figures().bytes;
+      }
       rep.times.flag += since(tf);
       const bool any_coarsen = counts[4] > 0;
       // With no refinement the count cannot grow past the budget, so this is decided as the
@@ -213,11 +218,9 @@ DistributedResult run_mesher_p4est(MPI_Comm comm, const Model& model, const Mesh
           over_budget = true;
           if (adaptive) {
             auto tb = Clock::now();
-            const bool fits = trim_refinement(comm, h.p, opt.balance, any_coarsen, start.max_cells, predicted, rep,
-                                              ghost_bytes);
-            std::uint64_t n = 0;
-            for_each_local(h.p, [&](p4est_topidx_t, p8est_quadrant_t* q) { n += data(q).flag == kRefine; });
-            rep.flagged_refine = sum_over_ranks(comm, n);
+            const bool fits =
+                cand->trim(h.p, opt.balance, any_coarsen, start.max_cells, predicted, rep, ghost_bytes);
+            rep.flagged_refine = cand->figures().refine;
             at.balance += since(tb);
             if (fits) {
               over_budget = false;

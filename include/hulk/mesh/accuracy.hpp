@@ -8,6 +8,7 @@
 #pragma once
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <vector>
 
 #include "hulk/forest/forest.hpp"
@@ -41,18 +42,34 @@ struct AccuracyEstimate {
   std::size_t reused = 0;  // leaves whose samples were taken over from the previous cycle
 };
 
-// One leaf's samples (what estimate_misassigned takes per leaf): whether a surface meets its
-// box; if so the sub-samples whose true material differs, the most frequent such material (the
-// leaf's own when none differs; the smaller id on ties) and the count per true material.
+// One leaf's samples, exactly as estimate_misassigned takes them (same sampler, same answers):
+// whether a surface meets its box; if so the sub-samples whose true material differs, the most
+// frequent such material (the leaf's own when none differs; the smaller id on ties), the count
+// per true material (in order of first appearance) and, when some differ, the lookahead of one
+// refinement (after_refine, refine_delta as in AccuracyEstimate).
 struct LeafSamples {
   bool cut = false;
   std::uint16_t disagree = 0;
   std::int32_t other = 0;
+  std::uint16_t after_refine = 0;
   std::vector<std::pair<std::int32_t, std::uint16_t>> wrong;
+  std::vector<std::pair<std::int32_t, std::int32_t>> refine_delta;
 };
-// `pts` and `truth` are scratch space (resized to s^3).
-void sample_leaf(const Box3& box, std::int32_t material, const Model& model, int samples_per_axis, LeafSamples& out,
-                 std::vector<Vec3>& pts, std::vector<std::int32_t>& truth);
+
+// Samples one leaf at a time (the distributed mesher's per-leaf estimate). Not thread-safe: one
+// per thread.
+class LeafSampler {
+ public:
+  LeafSampler(const Model& model, int samples_per_axis);
+  ~LeafSampler();
+  LeafSampler(const LeafSampler&) = delete;
+  LeafSampler& operator=(const LeafSampler&) = delete;
+  void sample(const Box3& box, std::int32_t material, LeafSamples& out);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // samples_per_axis in 1..16. Deterministic: sums are exact integers (sample weights in units of
 // the finest lattice cell / s^3), whatever the thread count. With the previous cycle's estimate

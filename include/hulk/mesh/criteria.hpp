@@ -3,6 +3,7 @@
 // misassigned volume is.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <vector>
 
@@ -66,20 +67,54 @@ AdaptiveLeafFlag adaptive_leaf_flag(const Model& model, bool cut, std::uint16_t 
                                     const Vec3& centre, bool material_ok, bool other_ok, double eps_squared,
                                     int max_level);
 
+// Whether leaves of material m count as within target this cycle (the adaptive flags' test:
+// its own targets, and the mean target for the materials that have one).
+bool material_within(const CycleReport& report, const AccuracyTargets& targets, bool mean_ok, int m);
+
+// A refinement candidate (a leaf flagged kRefine) as the selection by need and the budget read
+// it. The serial mesher builds them from its forest, the distributed one gathers them from the
+// ranks; both in leaf (Morton) order, which is the order the greedy passes break ties in.
+struct Candidate {
+  std::int32_t material = 0;
+  std::int32_t other = 0;     // AccuracyEstimate::other
+  std::uint32_t edge = 0;     // leaf edge in finest-lattice cells
+  std::uint16_t disagree = 0, after_refine = 0;
+  std::vector<std::pair<std::int32_t, std::uint16_t>> wrong;
+  std::vector<std::pair<std::int32_t, std::int32_t>> refine_delta;
+};
+
+// The leaves flagged kRefine, in leaf order, with their index in `leaf` when given.
+std::vector<Candidate> refine_candidates(const Forest& forest, const std::vector<std::int8_t>& flags,
+                                         const AccuracyEstimate& acc, const std::vector<std::int32_t>& material,
+                                         std::vector<std::uint32_t>* leaf = nullptr);
+
 // Keeps, of the refine flags, only what the formations out of target need. Misassigned: leaves
 // by the samples' lookahead (samples no longer wrong after one refinement), then by misassigned
 // volume, until each such formation's excess over its target (with a margin) is covered.
 // Deviation: the leaves whose lookahead moves the formation's volume most towards its exact
 // volume, until half the tolerance is reached (all leaves sampling it when that cannot). A
 // formation with no cells keeps every leaf that samples it. Refining everything would overshoot a
-// target by up to a cycle's 4x cells. Returns the number of flags dropped.
+// target by up to a cycle's 4x cells. Returns per candidate whether it is kept. `lattice_spacing`
+// and `samples_per_axis` give the unit of the sample counts.
+std::vector<std::uint8_t> select_by_need(const std::vector<Candidate>& candidates, const Vec3& lattice_spacing,
+                                         int samples_per_axis, const CycleReport& report,
+                                         const AccuracyTargets& targets);
+// The same on a forest's flags (drops the flags not kept). Returns the number of flags dropped.
 std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags, const AccuracyEstimate& acc,
                            const CycleReport& report, const AccuracyTargets& targets,
                            const std::vector<std::int32_t>& material);
 
-// Drops the lowest-priority refine flags (formations with the smallest misassigned share last,
-// then leaves with fewer disagreeing samples) until the adapted forest has at most `max_cells`
-// leaves. Returns the predicted leaf count; false in `fits` when not even one refinement fits.
+// The budget's priority order of the candidates: formations with the largest misassigned share
+// first, then leaves with more disagreeing samples, then leaf order.
+std::vector<std::uint32_t> budget_order(const std::vector<Candidate>& candidates, const CycleReport& report);
+// How many of the first candidates of that order keep their refine flag (all others dropped) so
+// that the adapted forest has at most `max_cells` leaves. `count(keep)` predicts the leaves for a
+// prefix of `keep`, `predicted` is the count with every candidate. Returns `candidates` when all
+// fit; 0 and false in `fits` when not even one refinement fits.
+std::size_t budget_keep(std::size_t candidates, std::size_t predicted, std::size_t max_cells,
+                        const std::function<std::size_t(std::size_t keep)>& count, bool& fits);
+// The same on a forest's flags: drops the lowest-priority refine flags until the adapted forest
+// has at most `max_cells` leaves. Returns the predicted leaf count.
 std::size_t trim_to_budget(const Forest& forest, std::vector<std::int8_t>& flags, const AdaptOptions& aopt,
                            std::size_t max_cells, const AccuracyEstimate& acc, const CycleReport& report,
                            const std::vector<std::int32_t>& material, bool& fits);
