@@ -1,10 +1,11 @@
 """End to end: `hulk-robust-mpi mesh` under mpirun (p4est forest) against the serial mesher.
 
-For the bundled faulted model and a generated basin, both balance modes, the paper strategy
-(adaptive is refused under MPI until its selection by need is distributed), 1-4 ranks: the
-digest of the gathered mesh equals the serial mesher's, and so do the report's per-cycle figures
-(counts and misassigned-volume percentages exactly, volumes to 1e-12, interface distances to
-1e-9: their sum runs in another order). The .pvtu pieces read back with meshio add up to the
+For the bundled faulted model and a generated basin, both balance modes, the paper and the
+adaptive strategy (the default of both binaries; its selection by need and its cell budget run on
+the refine candidates gathered to every rank), 1-4 ranks: the digest of the gathered mesh equals
+the serial mesher's, and so do the report's per-cycle figures (counts and misassigned-volume
+percentages exactly, volumes to 1e-12, interface distances to 1e-9: their sum runs in another
+order); the candidates gathered per cycle are the same records whatever the rank count. The .pvtu pieces read back with meshio add up to the
 serial mesh cell by cell per material. A rank that gets bad input ends the whole run with its
 error (MPMD launch: one rank reads a missing file), within a timeout instead of hanging. With 2
 ranks, the options of `mesh` that shape the files (--conforming, --format, --zlib, the format
@@ -18,6 +19,7 @@ import shutil
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
+from concurrent.futures import ThreadPoolExecutor
 
 from hulk_e2e import check, finish, run, setup
 
@@ -34,11 +36,18 @@ os.environ.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1"
                   OMPI_MCA_mpi_yield_when_idle="1")  # idle ranks yield the core (oversubscribed)
 
 
-def mpirun(n, cli_args, expect=0, timeout=240):
+def launch(n, cli_args, timeout=240):
+    """Runs mpirun without checking anything (safe in a worker thread): (command, result or None)."""
     cmd = [MPIEXEC, "-n", str(n), "--oversubscribe", MPI_CLI, "mesh"] + cli_args
     try:
-        p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+        return cmd, subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
+        return cmd, None
+
+
+def mpirun(n, cli_args, expect=0, timeout=240, launched=None):
+    cmd, p = launched.result() if launched else launch(n, cli_args, timeout)
+    if p is None:
         check(False, f"mpirun -n {n} finished within {timeout} s")
         return None
     if expect is None:
@@ -62,7 +71,8 @@ MATERIAL_EXACT = ["cells", "misassigned_percent", "wrongly_in_percent", "wrongly
 
 def compare_reports(serial, mpi, what):
     check(serial["stop_reason"] == mpi["stop_reason"] and serial["grid"] == mpi["grid"]
-          and serial["roots"] == mpi["roots"], f"{what}: same grid, roots and stop reason")
+          and serial["roots"] == mpi["roots"] and serial["strategy"] == mpi["strategy"],
+          f"{what}: same strategy, grid, roots and stop reason")
     check(len(serial["cycles"]) == len(mpi["cycles"]), f"{what}: same number of cycles")
     bad = []
     for cs, cm in zip(serial["cycles"], mpi["cycles"]):
@@ -93,21 +103,37 @@ gen_dir = os.path.join(args.work, "basin")
 run([GEN, "basin", "--layers", "4", "--resolution", "24", "-o", gen_dir])
 faulted = os.path.join(args.source, "data", "faulted", "model.json")
 basin = os.path.join(gen_dir, "model.json")
-# (tag, model, options); adaptive: targets tighter than the default so that it refines, and a
-# budget it reaches, so that the distributed trim of refine flags is exercised.
-cases = [("faulted-paper", faulted, ["--strategy", "paper", "--cells", "2048", "--cycles", "2"]),
-         ("basin-paper", basin, ["--strategy", "paper", "--cells", "2048", "--cycles", "2"]),
+# (tag, model, options, rank counts). Adaptive: targets tighter than the default so that it
+# refines for cycles, a budget that stops it (the distributed trim of refine flags), every
+# adaptive option somewhere, and the serial default strategy (no --strategy: adaptive in both
+# binaries). The last case reaches --max-level (the at-max-level figures and stop). Paper runs on
+# 2 and 3 ranks only: the adaptive cases go through the same adapt, balance, merge test and
+# partition on 1-4 ranks, and each rank count costs a model load per rank (the test's time).
+cases = [("faulted-paper", faulted, ["--strategy", "paper", "--cells", "2048", "--cycles", "2"], [2, 3]),
+         ("basin-paper", basin, ["--strategy", "paper", "--cells", "2048", "--cycles", "2"], [2, 3]),
+         ("faulted-adaptive", faulted, ["--cells", "2048", "--misassigned", "8", "--tolerance", "0.2",
+                                        "--max-cells", "12000"], [1, 2, 3, 4]),
+         ("basin-adaptive", basin, ["--strategy", "adaptive", "--cells", "2048", "--misassigned-mean", "4",
+                                    "--samples", "3", "--max-cells", "15000"], [1, 2, 3, 4]),
+         ("faulted-adaptive-maxlevel", faulted, ["--strategy", "adaptive", "--cells", "512", "--misassigned", "0.5",
+                                                 "--max-level", "4", "--samples", "2"], [3]),
          ]
-# The adaptive strategy's selection by need is not distributed yet: refused, before any
-# communication, with the reason and the way out (and no output written).
-p = mpirun(2, [faulted, "--strategy", "adaptive", "--digest", os.path.join(args.work, "refused.json")], expect=2)
-if p is not None:
-    check("not available under MPI" in p.stderr and "--strategy paper" in p.stderr,
-          f"adaptive under MPI refused with the reason: {p.stderr.strip()[:200]!r}")
-    check(not os.path.exists(os.path.join(args.work, "refused.json")), "adaptive under MPI: no output written")
+
+# The runs are mostly waiting (MPI start-up, ranks yielding the oversubscribed cores): two at a
+# time in the background, all queued now, checked in order below.
+pool = ThreadPoolExecutor(max_workers=2)
+launched = {}
+for name, manifest, options, ranks in cases:
+    for balance in ["vertex", "face"]:
+        tag = f"{name}-{balance}"
+        for n in ranks:
+            md, mr = os.path.join(args.work, f"{tag}-{n}.json"), os.path.join(args.work, f"{tag}-{n}-report.json")
+            extra = ["--pvtu", os.path.join(args.work, f"{tag}-{n}.pvtu")] if n == 3 and "paper" in name else []
+            launched[tag, n] = pool.submit(launch, n, [manifest, "--balance", balance] + options +
+                                           ["-q", "--digest", md, "--report", mr] + extra)
 
 serial_vtu = {}
-for name, manifest, options in cases:
+for name, manifest, options, ranks in cases:
     for balance in ["vertex", "face"]:
         tag = f"{name}-{balance}"
         common = [manifest, "--balance", balance] + options
@@ -120,21 +146,44 @@ for name, manifest, options in cases:
         sreport = load(sr)
         levels = [l for l, c in enumerate(sreport["cycles"][-1]["cells_per_level"]) if c]
         # The comparison means something only if the mesh is adaptive and cycles coarsened
-        # (adaptive: and the budget stopped it).
+        # (adaptive: refined over cycles, and the budget or the finest level stopped it).
         check(len(levels) >= 3 and any(c["flagged_coarsen"] for c in sreport["cycles"]),
               f"{tag}: serial mesh has {len(levels)} levels and coarsening flags")
-        if "adaptive" in name:
-            check(sreport["stop_reason"] == "max-cells", f"{tag}: stopped by the budget ({sreport['stop_reason']})")
-        for n in [1, 2, 3, 4]:
+        adaptive = "adaptive" in name
+        if adaptive:
+            stop = "max-level" if "maxlevel" in name else "max-cells"
+            refining = sum(c["flagged_refine"] > 0 for c in sreport["cycles"])
+            check(sreport["strategy"] == "adaptive" and sreport["stop_reason"] == stop and refining >= 2,
+                  f"{tag}: adaptive, refined in {refining} cycles, stopped by {sreport['stop_reason']} ({stop})")
+            if stop == "max-level":
+                check(sreport["cycles"][-1]["at_max_level"] > 0, f"{tag}: leaves held at the finest level")
+        selection = None
+        for n in ranks:
             md, mr = os.path.join(args.work, f"{tag}-{n}.json"), os.path.join(args.work, f"{tag}-{n}-report.json")
-            extra = ["--pvtu", os.path.join(args.work, f"{tag}-{n}.pvtu")] if n == 3 else []
-            p = mpirun(n, common + ["-q", "--digest", md, "--report", mr] + extra)
+            p = mpirun(n, common, launched=launched[tag, n])
             if p is None or p.returncode != 0:
                 continue
             mpi = load(md)
             check(mpi["hash"] == serial["hash"] and mpi["cells"] == serial["cells"],
                   f"{tag} on {n} rank(s): digest {mpi['hash']} equals serial {serial['hash']} ({serial['cells']} cells)")
-            compare_reports(sreport, load(mr), f"{tag} on {n} rank(s)")
+            mreport = load(mr)
+            compare_reports(sreport, mreport, f"{tag} on {n} rank(s)")
+            if not adaptive:
+                continue
+            # The candidates gathered per cycle: the same records whatever the rank count; the
+            # selection by need and the budget each dropped some (else they were not exercised).
+            got = [(t["candidates"], t["selected"], t["candidate_bytes"]) for t in mreport["traffic"]]
+            if selection is None:
+                selection = got
+                kept = [c["flagged_refine"] for c in mreport["cycles"]]
+                by_need = any(sel < cand for cand, sel, _ in got)
+                by_budget = any(k < sel for (_, sel, _), k in zip(got, kept))
+                check(all(b > 0 for cand, _, b in got if cand) and (by_need or "maxlevel" in name)
+                      and (by_budget or "maxlevel" in name),
+                      f"{tag}: candidates gathered per cycle {got}: need dropped some {by_need}, budget {by_budget}")
+            else:
+                check(got == selection,
+                      f"{tag} on {n} rank(s): the same candidates and bytes gathered as on {ranks[0]} rank(s)")
 
 # The distributed output: pieces named by the index, read with meshio, add up to the serial mesh.
 try:

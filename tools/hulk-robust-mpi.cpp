@@ -81,7 +81,7 @@ nlohmann::json mpi_report(MPI_Comm comm, const hulk::p4est::DistributedResult& d
     j["traffic"].push_back({{"ghost_quadrants", c.ghost_quadrants}, {"ghost_bytes", c.ghost_bytes},
                             {"shipped_quadrants", c.shipped_quadrants}, {"shipped_bytes", c.shipped_bytes},
                             {"gather_bytes", c.gather_bytes}, {"candidates", c.candidates},
-                            {"candidate_bytes", c.candidate_bytes}});
+                            {"selected", c.selected}, {"candidate_bytes", c.candidate_bytes}});
   return j;
 }
 

@@ -107,9 +107,10 @@ void cache_samples(QData& d, const LeafSamples& s);
 // candidates are gathered to every rank in rank order (the serial leaf order), where the serial
 // select_by_need, budget_order and budget_keep run on them; each rank keeps its own flags.
 struct Selection {
-  std::uint64_t refine = 0;  // refine flags kept, all ranks
-  std::uint64_t bytes = 0;   // candidate records gathered (what every rank receives)
-  std::uint64_t candidates = 0;
+  std::uint64_t candidates = 0;  // gathered, all ranks
+  std::uint64_t selected = 0;    // kept by select_by_need
+  std::uint64_t refine = 0;      // refine flags kept in the end (after the budget)
+  std::uint64_t bytes = 0;       // candidate records gathered (what every rank receives)
 };
 class RefineCandidates {
  public:

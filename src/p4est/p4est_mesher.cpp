@@ -193,6 +193,7 @@ DistributedResult run_mesher_p4est(MPI_Comm comm, const Model& model, const Mesh
         cand->select(h.p, rep, opt.targets);
         rep.flagged_refine = cand->figures().refine;
         traffic.candidates = cand->figures().candidates;
+        traffic.selected = cand->figures().selected;
         traffic.candidate_bytes = cand->figures().bytes;
       }
       rep.times.flag += since(tf);

@@ -104,7 +104,7 @@ RefineCandidates::RefineCandidates(MPI_Comm comm, p8est_t* p) {
     while (at < end) all_.push_back(unpack(at, *c.geometry));
   }
   if (all_.size() - offset_ < local_leaf_.size()) throw std::logic_error("p4est: candidate records lost");
-  fig_.candidates = fig_.refine = all_.size();
+  fig_.candidates = fig_.selected = fig_.refine = all_.size();
   index_.resize(all_.size());
   for (std::size_t i = 0; i < index_.size(); ++i) index_[i] = i;
 }
@@ -141,7 +141,7 @@ void RefineCandidates::select(p8est_t* p, const CycleReport& report, const Accur
     }
   all_.resize(k);
   index_.resize(k);
-  fig_.refine = k;
+  fig_.selected = fig_.refine = k;
   apply(p, 0, nullptr);
 }
 

@@ -38,8 +38,10 @@ struct CycleTraffic {
   std::uint64_t shipped_bytes = 0;      // their quadrants plus payloads
   std::uint64_t gather_bytes = 0;       // leaves sent to rank 0 at the end (last cycle only)
   // Adaptive: refine candidates gathered to every rank for the selection by need and the budget,
-  // and their records' bytes (what every rank receives; each rank sends its own share).
+  // how many select_by_need kept, and the records' bytes (what every rank receives; each rank
+  // sends its own share).
   std::uint64_t candidates = 0;
+  std::uint64_t selected = 0;
   std::uint64_t candidate_bytes = 0;
 };
 
