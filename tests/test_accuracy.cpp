@@ -375,3 +375,70 @@ TEST_CASE("the mean misassigned target: met when the run stops on it, named when
   CHECK(capped.warnings[0].find("mean misassigned") != std::string::npos);
   CHECK(capped.warnings[0].find("limited by the cell budget") != std::string::npos);
 }
+
+TEST_CASE("the per-leaf sampler gives every leaf what the forest's estimate gives it") {
+  // The distributed mesher samples leaf by leaf (LeafSampler); its records must be the serial
+  // estimate's, lookahead included, for the selection by need to decide the same.
+  Model model = model_of(make_faulted(3, 12));
+  MeshOptions opt;
+  opt.strategy = Strategy::Paper;
+  opt.cells = 1000;
+  opt.cycles = 2;
+  MeshResult r = run_mesher(model, opt);
+  const Forest& f = r.forest;
+  for (int s : {2, 3, 4}) {
+    INFO("s = " << s);
+    AccuracyEstimate e = estimate_misassigned(f, r.material, model, s, 2);
+    LeafSampler sampler(model, s);
+    LeafSamples leaf;
+    std::size_t cut = 0, looked = 0;
+    for (std::size_t n = 0; n < f.size(); ++n) {
+      sampler.sample(f.cell_box(n), r.material[n], leaf);
+      INFO("leaf " << n);
+      REQUIRE(leaf.cut == bool(e.cut[n]));
+      CHECK(leaf.disagree == e.disagree[n]);
+      CHECK(leaf.other == e.other[n]);
+      CHECK(leaf.after_refine == e.after_refine[n]);
+      CHECK(leaf.wrong == e.wrong[n]);
+      CHECK(leaf.refine_delta == e.refine_delta[n]);
+      cut += leaf.cut;
+      looked += !leaf.refine_delta.empty();
+    }
+    CHECK(cut > 100);
+    CHECK(looked > 20);
+  }
+}
+
+TEST_CASE("the budget keeps a prefix that fits, the longest when growth is linear, none when nothing fits") {
+  // count(keep): the leaves after refining the first `keep` candidates, 7 each plus a ripple
+  // that grows with the prefix (balance refinements), against the search's own estimates.
+  const std::size_t base = 1000, candidates = 500;
+  std::vector<std::size_t> asked;
+  auto count = [&](std::size_t keep) {
+    asked.push_back(keep);
+    return base + 7 * keep + keep * keep / 50;
+  };
+  for (std::size_t max_cells : {2000, 3000, 4000}) {
+    INFO("max_cells " << max_cells);
+    asked.clear();
+    bool fits = false;
+    const std::size_t keep = budget_keep(candidates, count(candidates), max_cells, count, fits);
+    REQUIRE(fits);
+    CHECK(keep > 0);
+    CHECK(keep < candidates);
+    CHECK(count(keep) <= max_cells);
+    std::size_t best = 0;  // the longest fitting prefix
+    while (best < candidates && count(best + 1) <= max_cells) ++best;
+    CHECK(keep <= best);
+    // Without a ripple the growth estimate is exact: the longest prefix, found with one count.
+    std::size_t counts = 0;
+    auto linear = [&](std::size_t k) { return ++counts, base + 7 * k; };
+    CHECK(budget_keep(candidates, linear(candidates), max_cells, linear, fits) == (max_cells - base) / 7);
+    CHECK((fits && counts == 3));  // the full prediction, the base, the prefix
+  }
+  bool fits = true;
+  CHECK(budget_keep(candidates, count(candidates), 10000, count, fits) == candidates);
+  CHECK(fits);
+  CHECK(budget_keep(candidates, count(candidates), base, count, fits) == 0);  // the base alone fills it
+  CHECK(!fits);
+}
