@@ -1,6 +1,7 @@
 // The refinement cycles on a p8est forest: per cycle the face-neighbour test (ghost layer +
-// p8est_iterate), the serial criteria per leaf, p8est_refine + p8est_balance, the merge test,
-// p8est_coarsen, p8est_partition; the report reduced over ranks with exact integer sums.
+// p8est_iterate), the serial criteria per leaf (adaptive: then the serial selection by need and
+// budget on the refine candidates gathered to every rank), p8est_refine + p8est_balance, the
+// merge test, p8est_coarsen, p8est_partition; the report reduced over ranks with exact sums.
 #include <p8est_bits.h>
 #include <p8est_connectivity.h>
 

@@ -1,6 +1,7 @@
 // The refinement cycles on a distributed p8est forest (p4est, MPI): the same decisions as
-// run_mesher, made per rank on its own leaves, with p4est doing the refinement, the 2:1 balance,
-// the ghost layer and the partition. Every rank holds the whole model (BSP trees and surface
+// run_mesher, made per rank on its own leaves (the adaptive selection by need and budget, which
+// need every candidate in order, on the candidates gathered to every rank), with p4est doing the
+// refinement, the 2:1 balance, the ghost layer and the partition. Every rank holds the whole model (BSP trees and surface
 // index): the mesh is what grows, the model does not.
 #pragma once
 #include <mpi.h>
