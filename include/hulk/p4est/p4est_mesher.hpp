@@ -1,6 +1,7 @@
 // The refinement cycles on a distributed p8est forest (p4est, MPI): the same decisions as
-// run_mesher, made per rank on its own leaves, with p4est doing the refinement, the 2:1 balance,
-// the ghost layer and the partition. Every rank holds the whole model (BSP trees and surface
+// run_mesher, made per rank on its own leaves (the adaptive selection by need and budget, which
+// need every candidate in order, on the candidates gathered to every rank), with p4est doing the
+// refinement, the 2:1 balance, the ghost layer and the partition. Every rank holds the whole model (BSP trees and surface
 // index): the mesh is what grows, the model does not.
 #pragma once
 #include <mpi.h>
@@ -37,6 +38,12 @@ struct CycleTraffic {
   std::uint64_t shipped_quadrants = 0;  // moved by the partition after the cycle (p8est_partition)
   std::uint64_t shipped_bytes = 0;      // their quadrants plus payloads
   std::uint64_t gather_bytes = 0;       // leaves sent to rank 0 at the end (last cycle only)
+  // Adaptive: refine candidates gathered to every rank for the selection by need and the budget,
+  // how many select_by_need kept, and the records' bytes (what every rank receives; each rank
+  // sends its own share).
+  std::uint64_t candidates = 0;
+  std::uint64_t selected = 0;
+  std::uint64_t candidate_bytes = 0;
 };
 
 struct DistributedResult {
