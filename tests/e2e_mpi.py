@@ -106,11 +106,10 @@ basin = os.path.join(gen_dir, "model.json")
 # (tag, model, options, rank counts). Adaptive: targets tighter than the default so that it
 # refines for cycles, a budget that stops it (the distributed trim of refine flags), every
 # adaptive option somewhere, and the serial default strategy (no --strategy: adaptive in both
-# binaries). The last case reaches --max-level (the at-max-level figures and stop). Paper runs on
-# 2 and 3 ranks only: the adaptive cases go through the same adapt, balance, merge test and
-# partition on 1-4 ranks, and each rank count costs a model load per rank (the test's time).
-cases = [("faulted-paper", faulted, ["--strategy", "paper", "--cells", "2048", "--cycles", "2"], [2, 3]),
-         ("basin-paper", basin, ["--strategy", "paper", "--cells", "2048", "--cycles", "2"], [2, 3]),
+# binaries). The last case reaches --max-level (the at-max-level figures and stop). Both
+# strategies on both models run on 1-4 ranks, as the issue asks.
+cases = [("faulted-paper", faulted, ["--strategy", "paper", "--cells", "2048", "--cycles", "2"], [1, 2, 3, 4]),
+         ("basin-paper", basin, ["--strategy", "paper", "--cells", "2048", "--cycles", "2"], [1, 2, 3, 4]),
          ("faulted-adaptive", faulted, ["--cells", "2048", "--misassigned", "8", "--tolerance", "0.2",
                                         "--max-cells", "12000"], [1, 2, 3, 4]),
          ("basin-adaptive", basin, ["--strategy", "adaptive", "--cells", "2048", "--misassigned-mean", "4",
