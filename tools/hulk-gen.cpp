@@ -20,6 +20,9 @@ const char* kDescription =
     "  thin     UTM coordinates, 40 x 16 x 4 km, formations 40-500 m thick (default 9)\n"
     "  pinchout like thin, one formation thinning to zero mid-model (default 7)\n"
     "  wedge    like thin, faulted, a growth wedge only in the hanging wall (default 9)\n"
+    "  utm      real-export stand-in: 20 formations (slivers of 2.5-8 m, pinch-outs, growth\n"
+    "           wedges), a fault, nearly flat upper interfaces, uneven long-thin plan cells;\n"
+    "           vertices at the box's coarsest float32 spacing (use -t 1e5, 1e6, 1.2e7)\n"
     "Triangles vs resolution r (L layers, ny = round(3r/4)):\n"
     "  dike     4r^2 + 8r (r rounded up to even)   r=64: 16,896       r=1732: 12,013,152\n"
     "  basin    L(4 r ny + 4r + 4ny)               L=5 r=32: 16,480   r=893: 11,997,460\n"
@@ -34,12 +37,12 @@ int main(int argc, char** argv) {
   int resolution = 0, layers = 0;
   std::size_t target = 0;
   bool ascii = false, count_only = false, gocad = false;
-  app.add_option("kind", kind, "dike | basin | faulted | thin | pinchout | wedge")
+  app.add_option("kind", kind, "dike | basin | faulted | thin | pinchout | wedge | utm")
       ->required()
-      ->check(CLI::IsMember({"dike", "basin", "faulted", "thin", "pinchout", "wedge"}));
+      ->check(CLI::IsMember({"dike", "basin", "faulted", "thin", "pinchout", "wedge", "utm"}));
   app.add_option("-r,--resolution", resolution, "grid intervals along x (default: dike 64, basin 40, faulted 40)");
   auto* layers_opt =
-      app.add_option("-l,--layers", layers, "formations (default: basin/faulted 5, thin/wedge 9, pinchout 7)");
+      app.add_option("-l,--layers", layers, "formations (default: basin/faulted 5, thin/wedge 9, pinchout 7, utm 20)");
   app.add_option("-t,--target-triangles", target, "choose the resolution nearest to this many triangles");
   app.add_flag("--ascii", ascii, "write ASCII STL (default binary)");
   app.add_flag("--gocad", gocad,

@@ -21,9 +21,15 @@ constexpr std::uint32_t kNone = 0xFFFFFFFFu;
 // Hybrid: below this many fragments a random splitter is as good as the best of k (measured:
 // about 1-6 % more nodes, 10-25 % less build time than scoring from 8 fragments up).
 constexpr std::size_t kScoreMin = 12;
-// Free splits: candidate planes per axis between the quartiles of the fragment centres.
+// Free splits: candidate planes per axis between the quartiles of the fragment centres. Above
+// kFreeSample fragments the plane is chosen from an evenly strided sample of them (the score
+// ranks planes, so a sample ranks them alike; the partition itself is exact and sees them all):
+// the heuristic then costs O(kFreeSample) per node instead of O(fragments), which makes the
+// free-split levels linear in the input instead of n log n (measured on upsampled real exports:
+// a third of the build was these passes over every fragment at every level).
 constexpr int kFreeBins = 32;
-constexpr std::size_t kQuartileSample = 512;
+constexpr std::size_t kFreeSample = 256;
+constexpr std::size_t kQuartileSample = 64;  // centres the quartiles are taken from
 // Solids of at least kParallelMin triangles are built as a top part and subtrees of about
 // 1/kTaskShare of the triangles each (enough tasks to balance two to eight workers).
 constexpr std::size_t kParallelMin = 20000;
@@ -146,8 +152,15 @@ class Builder {
   bool free_split(Item& it, Item& front, Item& back, std::uint32_t id) {
     F.offsets(it.buf, offsets_);
     const std::size_t m = offsets_.size();
-    boxes_.resize(m);
-    for (std::size_t i = 0; i < m; ++i) boxes_[i] = F.fragment_box(&it.buf[offsets_[i]]);
+    if (m > kFreeSample) {  // keep every (m / kFreeSample)-th fragment: deterministic, input only
+      const std::size_t stride = m / kFreeSample;
+      std::size_t k = 0;
+      for (std::size_t i = 0; i < m; i += stride) offsets_[k++] = offsets_[i];
+      offsets_.resize(k);
+    }
+    const std::size_t ms = offsets_.size();
+    boxes_.resize(ms);
+    for (std::size_t i = 0; i < ms; ++i) boxes_[i] = F.fragment_box(&it.buf[offsets_[i]]);
     struct Pick {
       double score, x;
       int axis;
@@ -160,7 +173,10 @@ class Builder {
     });
     for (const Pick& pk : picks) {
       double lo, hi;
-      F.coordinate_bracket(it.buf, pk.axis, pk.x, lo, hi);
+      // Between the sampled fragments' input coordinates: an unsampled vertex may still lie in
+      // the plane (harmless: only a fragment wholly in it makes the split fail and the next pick
+      // be tried).
+      F.coordinate_bracket(it.buf, offsets_, pk.axis, pk.x, lo, hi);
       if (!std::isfinite(lo) || !std::isfinite(hi)) continue;
       double c = lo + (hi - lo) * 0.5;
       if (!(lo < c && c < hi)) c = hi;
@@ -184,7 +200,7 @@ class Builder {
   // Lowest-scoring of the binned planes along `axis` over boxes_: (score, position).
   std::optional<std::pair<double, double>> best_free_plane(int axis) {
     const std::size_t m = boxes_.size();
-    // Quartiles of a strided sample of at most kQuartileSample centres (a heuristic window).
+    // Quartiles of at most about kQuartileSample of the sampled centres (a heuristic window).
     const std::size_t stride = std::max<std::size_t>(1, m / kQuartileSample);
     vals_.clear();
     for (std::size_t i = 0; i < m; i += stride) vals_.push_back(0.5 * (boxes_[i].lo[axis] + boxes_[i].hi[axis]));

@@ -125,11 +125,11 @@ Box3 FragmentStore::fragment_box(const std::uint32_t* f) const {
   return b;
 }
 
-void FragmentStore::coordinate_bracket(const std::vector<std::uint32_t>& buf, int axis, double m,
-                                       double& lo, double& hi) const {
+void FragmentStore::coordinate_bracket(const std::vector<std::uint32_t>& buf, const std::vector<std::uint32_t>& offs,
+                                       int axis, double m, double& lo, double& hi) const {
   lo = -std::numeric_limits<double>::infinity();
   hi = std::numeric_limits<double>::infinity();
-  for (std::size_t p = 0; p < buf.size(); p += 2 + 2 * buf[p + 1])
+  for (std::uint32_t p : offs)
     for (std::uint32_t i = 0; i < buf[p + 1]; ++i) {
       std::uint32_t v = buf[p + 2 + 2 * i];
       if (v >= nP_) continue;  // the plane goes between input vertex coordinates

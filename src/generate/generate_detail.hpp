@@ -87,6 +87,9 @@ struct LayeredSpec {
   int formations = 0;
   std::vector<std::string> names;  // one per formation, bottom to top (materials 1..n)
   std::function<double(int block, int k, double x, double y)> interface_z;
+  // Optional spacing of the plan grid: monotone maps of [0, 1] onto itself applied to the
+  // regular (non-fan) columns and to the rows; empty = uniform spacing.
+  std::function<double(double)> column_warp, row_warp;
   bool faulted = false;
   double fx = 0, fz = 0, dip = 0.5, fan_depth = 0;  // the fans pivot fan_depth below / above the box
   double west_pivot_z() const;
@@ -99,6 +102,9 @@ GeneratedModel make_layered(const LayeredSpec& spec, int resolution);
 std::vector<double> vertical_columns(const LayeredSpec& spec, int resolution);
 // Exact triangle count of make_layered(spec, resolution), from one sampled row.
 std::size_t layered_spec_triangles(const LayeredSpec& spec, int resolution);
+
+// The "utm" kind (generate_utm.cpp): its layered spec for `layers` formations (0 = default).
+LayeredSpec utm_spec(int layers, int resolution);
 
 // Per-kind triangle counts (exact) and argument validation (InputError).
 std::size_t dike_triangles(int resolution);

@@ -134,15 +134,17 @@ gen::LayeredSpec geology_spec(const std::string& kind, int layers, int resolutio
 }  // namespace
 
 bool is_geology_kind(const std::string& kind) {
-  return kind == "thin" || kind == "pinchout" || kind == "wedge";
+  return kind == "thin" || kind == "pinchout" || kind == "wedge" || kind == "utm";
 }
 
 GeneratedModel make_geology(const std::string& kind, int layers, int resolution) {
+  if (kind == "utm") return gen::make_layered(gen::utm_spec(layers, resolution), resolution);
   return gen::make_layered(geology_spec(kind, layers, resolution), resolution);
 }
 
 namespace gen {
 std::size_t geology_triangles(const std::string& kind, int layers, int resolution) {
+  if (kind == "utm") return layered_spec_triangles(utm_spec(layers, resolution), resolution);
   return layered_spec_triangles(geology_spec(kind, layers, resolution), resolution);
 }
 }  // namespace gen

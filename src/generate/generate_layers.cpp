@@ -49,12 +49,15 @@ FaultSplit fault_split(const LayeredSpec& spec, int resolution) {
   return {regular, fan};
 }
 
+double warp(const std::function<double(double)>& w, double t) { return w ? w(t) : t; }
+
 std::vector<Block> make_blocks(const LayeredSpec& spec, int resolution) {
   const Lattice& lat = spec.lattice;
+  auto cw = [&](int i, int n) { return warp(spec.column_warp, double(i) / n); };
   std::vector<Block> blocks;
   if (!spec.faulted) {
     Block b{0, "", {}};
-    for (int i = 0; i <= resolution; ++i) b.cols.push_back({lat.snap_x(spec.lx * i / resolution), 0, 0});
+    for (int i = 0; i <= resolution; ++i) b.cols.push_back({lat.snap_x(spec.lx * cw(i, resolution)), 0, 0});
     blocks.push_back(std::move(b));
     return blocks;
   }
@@ -62,11 +65,11 @@ std::vector<Block> make_blocks(const LayeredSpec& spec, int resolution) {
   const double wx = spec.west_pivot_x(), wz = spec.west_pivot_z();
   const double ex = spec.east_pivot_x(), ez = spec.east_pivot_z();
   Block w{0, "_west", {}};
-  for (int i = 0; i < nreg; ++i) w.cols.push_back({lat.snap_x(wx * i / nreg), 0, 0});
+  for (int i = 0; i < nreg; ++i) w.cols.push_back({lat.snap_x(wx * cw(i, nreg)), 0, 0});
   for (int m = 0; m <= nfan; ++m) w.cols.push_back({wx, wz, spec.dip * m / nfan});
   Block e{1, "_east", {}};
   for (int m = nfan; m >= 0; --m) e.cols.push_back({ex, ez, spec.dip * m / nfan});
-  for (int i = 1; i <= nreg; ++i) e.cols.push_back({lat.snap_x(ex + (spec.lx - ex) * i / nreg), 0, 0});
+  for (int i = 1; i <= nreg; ++i) e.cols.push_back({lat.snap_x(ex + (spec.lx - ex) * cw(i, nreg)), 0, 0});
   blocks.push_back(std::move(w));
   blocks.push_back(std::move(e));
   return blocks;
@@ -152,7 +155,7 @@ Grid columns(const Grid& g, int first, int last) {
 std::vector<double> rows(const LayeredSpec& spec, int resolution) {
   int ny = rows_for(spec, resolution);
   std::vector<double> ys(ny + 1);
-  for (int j = 0; j <= ny; ++j) ys[j] = spec.lattice.snap_y(spec.ly * j / ny);
+  for (int j = 0; j <= ny; ++j) ys[j] = spec.lattice.snap_y(spec.ly * warp(spec.row_warp, double(j) / ny));
   return ys;
 }
 

@@ -56,11 +56,13 @@ GeneratedModel make_basin(int layers, int resolution);
 GeneratedModel make_faulted(int layers, int resolution);
 // UTM-coordinate models with thin formations (see generate_geology.cpp): "thin" (wide flat,
 // 9 formations 40-500 m thick by default), "pinchout" (7, one thinning to zero), "wedge" (9,
-// faulted, a growth wedge in the hanging wall). `layers` 0 = the kind's default.
+// faulted, a growth wedge in the hanging wall), "utm" (the real-export stand-in of issue 14, see
+// generate_utm.cpp: 20 formations with slivers, pinch-outs, wedges, a fault, nearly flat
+// interfaces and an uneven plan grid). `layers` 0 = the kind's default.
 bool is_geology_kind(const std::string& kind);
 GeneratedModel make_geology(const std::string& kind, int layers, int resolution);
 
-inline constexpr const char* kModelKinds = "dike, basin, faulted, thin, pinchout, wedge";
+inline constexpr const char* kModelKinds = "dike, basin, faulted, thin, pinchout, wedge, utm";
 // Dispatch by kind name ("dike" ignores `layers`; 0 layers = the kind's default).
 GeneratedModel make_model(const std::string& kind, int layers, int resolution);
 
