@@ -55,8 +55,10 @@ struct Strat {
   std::vector<double> wob;    // per interface: own undulation amplitude
   double fault_x = 22000;     // the fault's trace at mid-depth (wedges reach full thickness there)
 
+  std::vector<int> phase;     // per interface: which undulation it carries
   double own(int k, double x, double y) const {
-    return wob[k] * std::sin(2 * kPi * x / 7300 + 1.7 * k) * std::sin(2 * kPi * y / 4100 + 0.9 * k);
+    const int p = phase[k];
+    return wob[k] * std::sin(2 * kPi * x / 7300 + 1.7 * p) * std::sin(2 * kPi * y / 4100 + 0.9 * p);
   }
   double factor(int block, int f, double x) const {
     switch (role[f]) {
@@ -111,6 +113,15 @@ Strat strat_for(int layers, const std::vector<double>& columns) {
     s.amp[k] = k < flat_from ? kFoldAmp : 0.0;
     s.wob[k] = k < flat_from ? 0.15 * std::min(s.t[k - 1], s.t[k]) : std::min(kFlatAmp, 0.1 * std::min(s.t[k - 1], s.t[k]));
   }
+  // Both interfaces of a pinch-out or wedge carry the same undulation, so that its thickness
+  // term is t * factor alone and the interfaces above it do not change shape where it is absent.
+  s.phase.resize(layers + 1);
+  for (int k = 0; k <= layers; ++k) s.phase[k] = k;
+  for (int f = 1; f + 1 < layers; ++f)
+    if (s.role[f] != Role::Plain) {
+      s.wob[f] = s.wob[f + 1] = std::min(s.wob[f], s.wob[f + 1]);
+      s.phase[f + 1] = s.phase[f];
+    }
   return s;
 }
 
