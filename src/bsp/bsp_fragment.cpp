@@ -156,7 +156,7 @@ void FragmentStore::gather(const std::vector<std::uint32_t>& buf, const std::vec
   gsize_ = b.max_extent() + std::fabs(b.lo.x) + std::fabs(b.lo.y) + std::fabs(b.lo.z);
 }
 
-double FragmentStore::score(std::uint32_t t) const {
+double FragmentStore::score(std::uint32_t t, double bound) const {
   const Tri& tr = D.tris[t];
   Vec3 a = D.points[tr[0]];
   Vec3 n = cross(D.points[tr[1]] - a, D.points[tr[2]] - a);
@@ -165,7 +165,13 @@ double FragmentStore::score(std::uint32_t t) const {
   double d = dot(n, a);
   std::uint32_t c = cls_[t];
   int front = 0, back = 0, cuts = 0;
-  for (std::size_t f = 0; f + 1 < gstart_.size(); ++f) {
+  const std::size_t m = gstart_.size() - 1;
+  for (std::size_t f = 0; f < m; ++f) {
+    // The rest can at best even out the imbalance: a lower bound of the final score.
+    if ((f & 15) == 0) {
+      double rest = static_cast<double>(m - f);
+      if (3.0 * cuts + std::max(0.0, std::abs(front - back) - rest) >= bound) return bound;
+    }
     if (gcls_[f] == c) continue;
     bool pos_ = false, neg = false;
     for (std::uint32_t i = gstart_[f]; i < gstart_[f + 1]; ++i) {

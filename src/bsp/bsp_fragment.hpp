@@ -62,7 +62,8 @@ class FragmentStore {
   // node's approximate vertex positions into one contiguous run, so that k candidates cost k
   // cache-friendly passes.
   void gather(const std::vector<std::uint32_t>& buf, const std::vector<std::uint32_t>& offs);
-  double score(std::uint32_t t) const;
+  // Stops early, returning a value >= bound, once t cannot score below `bound`.
+  double score(std::uint32_t t, double bound) const;
 
   // Exact partitions. Fragments of t's plane class, and any other fragment exactly in the plane,
   // are absorbed. partition_free appends a free plane to D.free_planes; undo_free removes it and
