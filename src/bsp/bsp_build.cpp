@@ -179,7 +179,12 @@ class Builder {
       // be tried).
       F.coordinate_bracket(it.buf, offsets_, pk.axis, pk.x, lo, hi);
       if (!std::isfinite(lo) || !std::isfinite(hi)) continue;
-      double c = lo + (hi - lo) * 0.5;
+      // Not at the midpoint on every axis: on grids (generated, or midpoint-upsampled exports)
+      // the x and y midpoints of a cell meet on its diagonal, so every cut vertex made there by
+      // one free plane lay exactly in the other, and each took an exact evaluation to say so
+      // (measured: all edge-point fallbacks of the utm model, 19% of those predicates).
+      static constexpr double kAt[3] = {0.5, 0.4375, 0.5625};
+      double c = lo + (hi - lo) * kAt[pk.axis];
       if (!(lo < c && c < hi)) c = hi;
       front.buf.clear();
       back.buf.clear();
