@@ -410,7 +410,7 @@ void build_tree(BspTree::Impl& D, const BspOptions& opt) {
 // Puts the triangles in Morton order of their centroids and the points in order of first use.
 // A node's fragments then refer to nearby memory (points, vertex memos, classes), which the
 // partition passes touch at every level: on upsampled real exports, whose triangle order has
-// no locality, this cut the build by 29% (the generated grids were already in scan order).
+// no locality, this cut the build by about 30% (the generated grids were already in scan order).
 // Heuristic keys from rounded centroids; the order is a function of the input only.
 void spatial_order(BspTree::Impl& d) {
   const std::size_t n = d.tris.size();

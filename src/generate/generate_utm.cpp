@@ -4,8 +4,9 @@
 // intended) among which metre-thin slivers, several pinch-outs and growth wedges, an inclined
 // normal fault with 200 m throw, an unconformity above which the interfaces are nearly flat (a
 // few centimetres of relief over 40 km: neighbouring triangles nearly, not exactly, coplanar
-// once rounded), and a plan grid with uneven spacing (cells 1:1 to about 25:1, wall triangles of
-// the slivers up to several hundred to one, like the RINGMesh exports' p95-p99 aspect ratios).
+// once rounded), and a plan grid with uneven spacing (measured at 0.1M / 1M triangles: aspect
+// ratio p50 5, p95 28 / 24, p99 126 / 35, 19% / 17% of triangles with an angle under 5 degrees;
+// the RINGMesh exports: p50 1.9-6, p95 16-280, 6-26%).
 //
 // Box: x in 500000 + [0, 40000], y in 5000000 + [0, 16000], z in [-4000, 0]. Interfaces are
 // stacked (z_{k+1} = z_k + thickness * factor) so a pinched formation leaves its two interfaces
