@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <limits>
 #include <optional>
 
 #include "bsp_fragment.hpp"
@@ -21,9 +22,15 @@ constexpr std::uint32_t kNone = 0xFFFFFFFFu;
 // Hybrid: below this many fragments a random splitter is as good as the best of k (measured:
 // about 1-6 % more nodes, 10-25 % less build time than scoring from 8 fragments up).
 constexpr std::size_t kScoreMin = 12;
-// Free splits: candidate planes per axis between the quartiles of the fragment centres.
+// Free splits: candidate planes per axis between the quartiles of the fragment centres. Above
+// kFreeSample fragments the plane is chosen from an evenly strided sample of them (the score
+// ranks planes, so a sample ranks them alike; the partition itself is exact and sees them all):
+// the heuristic then costs O(kFreeSample) per node instead of O(fragments), which makes the
+// free-split levels linear in the input instead of n log n (measured on upsampled real exports:
+// a third of the build was these passes over every fragment at every level).
 constexpr int kFreeBins = 32;
-constexpr std::size_t kQuartileSample = 512;
+constexpr std::size_t kFreeSample = 256;
+constexpr std::size_t kQuartileSample = 16;  // centres the quartiles are taken from
 // Solids of at least kParallelMin triangles are built as a top part and subtrees of about
 // 1/kTaskShare of the triangles each (enough tasks to balance two to eight workers).
 constexpr std::size_t kParallelMin = 20000;
@@ -146,8 +153,15 @@ class Builder {
   bool free_split(Item& it, Item& front, Item& back, std::uint32_t id) {
     F.offsets(it.buf, offsets_);
     const std::size_t m = offsets_.size();
-    boxes_.resize(m);
-    for (std::size_t i = 0; i < m; ++i) boxes_[i] = F.fragment_box(&it.buf[offsets_[i]]);
+    if (m > kFreeSample) {  // keep every (m / kFreeSample)-th fragment: deterministic, input only
+      const std::size_t stride = m / kFreeSample;
+      std::size_t k = 0;
+      for (std::size_t i = 0; i < m; i += stride) offsets_[k++] = offsets_[i];
+      offsets_.resize(k);
+    }
+    const std::size_t ms = offsets_.size();
+    boxes_.resize(ms);
+    for (std::size_t i = 0; i < ms; ++i) boxes_[i] = F.fragment_box(&it.buf[offsets_[i]]);
     struct Pick {
       double score, x;
       int axis;
@@ -160,9 +174,17 @@ class Builder {
     });
     for (const Pick& pk : picks) {
       double lo, hi;
-      F.coordinate_bracket(it.buf, pk.axis, pk.x, lo, hi);
+      // Between the sampled fragments' input coordinates: an unsampled vertex may still lie in
+      // the plane (harmless: only a fragment wholly in it makes the split fail and the next pick
+      // be tried).
+      F.coordinate_bracket(it.buf, offsets_, pk.axis, pk.x, lo, hi);
       if (!std::isfinite(lo) || !std::isfinite(hi)) continue;
-      double c = lo + (hi - lo) * 0.5;
+      // Not at the midpoint on every axis: on grids (generated, or midpoint-upsampled exports)
+      // the x and y midpoints of a cell meet on its diagonal, so every cut vertex made there by
+      // one free plane lay exactly in the other, and each took an exact evaluation to say so
+      // (measured: all edge-point fallbacks of the utm model, 19% of those predicates).
+      static constexpr double kAt[3] = {0.5, 0.4375, 0.5625};
+      double c = lo + (hi - lo) * kAt[pk.axis];
       if (!(lo < c && c < hi)) c = hi;
       front.buf.clear();
       back.buf.clear();
@@ -184,7 +206,7 @@ class Builder {
   // Lowest-scoring of the binned planes along `axis` over boxes_: (score, position).
   std::optional<std::pair<double, double>> best_free_plane(int axis) {
     const std::size_t m = boxes_.size();
-    // Quartiles of a strided sample of at most kQuartileSample centres (a heuristic window).
+    // Quartiles of at most about kQuartileSample of the sampled centres (a heuristic window).
     const std::size_t stride = std::max<std::size_t>(1, m / kQuartileSample);
     vals_.clear();
     for (std::size_t i = 0; i < m; i += stride) vals_.push_back(0.5 * (boxes_[i].lo[axis] + boxes_[i].hi[axis]));
@@ -251,7 +273,7 @@ class Builder {
     F.gather(it.buf, offsets_);
     for (int k = 0; k < opt.candidates; ++k) {
       std::uint32_t t = it.buf[offsets_[rng.below(m)]];
-      double score = F.score(t);
+      double score = F.score(t, best == kNone ? std::numeric_limits<double>::infinity() : best_score);
       if (best == kNone || score < best_score) {
         best = t;
         best_score = score;
@@ -385,6 +407,61 @@ void build_tree(BspTree::Impl& D, const BspOptions& opt) {
   st.peak_transient_bytes = std::max(top.peak_bytes, tasks.empty() ? 0 : concurrent);
 }
 
+// Puts the triangles in Morton order of their centroids and the points in order of first use.
+// A node's fragments then refer to nearby memory (points, vertex memos, classes), which the
+// partition passes touch at every level: on upsampled real exports, whose triangle order has
+// no locality, this cut the build by about 30% (the generated grids were already in scan order).
+// Heuristic keys from rounded centroids; the order is a function of the input only.
+void spatial_order(BspTree::Impl& d) {
+  const std::size_t n = d.tris.size();
+  if (n < 2) return;
+  Box3 b;
+  for (const Tri& t : d.tris)
+    for (auto v : t) b.add(d.points[v]);
+  const double ext = std::max(b.max_extent(), 1e-300);
+  auto spread = [](std::uint64_t x) {  // 21 bits to every third of 63
+    x &= 0x1FFFFFu;
+    x = (x | x << 32) & 0x1F00000000FFFFull;
+    x = (x | x << 16) & 0x1F0000FF0000FFull;
+    x = (x | x << 8) & 0x100F00F00F00F00Full;
+    x = (x | x << 4) & 0x10C30C30C30C30C3ull;
+    x = (x | x << 2) & 0x1249249249249249ull;
+    return x;
+  };
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> key(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const Tri& t = d.tris[i];
+    std::uint64_t code = 0;
+    for (int c = 0; c < 3; ++c) {
+      double u = ((d.points[t[0]][c] + d.points[t[1]][c] + d.points[t[2]][c]) / 3 - b.lo[c]) / ext;
+      auto q = static_cast<std::uint64_t>(std::clamp(u, 0.0, 1.0) * 2097151.0);
+      code |= spread(q) << c;
+    }
+    key[i] = {code, i};
+  }
+  std::sort(key.begin(), key.end());
+  std::vector<Tri> tris(n);
+  std::vector<std::int8_t> shape(n);
+  std::vector<std::uint32_t> remap(d.points.size(), kNone);
+  std::vector<Vec3> pts;
+  pts.reserve(std::min(d.points.size(), 3 * n));
+  for (std::size_t k = 0; k < n; ++k) {
+    Tri t = d.tris[key[k].second];
+    for (auto& v : t) {
+      if (remap[v] == kNone) {
+        remap[v] = static_cast<std::uint32_t>(pts.size());
+        pts.push_back(d.points[v]);
+      }
+      v = remap[v];
+    }
+    tris[k] = t;
+    shape[k] = d.shape[key[k].second];
+  }
+  d.tris = std::move(tris);
+  d.shape = std::move(shape);
+  d.points = std::move(pts);
+}
+
 }  // namespace
 
 BspTree BspTree::build(const TriangleSoup& solid, const BspOptions& options) {
@@ -410,6 +487,7 @@ BspTree BspTree::build(const TriangleSoup& solid, const BspOptions& options) {
   }
   if (d.tris.size() >= kFreeBit) throw ModelError("bsp: too many triangles in solid '" + solid.name + "'");
   d.stats.triangles = d.tris.size();
+  spatial_order(d);
   build_tree(d, options);
   d.finalize();
   d.stats.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

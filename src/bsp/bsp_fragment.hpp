@@ -54,14 +54,16 @@ class FragmentStore {
   void push_triangle(std::vector<std::uint32_t>& buf, std::uint32_t t) const;
   void offsets(const std::vector<std::uint32_t>& buf, std::vector<std::uint32_t>& out) const;
   Box3 fragment_box(const std::uint32_t* f) const;  // approximate (heuristics only)
-  // Largest input vertex coordinate <= m and smallest > m along axis among the fragments.
-  void coordinate_bracket(const std::vector<std::uint32_t>& buf, int axis, double m, double& lo,
-                          double& hi) const;
+  // Largest input vertex coordinate <= m and smallest > m along axis among the fragments at
+  // offsets `offs` of buf.
+  void coordinate_bracket(const std::vector<std::uint32_t>& buf, const std::vector<std::uint32_t>& offs, int axis,
+                          double m, double& lo, double& hi) const;
   // Approximate cost of splitting by triangle t: cuts and imbalance. gather() first copies the
   // node's approximate vertex positions into one contiguous run, so that k candidates cost k
   // cache-friendly passes.
   void gather(const std::vector<std::uint32_t>& buf, const std::vector<std::uint32_t>& offs);
-  double score(std::uint32_t t) const;
+  // Stops early, returning a value >= bound, once t cannot score below `bound`.
+  double score(std::uint32_t t, double bound) const;
 
   // Exact partitions. Fragments of t's plane class, and any other fragment exactly in the plane,
   // are absorbed. partition_free appends a free plane to D.free_planes; undo_free removes it and
