@@ -238,6 +238,102 @@ class MeetsTraversal {
   bool found_ = false;
 };
 
+// Closest point of triangle abc to p (Ericson, Real-Time Collision Detection 5.1.5): the Voronoi
+// region of p among the vertices, edges and face, in doubles.
+Vec3 closest_on_triangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = dot(ab, ap), d2 = dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Vec3 bp = p - b;
+  const double d3 = dot(ab, bp), d4 = dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const double den = d1 - d3;
+    return den > 0 ? a + (d1 / den) * ab : a;
+  }
+  const Vec3 cp = p - c;
+  const double d5 = dot(ab, cp), d6 = dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const double den = d2 - d6;
+    return den > 0 ? a + (d2 / den) * ac : a;
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const double den = (d4 - d3) + (d5 - d6);
+    return den > 0 ? b + ((d4 - d3) / den) * (c - b) : b;
+  }
+  const double sum = va + vb + vc;
+  if (!(sum > 0)) {  // degenerate (collinear) triangle: the nearest of its three edges' points
+    Vec3 best = a;
+    double b2 = dot(p - a, p - a);
+    const Vec3 v[3] = {a, b, c};
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 x = v[k], e = v[(k + 1) % 3] - x;
+      const double ee = dot(e, e);
+      const double t = ee > 0 ? std::clamp(dot(p - x, e) / ee, 0.0, 1.0) : 0.0;
+      const Vec3 q = x + t * e;
+      if (dot(p - q, p - q) < b2) {
+        b2 = dot(p - q, p - q);
+        best = q;
+      }
+    }
+    return best;
+  }
+  const double denom = 1.0 / sum;
+  return a + (vb * denom) * ab + (vc * denom) * ac;
+}
+
+// Squared distance from p to the box, in doubles.
+double box_distance2(const CGAL::Bbox_3& b, Vec3 p) {
+  double d2 = 0;
+  const double lo[3] = {b.xmin(), b.ymin(), b.zmin()}, hi[3] = {b.xmax(), b.ymax(), b.zmax()};
+  for (int i = 0; i < 3; ++i) {
+    const double l = lo[i] - p[i], h = p[i] - hi[i];
+    const double d = l > 0 ? l : h > 0 ? h : 0.0;
+    d2 += d * d;
+  }
+  return d2;
+}
+
+// AABB traversal for nearest_within(): nearest child first (CGAL's traversal_with_priority),
+// nodes at or beyond the current bound skipped, triangles measured in doubles.
+class NearestTraversal {
+ public:
+  using Node = CGAL::AABB_node<Traits>;
+  using Priority = double;
+  NearestTraversal(const TriangleSoup* soup, Vec3 p, double best2) : soup_(soup), p_(p), best2_(best2) {}
+  bool go_further() const { return true; }
+  void intersection(const Vec3&, const TrianglePrimitive& prim) {
+    const Tri& t = soup_->triangles[prim.index];
+    const Vec3 c = closest_on_triangle(p_, soup_->points[t[0]], soup_->points[t[1]], soup_->points[t[2]]);
+    const Vec3 d = c - p_;
+    const double d2 = dot(d, d);
+    if (d2 < best2_) {
+      best2_ = d2;
+      point_ = c;
+      found_ = true;
+    }
+  }
+  bool do_intersect(const Vec3&, const Node& node) const { return box_distance2(node.bbox(), p_) < best2_; }
+  std::pair<bool, Priority> do_intersect_with_priority(const Vec3&, const Node& node) const {
+    const double d2 = box_distance2(node.bbox(), p_);
+    return {d2 < best2_, -d2};
+  }
+  bool found() const { return found_; }
+  double best2() const { return best2_; }
+  Vec3 point() const { return point_; }
+
+ private:
+  const TriangleSoup* soup_;
+  Vec3 p_;
+  double best2_;
+  Vec3 point_{};
+  bool found_ = false;
+};
+
 }  // namespace
 
 struct SurfaceIndex::Impl {
@@ -276,6 +372,18 @@ bool SurfaceIndex::meets(const Box3& b) const {
 Vec3 SurfaceIndex::closest_point(Vec3 p, Vec3 hint) const {
   K::Point_3 c = impl_->tree.closest_point(K::Point_3(p.x, p.y, p.z), K::Point_3(hint.x, hint.y, hint.z));
   return {c.x(), c.y(), c.z()};
+}
+
+bool SurfaceIndex::nearest_within(Vec3 p, double& best2, Vec3& point) const {
+  const Tree& tree = impl_->tree;
+  if (tree.empty()) return false;
+  NearestTraversal traversal(impl_->soup.get(), p, best2);
+  if (!(box_distance2(tree.bbox(), p) < best2)) return false;  // the whole surface is too far
+  tree.traversal_with_priority(p, traversal);
+  if (!traversal.found()) return false;
+  best2 = traversal.best2();
+  point = traversal.point();
+  return true;
 }
 
 Vec3 SurfaceIndex::closest_point(Vec3 p) const {

@@ -3,8 +3,11 @@
 // cycles. A leaf that is the same cell with the same material as in the previous cycle keeps its
 // distance (same centre, same surface: the same number); every other interface cell is searched,
 // starting from the previous cycle's nearest point of the cell it came from (its parent, or the
-// first of the merged children), which bounds the search tightly. The hints change the cost only,
-// not the answer: the search always returns the nearest point (up to rounding).
+// first of the merged children), which bounds the search tightly, and within twice the cell's
+// diagonal (where a neighbour of another material puts the surface when solids do not overlap),
+// widened to the whole model when nothing is that near. Seed and bound change the cost only,
+// not the answer: the search always returns the nearest point (distances in doubles, exact up
+// to their rounding).
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -18,6 +21,7 @@ struct DistanceFigures {
   double mean = 0, max = 0;
   std::size_t searched = 0;  // interface cells whose nearest point was searched this cycle
   std::size_t kept = 0;      // unchanged interface cells that kept the previous cycle's distance
+  std::size_t widened = 0;   // searched cells whose surface was not within twice their diagonal
 };
 
 class InterfaceDistances {

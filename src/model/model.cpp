@@ -11,20 +11,6 @@
 #include "hulk/soup/volume.hpp"
 
 namespace hulk {
-namespace {
-
-// Squared distance from p to a box, rounded (relative error a few ulp). Only used to skip whole
-// parts, with a margin far above that error, so every decision is still the exact predicate's.
-double box_distance2(const Box3& b, Vec3 p) {
-  double d2 = 0;
-  for (int i = 0; i < 3; ++i) {
-    double d = std::max({b.lo[i] - p[i], 0.0, p[i] - b.hi[i]});
-    d2 += d * d;
-  }
-  return d2;
-}
-
-}  // namespace
 
 SolidPart::SolidPart(TriangleSoup soup)
     : soup_(std::make_shared<const TriangleSoup>(std::move(soup))), bbox_(soup_->bbox()) {}
@@ -100,7 +86,8 @@ Model Model::from_soups(std::vector<TriangleSoup> soups, std::vector<int> materi
 void Model::finish(const ModelOptions& options) {
   names_[background_] = "background";
   std::vector<SolidPart*> parts;
-  for (auto& s : solids_) {
+  for (std::size_t si = 0; si < solids_.size(); ++si) {
+    Solid& s = solids_[si];
     if (s.material == background_)
       throw ModelError("solid '" + s.name + "': material id " + std::to_string(s.material) +
                        " equals the background material");
@@ -109,9 +96,24 @@ void Model::finish(const ModelOptions& options) {
     for (auto& p : s.parts) {
       s.bbox.add(p.bbox());
       parts.push_back(&p);
-      flat_parts_.emplace_back(&p, s.material);
+      flat_parts_.push_back({&p, s.material, static_cast<std::uint32_t>(si)});
     }
     box_.add(s.bbox);
+  }
+  {
+    std::vector<Box3> boxes;
+    std::vector<std::uint32_t> ids;
+    std::map<int, std::pair<std::vector<Box3>, std::vector<std::uint32_t>>> by_material;
+    for (std::uint32_t id = 0; id < flat_parts_.size(); ++id) {
+      const Box3& b = flat_parts_[id].part->bbox();
+      boxes.push_back(b);
+      ids.push_back(id);
+      auto& [mb, mi] = by_material[flat_parts_[id].material];
+      mb.push_back(b);
+      mi.push_back(id);
+    }
+    all_parts_ = PartIndex(boxes, ids);
+    for (auto& [m, bi] : by_material) parts_of_material_.emplace(m, PartIndex(bi.first, bi.second));
   }
   // Parts are independent. A part with at least 1/threads of all triangles is built alone with
   // every thread on its BSP subtrees; the others one per worker, biggest first. The trees do not
@@ -137,51 +139,74 @@ void Model::finish(const ModelOptions& options) {
   parallel_tasks(order.size() - first_small, threads, [&](std::size_t k) { build(order[first_small + k], 1); });
 }
 
+namespace {
+
+// Candidate part ids of one query (thread-local: the queries run on every worker).
+std::vector<std::uint32_t>& scratch_ids() {
+  thread_local std::vector<std::uint32_t> ids;
+  ids.clear();
+  return ids;
+}
+
+const PartIndex kNoParts;
+
+}  // namespace
+
+const PartIndex& Model::index_for(int material) const {
+  if (material == background_) return all_parts_;
+  auto it = parts_of_material_.find(material);
+  return it == parts_of_material_.end() ? kNoParts : it->second;
+}
+
+// The parts whose boxes contain p, in solid order; the first solid with a part not Outside wins,
+// exactly as trying every solid in order would (a part whose box misses p is Outside).
 Classification Model::classify(Vec3 p) const {
-  for (std::size_t i = 0; i < solids_.size(); ++i) {
-    const Solid& s = solids_[i];
-    if (!s.bbox.contains(p)) continue;
+  std::vector<std::uint32_t>& cand = scratch_ids();
+  all_parts_.containing(p, [&](std::uint32_t id) { cand.push_back(id); });
+  std::sort(cand.begin(), cand.end());
+  for (std::size_t k = 0; k < cand.size();) {
+    const std::uint32_t s = flat_parts_[cand[k]].solid;
     Side side = Side::Outside;
-    for (const SolidPart& part : s.parts) {
-      if (!part.bbox().contains(p)) continue;
-      Side ps = part.bsp().side(p);
-      if (ps == Side::Inside) {
-        side = ps;
-        break;
-      }
-      if (ps == Side::OnBoundary) side = ps;
+    for (; k < cand.size() && flat_parts_[cand[k]].solid == s; ++k) {
+      if (side == Side::Inside) continue;
+      const Side ps = flat_parts_[cand[k]].part->bsp().side(p);
+      if (ps != Side::Outside) side = ps;
     }
-    if (side != Side::Outside) return {s.material, static_cast<int>(i), side};
+    if (side != Side::Outside) return {solids_[s].material, static_cast<int>(s), side};
   }
   return {background_, -1, Side::Outside};
 }
 
 void Model::materials_in_box(const Box3& box, std::span<const Vec3> points, std::span<std::int32_t> out) const {
-  auto disjoint = [&](const Box3& b) {
-    return b.hi.x < box.lo.x || b.lo.x > box.hi.x || b.hi.y < box.lo.y || b.lo.y > box.hi.y ||
-           b.hi.z < box.lo.z || b.lo.z > box.hi.z;
-  };
-  // Per part: -1 = ask per point, 0 = the whole box is outside, 1 = inside (no surface meets it).
+  // The parts whose boxes meet the box, in solid order; the others are outside at every point.
+  std::vector<std::uint32_t> cand;
+  all_parts_.meeting(box, [&](std::uint32_t id) {
+    cand.push_back(id);
+    return false;
+  });
+  std::sort(cand.begin(), cand.end());
+  // Per candidate: -1 = ask per point, 0 = the whole box is outside, 1 = inside (no surface meets it).
   std::vector<std::int8_t> fixed;
-  for (const Solid& s : solids_)
-    for (const SolidPart& part : s.parts) {
-      if (disjoint(part.bbox())) fixed.push_back(0);
-      else if (part.surface().meets(box)) fixed.push_back(-1);
-      else fixed.push_back(part.bsp().side(points.empty() ? box.lo : points[0]) == Side::Outside ? 0 : 1);
-    }
+  fixed.reserve(cand.size());
+  for (std::uint32_t id : cand) {
+    const SolidPart& part = *flat_parts_[id].part;
+    if (part.surface().meets(box)) fixed.push_back(-1);
+    else fixed.push_back(part.bsp().side(points.empty() ? box.lo : points[0]) == Side::Outside ? 0 : 1);
+  }
   for (std::size_t k = 0; k < points.size(); ++k) {
     const Vec3 p = points[k];
     std::int32_t m = background_;
-    std::size_t i = 0;
-    for (const Solid& s : solids_) {
+    for (std::size_t i = 0; i < cand.size();) {
+      const std::uint32_t s = flat_parts_[cand[i]].solid;
       bool in = false;
-      for (const SolidPart& part : s.parts) {
-        std::int8_t f = fixed[i++];
+      for (; i < cand.size() && flat_parts_[cand[i]].solid == s; ++i) {
         if (in) continue;
+        const std::int8_t f = fixed[i];
+        const SolidPart& part = *flat_parts_[cand[i]].part;
         in = f == 1 || (f < 0 && part.bbox().contains(p) && part.bsp().side(p) != Side::Outside);
       }
       if (in) {
-        m = s.material;
+        m = solids_[s].material;
         break;
       }
     }
@@ -190,76 +215,61 @@ void Model::materials_in_box(const Box3& box, std::span<const Vec3> points, std:
 }
 
 bool Model::surface_within(int material, Vec3 p, double eps_squared) const {
-  for (const Solid& s : solids_)
-    if (material == background_ || s.material == material)
-      for (const SolidPart& part : s.parts)
-        if (box_distance2(part.bbox(), p) <= eps_squared * (1 + 1e-9) && part.surface().within(p, eps_squared))
-          return true;
-  return false;
+  // Parts whose box is within the reach (with a margin far above the box distance's rounding,
+  // so every decision is still the exact predicate's); a bound of -inf stops the search.
+  double bound2 = std::nextafter(eps_squared * (1 + 1e-9), std::numeric_limits<double>::infinity());
+  bool found = false;
+  index_for(material).nearest(p, bound2, [&](std::uint32_t id) {
+    if (flat_parts_[id].part->surface().within(p, eps_squared)) {
+      found = true;
+      bound2 = -std::numeric_limits<double>::infinity();
+    }
+  });
+  return found;
 }
 
 bool Model::surface_meets(const Box3& box) const {
-  auto disjoint = [&](const Box3& b) {
-    return b.hi.x < box.lo.x || b.lo.x > box.hi.x || b.hi.y < box.lo.y || b.lo.y > box.hi.y ||
-           b.hi.z < box.lo.z || b.lo.z > box.hi.z;
-  };
-  for (const Solid& s : solids_) {
-    if (disjoint(s.bbox)) continue;
-    for (const SolidPart& part : s.parts)
-      if (!disjoint(part.bbox()) && part.surface().meets(box)) return true;
-  }
-  return false;
+  return all_parts_.meeting(box, [&](std::uint32_t id) { return flat_parts_[id].part->surface().meets(box); });
 }
 
 double Model::surface_distance(int material, Vec3 p) const {
-  std::vector<std::optional<Vec3>> hints;
-  return surface_distance(material, p, hints);
+  return nearest_surface_point(material, p, std::numeric_limits<double>::infinity(), 0, nullptr).distance;
 }
 
-double Model::surface_distance(int material, Vec3 p, std::vector<std::optional<Vec3>>& hints) const {
-  std::size_t nparts = 0;
-  for (const Solid& s : solids_) nparts += s.parts.size();
-  if (hints.size() != nparts) hints.assign(nparts, std::nullopt);
-  double best2 = std::numeric_limits<double>::infinity();
-  std::size_t i = 0;
-  for (const Solid& s : solids_) {
-    bool wanted = material == background_ || s.material == material;
-    for (const SolidPart& part : s.parts) {
-      std::size_t h = i++;
-      if (!wanted || box_distance2(part.bbox(), p) >= best2) continue;  // cannot be nearer
-      Vec3 c = hints[h] ? part.surface().closest_point(p, *hints[h]) : part.surface().closest_point(p);
-      hints[h] = c;
-      Vec3 d = c - p;
-      best2 = std::min(best2, dot(d, d));
-    }
-  }
-  return std::sqrt(best2);
+double Model::surface_distance(int material, Vec3 p, std::vector<std::optional<Vec3>>&) const {
+  return surface_distance(material, p);
 }
 
-Model::NearestSurfacePoint Model::nearest_surface_point(int material, Vec3 p, std::vector<std::optional<Vec3>>& hints,
+Model::NearestSurfacePoint Model::nearest_surface_point(int material, Vec3 p, std::vector<std::optional<Vec3>>&,
                                                         std::uint32_t seed_part, const Vec3* seed) const {
-  const auto& parts = flat_parts_;
-  if (hints.size() != parts.size()) hints.assign(parts.size(), std::nullopt);
+  return nearest_surface_point(material, p, std::numeric_limits<double>::infinity(), seed_part, seed);
+}
+
+Model::NearestSurfacePoint Model::nearest_surface_point(int material, Vec3 p, double bound2, std::uint32_t seed_part,
+                                                        const Vec3* seed) const {
   NearestSurfacePoint best;
-  double best2 = std::numeric_limits<double>::infinity();
-  auto search = [&](std::size_t h, const Vec3* start) {
-    const auto [part, part_material] = parts[h];
-    if (!(material == background_ || part_material == material) || box_distance2(part->bbox(), p) >= best2)
-      return;  // not its formation, or cannot be nearer
-    const SurfaceIndex& surface = part->surface();
-    Vec3 c = start ? surface.closest_point(p, *start) : hints[h] ? surface.closest_point(p, *hints[h]) : surface.closest_point(p);
-    hints[h] = c;
-    Vec3 d = c - p;
+  best.distance = std::numeric_limits<double>::infinity();
+  double best2 = bound2;
+  bool have = false;
+  // The seed is a point of its part: it bounds the search from the start.
+  const bool seeded = seed && seed_part < flat_parts_.size() &&
+                      (material == background_ || flat_parts_[seed_part].material == material);
+  if (seeded) {
+    const Vec3 d = *seed - p;
     if (dot(d, d) < best2) {
       best2 = dot(d, d);
-      best.point = c;
-      best.part = static_cast<std::uint32_t>(h);
+      best.point = *seed;
+      best.part = seed_part;
+      have = true;
     }
-  };
-  if (seed && seed_part < parts.size()) search(seed_part, seed);
-  for (std::size_t h = 0; h < parts.size(); ++h)
-    if (!(seed && h == seed_part)) search(h, nullptr);
-  best.distance = std::sqrt(best2);
+  }
+  index_for(material).nearest(p, best2, [&](std::uint32_t id) {
+    if (flat_parts_[id].part->surface().nearest_within(p, best2, best.point)) {
+      best.part = id;
+      have = true;
+    }
+  });
+  if (have) best.distance = std::sqrt(best2);
   return best;
 }
 

@@ -27,6 +27,11 @@ class SurfaceIndex {
   // prunes the traversal early.
   Vec3 closest_point(Vec3 p, Vec3 hint) const;
   Vec3 closest_point(Vec3 p) const;
+  // Bounded nearest point: when some triangle is closer to p than sqrt(best2), sets best2 to
+  // the squared distance of the nearest one, `point` to its closest point, and returns true;
+  // otherwise leaves both. Point-triangle distances in doubles (exact up to their rounding),
+  // the traversal nearest box first, pruned by the bound as it shrinks.
+  bool nearest_within(Vec3 p, double& best2, Vec3& point) const;
 
  private:
   struct Impl;

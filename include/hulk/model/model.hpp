@@ -14,6 +14,7 @@
 #include "hulk/distance/distance.hpp"
 #include "hulk/common/geometry.hpp"
 #include "hulk/repair/repair.hpp"
+#include "hulk/model/part_index.hpp"
 #include "hulk/model/solid_spec.hpp"
 #include "hulk/soup/soup.hpp"
 
@@ -100,17 +101,18 @@ class Model {
   bool surface_within(int material, Vec3 p, double eps_squared) const;
   // Exact: some triangle of any solid meets the closed box.
   bool surface_meets(const Box3& box) const;
-  // Approximate distance from p to the surface of the solids of `material` (of every solid for
-  // the background). For solids that do not overlap this is the distance to the nearest surface
-  // of any solid, since a nearer one would have to cut into the cell's own solid.
+  // Distance from p to the surface of the solids of `material` (of every solid for the
+  // background), the nearest triangle found by a bounded search in doubles: exact up to the
+  // rounding of the point-triangle distance. For solids that do not overlap this is the distance
+  // to the nearest surface of any solid, since a nearer one would have to cut into the cell's
+  // own solid. Infinite when the model has no part of that material.
   double surface_distance(int material, Vec3 p) const;
-  // The same for a sequence of nearby queries: `hints` (one per part, in solid/part order,
-  // empty on the first call) carries the previous closest points between calls.
+  // The same (the hints are no longer needed: kept for callers).
   double surface_distance(int material, Vec3 p, std::vector<std::optional<Vec3>>& hints) const;
   // The nearest point itself, and its part (index in solid/part order). `seed`, a point on part
-  // seed_part near the answer (e.g. the previous cycle's answer for the parent cell), is searched
-  // first: its distance bounds the search of that part and prunes the other parts. The seed and
-  // hints only speed the search up; the answer is the nearest point either way (up to rounding).
+  // seed_part near the answer (e.g. the previous cycle's answer for the parent cell), bounds the
+  // search from the start. The seed only speeds the search up; the answer is the nearest point
+  // either way (up to rounding; of equally near points, the one found first).
   struct NearestSurfacePoint {
     double distance = 0;
     Vec3 point;
@@ -118,6 +120,10 @@ class Model {
   };
   NearestSurfacePoint nearest_surface_point(int material, Vec3 p, std::vector<std::optional<Vec3>>& hints,
                                             std::uint32_t seed_part, const Vec3* seed) const;
+  // Only points closer than sqrt(bound2): distance infinite (and part, point unset) when the
+  // surface is not that near; otherwise the same nearest point as without the bound.
+  NearestSurfacePoint nearest_surface_point(int material, Vec3 p, double bound2, std::uint32_t seed_part,
+                                            const Vec3* seed) const;
 
   const std::vector<Solid>& solids() const { return solids_; }
   const Box3& box() const { return box_; }
@@ -134,7 +140,16 @@ class Model {
   Box3 box_;
   int background_ = 0;
   std::map<int, std::string> names_;
-  std::vector<std::pair<const SolidPart*, int>> flat_parts_;  // every part in solid order, with its material
+  struct FlatPart {
+    const SolidPart* part;
+    int material;
+    std::uint32_t solid;
+  };
+  std::vector<FlatPart> flat_parts_;  // every part in solid order (its index: the part's id)
+  // Bounding-box trees over the parts (ids into flat_parts_): all of them, and per material.
+  PartIndex all_parts_;
+  std::map<int, PartIndex> parts_of_material_;
+  const PartIndex& index_for(int material) const;  // every part for the background
 };
 
 // Divergence-theorem volume of a closed, oriented soup (compensated summation, centred).
