@@ -10,7 +10,8 @@ read+repair+build, classify (sum over cycles), report, and the ratio of the wall
 fewest-solids model's.
 
   bench/many_solids_bench.py --build build [--solids 10,100,1000,10000] [--triangles 1280000]
-                             [--repeat 3] [--threads 2] [--cycles 4] [--binary OTHER_BUILD/hulk-robust]
+                             [--repeat 3] [--threads 2] [--cycles 4] [--strategy paper]
+                             [--binary OTHER_BUILD/hulk-robust]
 """
 import argparse
 import json
@@ -121,6 +122,7 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--cycles", type=int, default=4)
+    ap.add_argument("--strategy", default="", help="--strategy for mesh (default: the CLI's)")
     ap.add_argument("--keep", help="directory for the generated models (default: temporary)")
     a = ap.parse_args()
     cli = a.binary or os.path.join(a.build, "hulk-robust")
@@ -134,7 +136,8 @@ def main():
             rep = os.path.join(work, f"spheres-{n}.json")
             out = os.path.join(work, f"spheres-{n}.vtu")
             wall, rss = run([cli, "mesh", os.path.join(d, "model.json"), "-o", out, "--report", rep,
-                             "--cycles", str(a.cycles), "--threads", str(a.threads), "-q"])
+                             "--cycles", str(a.cycles), "--threads", str(a.threads), "-q"] +
+                            (["--strategy", a.strategy] if a.strategy else []))
             with open(rep) as f:
                 j = json.load(f)
             ph = {k: sum(c["times"][k] for c in j["cycles"]) for k in ["classify", "flag", "report", "accuracy"]}

@@ -61,9 +61,10 @@ def main():
     ap.add_argument("--threads", type=int, default=0)
     ap.add_argument("--repeat", type=int, default=1, help="runs per case; the median is reported")
     ap.add_argument("--cycles", type=int, default=4)
+    ap.add_argument("--binary", help="hulk-robust to run (default: BUILD/hulk-robust), e.g. a baseline build")
     ap.add_argument("--keep", help="directory to keep generated models in (default: temporary)")
     a = ap.parse_args()
-    cli = os.path.join(a.build, "hulk-robust")
+    cli = a.binary or os.path.join(a.build, "hulk-robust")
     gen = os.path.join(a.build, "hulk-gen")
     names = SETS.get(a.cases, a.cases.split(","))
     work = a.keep or tempfile.mkdtemp(prefix="hulk-bench-")
@@ -83,17 +84,33 @@ def main():
                 j = json.load(f)
             phases = {k: sum(c["times"][k] for c in j["cycles"]) for k in
                       ["classify", "flag", "balance", "refine", "report"]}
-            runs.append(dict(wall=wall, rss=rss, j=j, phases=phases))
+            phases["cycles"] = sum(c["seconds"] for c in j["cycles"])
+            pre = j.get("prepass", {}).get("sum")  # per-step sums (newer builds)
+            runs.append(dict(wall=wall, rss=rss, j=j, phases=phases, pre=pre))
             os.remove(out)
         med = sorted(runs, key=lambda r: r["wall"])[len(runs) // 2]
         j = med["j"]
         rows.append((name, j["input_triangles"], j["cycles"][-1]["cells"], statistics.median(r["wall"] for r in runs),
-                     j["timing"]["load_repair_build"], med["phases"], j["timing"]["write"], med["rss"], j["threads"]))
-    print("| case | triangles | cells | wall s | read+repair+build | classify | flag | balance | refine | report | write | peak MiB | threads |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for name, tris, cells, wall, load, ph, write, rss, th in rows:
+                     j["timing"]["load_repair_build"], med["phases"], j["timing"]["write"], med["rss"], j["threads"],
+                     med["pre"]))
+    print("| case | triangles | cells | wall s | read+repair+build | classify | flag | balance | refine | report | "
+          "report % of cycles | write | peak MiB | threads |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for name, tris, cells, wall, load, ph, write, rss, th, pre in rows:
+        share = 100 * ph["report"] / ph["cycles"] if ph["cycles"] > 0 else 0
         print(f"| {name} | {tris:,} | {cells:,} | {wall:.1f} | {load:.1f} | {ph['classify']:.1f} | {ph['flag']:.1f} | "
-              f"{ph['balance']:.1f} | {ph['refine']:.1f} | {ph['report']:.1f} | {write:.1f} | {rss:.0f} | {th} |")
+              f"{ph['balance']:.1f} | {ph['refine']:.1f} | {ph['report']:.2f} | {share:.1f} | {write:.1f} | {rss:.0f} | {th} |")
+    if any(r[-1] for r in rows):
+        print()
+        print("pre-pass, seconds summed over the solids (they run in parallel, so sums exceed the wall time):")
+        print()
+        print("| case | read | repair | check | BSP build | AABB build |")
+        print("|---|---|---|---|---|---|")
+        for r in rows:
+            pre = r[-1]
+            if pre:
+                print(f"| {r[0]} | {pre['read']:.1f} | {pre['repair']:.1f} | {pre['check']:.1f} | {pre['bsp_build']:.1f} | "
+                      f"{pre['aabb_build']:.1f} |")
     if not a.keep:
         shutil.rmtree(work, ignore_errors=True)
 

@@ -76,14 +76,13 @@ class Sampler {
 
   // False (and `truth` untouched) when no surface meets the closed box.
   bool classify(const Box3& box, std::vector<std::int32_t>& truth) {
-    auto disjoint = [&](const Box3& b) {
-      return b.hi.x < box.lo.x || b.lo.x > box.hi.x || b.hi.y < box.lo.y || b.lo.y > box.hi.y ||
-             b.hi.z < box.lo.z || b.lo.z > box.hi.z;
-    };
+    // Only the parts whose boxes meet this one (ids ascending, in solid order): the others are
+    // outside at every sample (a model of 10,000 solids).
+    model_.parts_meeting(box, near_);
     bool cut = false;
-    for (std::size_t i = 0; i < parts_.size(); ++i) {
+    for (std::uint32_t i : near_) {
       const SolidPart& part = *parts_[i].part;
-      state_[i] = disjoint(part.bbox()) ? kOut : part.surface().meets(box) ? kCut : kUnknown;
+      state_[i] = part.surface().meets(box) ? kCut : kUnknown;
       cut = cut || state_[i] == kCut;
     }
     if (!cut) return false;
@@ -94,7 +93,7 @@ class Sampler {
     for (int c = 0; c < s_; ++c)
       for (int b = 0; b < s_; ++b)
         for (int a = 0; a < s_; ++a) pts_[k++] = {coord_[0][a], coord_[1][b], coord_[2][c]};
-    for (std::size_t i = 0; i < parts_.size(); ++i) {
+    for (std::uint32_t i : near_) {
       if (state_[i] == kUnknown)  // surface-free box: one side for all of it
         state_[i] = parts_[i].part->bsp().side(pts_[0]) == Side::Outside ? kOut : kIn;
       if (state_[i] != kCut) continue;
@@ -104,7 +103,7 @@ class Sampler {
     truth.resize(per_cell_);
     for (std::size_t k2 = 0; k2 < per_cell_; ++k2) {
       std::int32_t m = model_.background();
-      for (std::size_t i = 0; i < parts_.size(); ++i)
+      for (std::uint32_t i : near_)
         if (state_[i] == kIn || (state_[i] == kCut && inside_[i][k2])) {
           m = parts_[i].material;  // parts are in solid order: the first solid holding it wins
           break;
@@ -209,6 +208,7 @@ class Sampler {
   std::size_t per_cell_;
   std::vector<Part> parts_;
   std::vector<std::uint8_t> state_;
+  std::vector<std::uint32_t> near_;  // ids of the parts near the current box
   std::vector<std::vector<std::uint8_t>> inside_;
   std::vector<Vec3> pts_;
   std::array<std::array<double, 16>, 3> coord_{};

@@ -159,6 +159,7 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
   const unsigned threads = resolve_threads(opt.threads);
   MeshResult res;
   const MeshStart start = plan_mesh_start(model, opt, res);
+  for (const Solid& s : model.solids()) res.prepass.emplace_back(s.name, s.times);
   const Box3& box = start.box;
   const bool adaptive = start.adaptive;
   const int cycles = start.cycles;

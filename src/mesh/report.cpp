@@ -18,6 +18,31 @@ std::string fmt(const char* f, double v) {
 
 nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
+nlohmann::json times_json(const PrepassTimes& t) {
+  return {{"read", t.read}, {"repair", t.repair}, {"check", t.check}, {"bsp_build", t.bsp},
+          {"aabb_build", t.surface}, {"total", t.total()}};
+}
+
+// The pre-pass in one line: each step summed over the solids, and the slowest solid.
+std::string format_prepass(const std::vector<std::pair<std::string, PrepassTimes>>& solids) {
+  if (solids.empty()) return "";
+  PrepassTimes sum;
+  std::size_t slowest = 0;
+  for (std::size_t i = 0; i < solids.size(); ++i) {
+    sum += solids[i].second;
+    if (solids[i].second.total() > solids[slowest].second.total()) slowest = i;
+  }
+  const PrepassTimes& w = solids[slowest].second;
+  std::ostringstream out;
+  out << "pre-pass, seconds summed over " << solids.size() << " solid(s) (run in parallel): read "
+      << fmt("%.2f", sum.read) << ", repair " << fmt("%.2f", sum.repair) << ", check " << fmt("%.2f", sum.check)
+      << ", BSP build " << fmt("%.2f", sum.bsp) << ", AABB build " << fmt("%.2f", sum.surface)
+      << "; slowest solid '" << solids[slowest].first << "' " << fmt("%.2f", w.total()) << " s (read "
+      << fmt("%.2f", w.read) << ", repair " << fmt("%.2f", w.repair) << ", check " << fmt("%.2f", w.check)
+      << ", BSP " << fmt("%.2f", w.bsp) << ", AABB " << fmt("%.2f", w.surface) << ")\n";
+  return out.str();
+}
+
 }  // namespace
 
 std::string progress_line(const CycleReport& r) {
@@ -65,6 +90,7 @@ std::string format_report(const MeshResult& res) {
       out << "  " << (std::isfinite(f.misassigned_percent) ? fmt("%.4f", f.misassigned_percent) : "n/a");
     out << "  " << fmt("%.4f", r.misassigned_box_percent) << "\n";
   }
+  if (!res.prepass.empty()) out << "\n" << format_prepass(res.prepass);
   out << "\ncells per level\n";
   for (const auto& r : res.cycles) {
     out << fmt("%5.0f", r.cycle) << " ";
@@ -99,6 +125,18 @@ nlohmann::json report_json(const MeshResult& res) {
   nlohmann::json thick = nlohmann::json::object();
   for (const auto& [m, t] : res.thickness) thick[std::to_string(m)] = t;
   j["mean_thickness"] = thick;
+  {
+    PrepassTimes sum;
+    nlohmann::json per = nlohmann::json::array();
+    for (const auto& [name, t] : res.prepass) {
+      sum += t;
+      nlohmann::json e = times_json(t);
+      e["name"] = name;
+      per.push_back(e);
+    }
+    j["prepass"] = {{"sum", times_json(sum)}, {"solids", per},
+                    {"note", "wall-clock seconds of each step per solid; solids run in parallel"}};
+  }
   j["cycles"] = nlohmann::json::array();
   for (const auto& r : res.cycles) {
     nlohmann::json c;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <limits>
@@ -32,8 +33,17 @@ const SurfaceIndex& SolidPart::surface() const {
 }
 
 void SolidPart::build(const BspOptions& options, bool surface) {
-  if (!bsp_) bsp_ = std::make_unique<BspTree>(BspTree::build(soup(), options));
-  if (surface && !surface_) surface_ = std::make_unique<SurfaceIndex>(soup_);
+  using Clock = std::chrono::steady_clock;
+  if (!bsp_) {
+    const auto t = Clock::now();
+    bsp_ = std::make_unique<BspTree>(BspTree::build(soup(), options));
+    bsp_seconds_ = std::chrono::duration<double>(Clock::now() - t).count();
+  }
+  if (surface && !surface_) {
+    const auto t = Clock::now();
+    surface_ = std::make_unique<SurfaceIndex>(soup_);
+    surface_seconds_ = std::chrono::duration<double>(Clock::now() - t).count();
+  }
 }
 
 double soup_volume(const TriangleSoup& soup) { return soup::rounded_volume(soup.points, soup.triangles); }
@@ -137,6 +147,13 @@ void Model::finish(const ModelOptions& options) {
   while (first_small < order.size() && threads > 1 && parts[order[first_small]]->soup().size() * threads >= total)
     build(order[first_small++], threads);
   parallel_tasks(order.size() - first_small, threads, [&](std::size_t k) { build(order[first_small + k], 1); });
+  for (auto& s : solids_) {
+    s.times.bsp = s.times.surface = 0;
+    for (const auto& p : s.parts) {
+      s.times.bsp += p.bsp_seconds();
+      s.times.surface += p.surface_seconds();
+    }
+  }
 }
 
 namespace {
@@ -180,11 +197,7 @@ Classification Model::classify(Vec3 p) const {
 void Model::materials_in_box(const Box3& box, std::span<const Vec3> points, std::span<std::int32_t> out) const {
   // The parts whose boxes meet the box, in solid order; the others are outside at every point.
   std::vector<std::uint32_t> cand;
-  all_parts_.meeting(box, [&](std::uint32_t id) {
-    cand.push_back(id);
-    return false;
-  });
-  std::sort(cand.begin(), cand.end());
+  parts_meeting(box, cand);
   // Per candidate: -1 = ask per point, 0 = the whole box is outside, 1 = inside (no surface meets it).
   std::vector<std::int8_t> fixed;
   fixed.reserve(cand.size());
@@ -226,6 +239,15 @@ bool Model::surface_within(int material, Vec3 p, double eps_squared) const {
     }
   });
   return found;
+}
+
+void Model::parts_meeting(const Box3& box, std::vector<std::uint32_t>& ids) const {
+  ids.clear();
+  all_parts_.meeting(box, [&](std::uint32_t id) {
+    ids.push_back(id);
+    return false;
+  });
+  std::sort(ids.begin(), ids.end());
 }
 
 bool Model::surface_meets(const Box3& box) const {

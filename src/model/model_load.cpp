@@ -2,6 +2,7 @@
 // parts when every file is a closed surface by itself.
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 
 #include "hulk/common/error.hpp"
@@ -45,8 +46,11 @@ std::size_t validate(const TriangleSoup& soup, unsigned threads) {
 }
 
 Solid load_solid(const SolidSpec& spec, const ModelOptions& options, unsigned threads) {
+  using Clock = std::chrono::steady_clock;
+  auto t = Clock::now();
   TriangleSoup soup = read_solid(spec);
   Solid solid;
+  solid.times.read = std::chrono::duration<double>(Clock::now() - t).count();
   solid.name = spec.name;
   solid.material = spec.material;
   std::size_t parts = 1;
@@ -60,8 +64,12 @@ Solid load_solid(const SolidSpec& spec, const ModelOptions& options, unsigned th
       throw ModelError(std::string(e.what()) + " [" + files_of(soup) + "]; not meshed");
     }
     parts = solid.repair->parts;
+    solid.times.repair = solid.repair->seconds_repair;
+    solid.times.check = solid.repair->seconds_check;
   } else {
+    t = Clock::now();
     parts = validate(soup, threads);
+    solid.times.check = std::chrono::duration<double>(Clock::now() - t).count();
   }
   std::vector<TriangleSoup> pieces;
   if (parts > 1) {

@@ -123,6 +123,8 @@ struct MeshResult {
   std::array<int, 3> roots{};
   int initial_refinement = 0;
   double eps = 0;
+  // The model's pre-pass, per solid in model order (name, step times), for the report.
+  std::vector<std::pair<std::string, PrepassTimes>> prepass;
 };
 
 using ProgressFn = std::function<void(const CycleReport&)>;

@@ -34,6 +34,9 @@ class SolidPart {
   const BspTree& bsp() const;
   const SurfaceIndex& surface() const;  // only when built with surfaces
   bool has_surface() const { return surface_ != nullptr; }
+  // Wall-clock seconds the builds took (0 for what was not built).
+  double bsp_seconds() const { return bsp_seconds_; }
+  double surface_seconds() const { return surface_seconds_; }
   // Builds the BSP tree and, when `surface`, the AABB tree (each at most once).
   void build(const BspOptions& options, bool surface);
 
@@ -42,6 +45,26 @@ class SolidPart {
   Box3 bbox_;
   std::unique_ptr<BspTree> bsp_;
   std::unique_ptr<SurfaceIndex> surface_;
+  double bsp_seconds_ = 0, surface_seconds_ = 0;
+};
+
+// What each pre-pass step of one solid cost, wall-clock seconds of the thread(s) doing it
+// (solids run in parallel, so sums over solids exceed the elapsed time).
+struct PrepassTimes {
+  double read = 0;     // reading and welding its files
+  double repair = 0;   // repair steps 1-4 (0 without repair)
+  double check = 0;    // the check after repair, or the validation without repair
+  double bsp = 0;      // BSP trees of its parts
+  double surface = 0;  // AABB trees of its parts
+  double total() const { return read + repair + check + bsp + surface; }
+  PrepassTimes& operator+=(const PrepassTimes& o) {
+    read += o.read;
+    repair += o.repair;
+    check += o.check;
+    bsp += o.bsp;
+    surface += o.surface;
+    return *this;
+  }
 };
 
 struct Solid {
@@ -52,6 +75,7 @@ struct Solid {
   double volume = 0;  // stated by the manifest, else the divergence-theorem volume of the parts
   std::size_t triangles() const;
   std::optional<RepairReport> repair;  // what the pre-pass changed (when it ran)
+  PrepassTimes times;                  // read, repair and check (Model::load), trees (every model)
 };
 
 // A solid given in memory: its parts (closed surfaces) and material.
@@ -124,6 +148,11 @@ class Model {
   // surface is not that near; otherwise the same nearest point as without the bound.
   NearestSurfacePoint nearest_surface_point(int material, Vec3 p, double bound2, std::uint32_t seed_part,
                                             const Vec3* seed) const;
+
+  // The ids (positions in solid/part order) of the parts whose bounding box meets the closed
+  // box, ascending, into `ids` (cleared first): the only parts that can answer differently at
+  // different points of the box.
+  void parts_meeting(const Box3& box, std::vector<std::uint32_t>& ids) const;
 
   const std::vector<Solid>& solids() const { return solids_; }
   const Box3& box() const { return box_; }
