@@ -43,11 +43,14 @@ def ensure_model(gen, name, work):
 
 
 def run_child(cmd):
-    t0 = time.perf_counter()
-    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    _, status, usage = os.wait4(p.pid, 0)
-    wall = time.perf_counter() - t0
-    err = p.stderr.read().decode()
+    # stderr to a file: a pipe read only after the wait would block a child with many warnings.
+    with tempfile.TemporaryFile() as errf:
+        t0 = time.perf_counter()
+        p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=errf)
+        _, status, usage = os.wait4(p.pid, 0)
+        wall = time.perf_counter() - t0
+        errf.seek(0)
+        err = errf.read().decode(errors="replace")[-4000:]
     code = os.waitstatus_to_exitcode(status)
     if code != 0:
         sys.exit(f"failed ({code}): {' '.join(cmd)}\n{err}")
@@ -61,6 +64,7 @@ def main():
     ap.add_argument("--threads", type=int, default=0)
     ap.add_argument("--repeat", type=int, default=1, help="runs per case; the median is reported")
     ap.add_argument("--cycles", type=int, default=4)
+    ap.add_argument("--strategy", default="", help="--strategy for mesh (default: the CLI's)")
     ap.add_argument("--binary", help="hulk-robust to run (default: BUILD/hulk-robust), e.g. a baseline build")
     ap.add_argument("--keep", help="directory to keep generated models in (default: temporary)")
     a = ap.parse_args()
@@ -76,7 +80,7 @@ def main():
             rep = os.path.join(work, name + ".json")
             out = os.path.join(work, name + ".vtu")
             cmd = [cli, "mesh", os.path.join(model_dir, "model.json"), "-o", out, "--report", rep,
-                   "--cycles", str(a.cycles), "-q"] + extra
+                   "--cycles", str(a.cycles), "-q"] + extra + (["--strategy", a.strategy] if a.strategy else [])
             if a.threads:
                 cmd += ["--threads", str(a.threads)]
             wall, rss = run_child(cmd)

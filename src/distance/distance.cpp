@@ -348,7 +348,8 @@ SurfaceIndex::SurfaceIndex(std::shared_ptr<const TriangleSoup> solid) : impl_(st
   auto n = static_cast<std::uint32_t>(soup->triangles.size());
   impl_->tree.insert(IdIterator{0}, IdIterator{n}, soup);
   impl_->tree.build();
-  impl_->tree.accelerate_distance_queries();
+  // No k-d tree of hints up front: the model's searches are bounded (nearest_within); CGAL builds
+  // it on the first unhinted closest_point() (under its lock), which only tests call.
 }
 
 SurfaceIndex::~SurfaceIndex() = default;

@@ -64,11 +64,13 @@ Solid load_solid(const SolidSpec& spec, const ModelOptions& options, unsigned th
       throw ModelError(std::string(e.what()) + " [" + files_of(soup) + "]; not meshed");
     }
     parts = solid.repair->parts;
+    solid.validated = solid.repair->checked && solid.repair->ok;
     solid.times.repair = solid.repair->seconds_repair;
     solid.times.check = solid.repair->seconds_check;
   } else {
     t = Clock::now();
     parts = validate(soup, threads);
+    solid.validated = true;
     solid.times.check = std::chrono::duration<double>(Clock::now() - t).count();
   }
   std::vector<TriangleSoup> pieces;

@@ -21,8 +21,24 @@ std::vector<SolidOverlap> find_overlaps(const Model& model, unsigned threads) {
   opt.self_intersections = false;  // repair and validation have done the per-solid checks
   opt.part_overlaps = false;
   opt.threads = threads;
+  // Parts of solids the pre-pass checked are closed outward 2-manifolds with positive volume
+  // (the check refuses misoriented shells): what check_overlaps asks of them, without a second
+  // weld and topology pass. Solids given in memory are checked here.
   std::vector<SolidCheck> checks(parts.size());
-  for (std::size_t i = 0; i < parts.size(); ++i) checks[i] = check_solid(parts[i], opt);
+  parallel_tasks(parts.size(), std::max(1u, threads), [&](std::size_t i) {
+    const Solid& s = model.solids()[solid_of[i]];
+    if (!s.validated) {
+      CheckOptions one = opt;
+      one.threads = 1;
+      checks[i] = check_solid(parts[i], one);
+      return;
+    }
+    SolidCheck& c = checks[i];
+    c.name = parts[i].name;
+    c.triangles = parts[i].triangles.size();
+    c.bbox = parts[i].bbox();
+    c.volume_sign = 1;
+  });
   const OverlapReport r = check_overlaps(parts, checks, opt);
   std::map<std::pair<std::size_t, std::size_t>, SolidOverlap> by_pair;
   for (const Overlap& o : r.overlaps) {

@@ -76,6 +76,9 @@ struct Solid {
   std::size_t triangles() const;
   std::optional<RepairReport> repair;  // what the pre-pass changed (when it ran)
   PrepassTimes times;                  // read, repair and check (Model::load), trees (every model)
+  // Passed the pre-pass check (Model::load): every part closed, 2-manifold, outward oriented,
+  // so later passes need not check it again. False for solids given in memory.
+  bool validated = false;
 };
 
 // A solid given in memory: its parts (closed surfaces) and material.
