@@ -2,7 +2,10 @@
 // interfaces, and the adaptive strategy's volume-preserving coarsening.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
+#include <random>
 
 #include "hulk/generate/generate.hpp"
 #include "hulk/generate/model_of.hpp"
@@ -441,4 +444,107 @@ TEST_CASE("the budget keeps a prefix that fits, the longest when growth is linea
   CHECK(fits);
   CHECK(budget_keep(candidates, count(candidates), base, count, fits) == 0);  // the base alone fills it
   CHECK(!fits);
+}
+
+// The deviation pass of select_by_need as first written: every formation scans every candidate
+// (quadratic in formations x candidates). The reference for the per-formation lists that replaced it.
+static std::vector<std::uint8_t> deviation_pass_by_scanning(const std::vector<Candidate>& cand, double unit,
+                                                            const CycleReport& rep, const AccuracyTargets& t) {
+  std::map<int, double> need;
+  std::map<int, int> sign;
+  for (const auto& [m, fig] : rep.materials)
+    if (has_target(fig) && std::abs(fig.deviation_percent) > t.tolerance_percent) {
+      need[m] = (std::abs(fig.volume - fig.exact_volume) - 0.5 * t.tolerance_percent / 100 * fig.exact_volume) / unit;
+      sign[m] = fig.volume < fig.exact_volume ? 1 : -1;
+    }
+  std::vector<std::uint32_t> order(cand.size());
+  std::vector<double> gain(cand.size()), wrong(cand.size());
+  for (std::size_t n = 0; n < cand.size(); ++n) {
+    const double e = cand[n].edge;
+    order[n] = static_cast<std::uint32_t>(n);
+    wrong[n] = cand[n].disagree * e * e * e;
+    gain[n] = (cand[n].disagree - cand[n].after_refine) * e * e * e;
+  }
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return gain[a] != gain[b] ? gain[a] > gain[b] : wrong[a] > wrong[b];
+  });
+  auto involves = [&](std::uint32_t n, int f) {
+    bool in = cand[n].material == f;
+    for (const auto& [w, c] : cand[n].wrong) in = in || w == f;
+    return in;
+  };
+  auto delta = [&](std::uint32_t n, int f) {
+    const double e = cand[n].edge;
+    for (const auto& [w, d] : cand[n].refine_delta)
+      if (w == f) return d * e * e * e;
+    return 0.0;
+  };
+  std::vector<std::uint8_t> take(cand.size(), 0);
+  for (int round = 0; round < 4; ++round) {
+    bool changed = false;
+    for (const auto& [m, need_m] : need) {
+      double left = need_m;
+      std::vector<std::pair<double, std::uint32_t>> towards;
+      for (std::uint32_t n : order) {
+        if (!involves(n, m)) continue;
+        const double d = sign[m] * delta(n, m);
+        if (take[n]) left -= d;
+        else if (d > 0) towards.emplace_back(d, n);
+      }
+      if (left <= 0) continue;
+      changed = true;
+      double available = 0;
+      for (const auto& [d, n] : towards) available += d;
+      if (available < left || round == 3) {
+        for (std::uint32_t n : order) take[n] = take[n] || involves(n, m);
+        continue;
+      }
+      std::stable_sort(towards.begin(), towards.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+      for (const auto& [d, n] : towards) {
+        if (left <= 0) break;
+        take[n] = 1;
+        left -= d;
+      }
+    }
+    if (!changed) break;
+  }
+  return take;
+}
+
+TEST_CASE("select_by_need with thousands of formations out of tolerance takes what the scanning pass takes") {
+  // 3,000 formations (a model of many small solids), each candidate in one formation with samples
+  // of up to two neighbours; every formation off its volume, misassigned within target, so only
+  // the deviation pass selects.
+  constexpr int kFormations = 3000;
+  std::mt19937 rng(20261222);
+  std::uniform_int_distribution<int> formation(1, kFormations), small(0, 6), edge_log(0, 3);
+  std::vector<Candidate> cand(40000);
+  for (auto& c : cand) {
+    c.material = formation(rng);
+    c.other = formation(rng);
+    c.edge = 1u << edge_log(rng);
+    c.disagree = static_cast<std::uint16_t>(1 + small(rng));
+    c.after_refine = static_cast<std::uint16_t>(std::min<int>(c.disagree, small(rng)));
+    c.wrong = {{c.other, c.disagree}};
+    const int d = small(rng) - 3;
+    c.refine_delta = {{c.material, d}, {c.other, -d}};
+  }
+  CycleReport rep;
+  const double unit = 1.0 / 64;
+  for (int m = 1; m <= kFormations; ++m) {
+    MaterialFigures& fig = rep.materials[m];
+    fig.cells = 10;
+    fig.exact_volume = 1000;
+    fig.volume = 1000 + (m % 2 ? 1 : -1) * (0.5 + (m % 7));  // 0.05-0.75% off
+    fig.deviation_percent = 100 * (fig.volume - fig.exact_volume) / fig.exact_volume;
+    fig.misassigned_percent = 1;
+  }
+  AccuracyTargets t{0.02, 10};
+  const std::vector<std::uint8_t> take = select_by_need(cand, Vec3{1, 1, 1}, 4, rep, t);
+  const std::vector<std::uint8_t> reference = deviation_pass_by_scanning(cand, unit, rep, t);
+  const auto kept = std::count(take.begin(), take.end(), 1);
+  INFO("kept " << kept << " of " << cand.size());
+  CHECK(kept > 0);
+  CHECK(kept < static_cast<long>(cand.size()));
+  CHECK(take == reference);
 }

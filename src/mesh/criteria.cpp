@@ -167,12 +167,6 @@ std::vector<std::uint8_t> select_by_need(const std::vector<Candidate>& cand, con
     wrong[n] = cand[n].disagree * e * e * e;  // exact: small integers times powers of 2
     gain[n] = (cand[n].disagree - cand[n].after_refine) * e * e * e;
   }
-  auto involves = [&](std::uint32_t n, int f) {
-    if (cand[n].material == f) return true;
-    for (const auto& [t, c] : cand[n].wrong)
-      if (t == f) return true;
-    return false;
-  };
   auto delta = [&](std::uint32_t n, int f) {  // volume change of f if n is refined, lattice units
     const double e = cand[n].edge;
     for (const auto& [t, d] : cand[n].refine_delta)
@@ -233,14 +227,27 @@ std::vector<std::uint8_t> select_by_need(const std::vector<Candidate>& cand, con
   // formation's volume most towards its exact volume, until half the tolerance is reached. Leaves
   // taken for one formation move others too, so the pass repeats until no formation needs more
   // (a few rounds); a formation the lookahead cannot cover takes every leaf that samples it.
+  // The candidates involving each such formation, in `refine` order: one pass over the
+  // candidates, not one per formation (10,000 formations out of tolerance stalled here).
+  std::map<int, std::vector<std::uint32_t>> involving;
+  for (const auto& [m, need_m] : dev_need) involving[m];
+  if (!dev_need.empty())
+    for (std::uint32_t n : refine) {
+      auto add = [&](int f) {
+        auto it = involving.find(f);
+        if (it != involving.end() && (it->second.empty() || it->second.back() != n)) it->second.push_back(n);
+      };
+      add(cand[n].material);
+      for (const auto& [t, c] : cand[n].wrong) add(t);
+    }
   for (int round = 0; round < 4; ++round) {
     bool changed = false;
     for (const auto& [m, need_m] : dev_need) {
       const int sign = dev_sign[m];
       double left = need_m;
+      const std::vector<std::uint32_t>& mine = involving[m];
       std::vector<std::pair<double, std::uint32_t>> towards;
-      for (std::uint32_t n : refine) {
-        if (!involves(n, m)) continue;
+      for (std::uint32_t n : mine) {
         const double d = sign * delta(n, m);
         if (take[n]) left -= d;
         else if (d > 0) towards.emplace_back(d, n);
@@ -250,7 +257,7 @@ std::vector<std::uint8_t> select_by_need(const std::vector<Candidate>& cand, con
       double available = 0;
       for (const auto& [d, n] : towards) available += d;
       if (available < left || round == 3) {
-        for (std::uint32_t n : refine) take[n] = take[n] || involves(n, m);
+        for (std::uint32_t n : mine) take[n] = 1;
         continue;
       }
       std::stable_sort(towards.begin(), towards.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
