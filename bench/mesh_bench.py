@@ -25,10 +25,16 @@ CASES = {
     "faulted-3M": ("faulted", 5, 3_000_000, []),
     "faulted-6M": ("faulted", 5, 6_000_000, []),
     "faulted-12M": ("faulted", 5, 12_000_000, []),
+    # hulk-gen's real-geometry stand-in: UTM offsets, float32 vertices, 20 formations, slivers.
+    "utm-0.1M": ("utm", 20, 100_000, []),
+    "utm-1M": ("utm", 20, 1_000_000, []),
+    "utm-12M": ("utm", 20, 12_000_000, []),
 }
 SETS = {
     "small": ["dike-0.2M", "basin5-1M", "faulted-1.5M"],
     "paper": ["dike-0.2M", "basin5-1M", "faulted-1.5M", "faulted-3M", "faulted-6M", "faulted-12M"],
+    # issue 14's whole-run targets
+    "targets": ["dike-0.2M", "utm-1M", "faulted-12M"],
 }
 
 

@@ -13,6 +13,7 @@
 
 #include "bsp_fragment.hpp"
 #include "hulk/common/error.hpp"
+#include "hulk/common/morton.hpp"
 
 namespace hulk {
 namespace {
@@ -419,15 +420,6 @@ void spatial_order(BspTree::Impl& d) {
   for (const Tri& t : d.tris)
     for (auto v : t) b.add(d.points[v]);
   const double ext = std::max(b.max_extent(), 1e-300);
-  auto spread = [](std::uint64_t x) {  // 21 bits to every third of 63
-    x &= 0x1FFFFFu;
-    x = (x | x << 32) & 0x1F00000000FFFFull;
-    x = (x | x << 16) & 0x1F0000FF0000FFull;
-    x = (x | x << 8) & 0x100F00F00F00F00Full;
-    x = (x | x << 4) & 0x10C30C30C30C30C3ull;
-    x = (x | x << 2) & 0x1249249249249249ull;
-    return x;
-  };
   std::vector<std::pair<std::uint64_t, std::uint32_t>> key(n);
   for (std::uint32_t i = 0; i < n; ++i) {
     const Tri& t = d.tris[i];
@@ -435,7 +427,7 @@ void spatial_order(BspTree::Impl& d) {
     for (int c = 0; c < 3; ++c) {
       double u = ((d.points[t[0]][c] + d.points[t[1]][c] + d.points[t[2]][c]) / 3 - b.lo[c]) / ext;
       auto q = static_cast<std::uint64_t>(std::clamp(u, 0.0, 1.0) * 2097151.0);
-      code |= spread(q) << c;
+      code |= spread3(q) << c;
     }
     key[i] = {code, i};
   }

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "hulk/common/morton.hpp"
 #include "hulk/common/parallel.hpp"
 #include "hulk/compare/compare.hpp"
 
@@ -23,16 +24,6 @@ using u128 = unsigned __int128;
 
 // Morton code of a lattice point: bit i of x, y, z at bits 3i, 3i+1, 3i+2 (z most significant,
 // the forest's order).
-inline std::uint64_t spread3(std::uint32_t v) {
-  // 21 bits -> every third bit of 63.
-  std::uint64_t x = v & 0x1fffff;
-  x = (x | x << 32) & 0x1f00000000ffffULL;
-  x = (x | x << 16) & 0x1f0000ff0000ffULL;
-  x = (x | x << 8) & 0x100f00f00f00f00fULL;
-  x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
-  x = (x | x << 2) & 0x1249249249249249ULL;
-  return x;
-}
 inline u128 morton(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
   const u128 lo = spread3(x) | spread3(y) << 1 | spread3(z) << 2;
   const u128 hi = spread3(x >> 21) | spread3(y >> 21) << 1 | spread3(z >> 21) << 2;
