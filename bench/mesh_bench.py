@@ -25,6 +25,7 @@ CASES = {
     "faulted-3M": ("faulted", 5, 3_000_000, []),
     "faulted-6M": ("faulted", 5, 6_000_000, []),
     "faulted-12M": ("faulted", 5, 12_000_000, []),
+    "utm-1M": ("utm", 0, 1_000_000, []),  # real-geometry stand-in (layers: the generator's own)
 }
 SETS = {
     "small": ["dike-0.2M", "basin5-1M", "faulted-1.5M"],
@@ -37,7 +38,7 @@ def ensure_model(gen, name, work):
     kind, layers, target, extra = CASES[name]
     model_dir = os.path.join(work, name)
     if not os.path.exists(os.path.join(model_dir, "model.json")):
-        subprocess.run([gen, kind, "-l", str(layers), "-t", str(target), "-o", model_dir],
+        subprocess.run([gen, kind] + (["-l", str(layers)] if layers else []) + ["-t", str(target), "-o", model_dir],
                        check=True, stdout=subprocess.DEVNULL)
     return model_dir, extra
 
@@ -65,6 +66,7 @@ def main():
     ap.add_argument("--repeat", type=int, default=1, help="runs per case; the median is reported")
     ap.add_argument("--cycles", type=int, default=4)
     ap.add_argument("--strategy", default="", help="--strategy for mesh (default: the CLI's)")
+    ap.add_argument("--mesh-args", default="", help="extra mesh arguments, space-separated (e.g. --exact-distances)")
     ap.add_argument("--binary", help="hulk-robust to run (default: BUILD/hulk-robust), e.g. a baseline build")
     ap.add_argument("--keep", help="directory to keep generated models in (default: temporary)")
     a = ap.parse_args()
@@ -73,6 +75,7 @@ def main():
     names = SETS.get(a.cases, a.cases.split(","))
     work = a.keep or tempfile.mkdtemp(prefix="hulk-bench-")
     rows = []
+    dists = []
     for name in names:
         model_dir, extra = ensure_model(gen, name, work)
         runs = []
@@ -80,7 +83,7 @@ def main():
             rep = os.path.join(work, name + ".json")
             out = os.path.join(work, name + ".vtu")
             cmd = [cli, "mesh", os.path.join(model_dir, "model.json"), "-o", out, "--report", rep,
-                   "--cycles", str(a.cycles), "-q"] + extra + (["--strategy", a.strategy] if a.strategy else [])
+                   "--cycles", str(a.cycles), "-q"] + extra + a.mesh_args.split() + (["--strategy", a.strategy] if a.strategy else [])
             if a.threads:
                 cmd += ["--threads", str(a.threads)]
             wall, rss = run_child(cmd)
@@ -94,6 +97,7 @@ def main():
             os.remove(out)
         med = sorted(runs, key=lambda r: r["wall"])[len(runs) // 2]
         j = med["j"]
+        dists.append((name, j))
         rows.append((name, j["input_triangles"], j["cycles"][-1]["cells"], statistics.median(r["wall"] for r in runs),
                      j["timing"]["load_repair_build"], med["phases"], j["timing"]["write"], med["rss"], j["threads"],
                      med["pre"]))
@@ -104,6 +108,18 @@ def main():
         share = 100 * ph["report"] / ph["cycles"] if ph["cycles"] > 0 else 0
         print(f"| {name} | {tris:,} | {cells:,} | {wall:.1f} | {load:.1f} | {ph['classify']:.1f} | {ph['flag']:.1f} | "
               f"{ph['balance']:.1f} | {ph['refine']:.1f} | {ph['report']:.2f} | {share:.1f} | {write:.1f} | {rss:.0f} | {th} |")
+    print()
+    print("distance figures per cycle: exact, or searched cells ~ the mean's 95% half-width relative to it:")
+    print()
+    for name, j in dists:
+        parts = []
+        for c in j["cycles"]:
+            if c.get("distance_exact", True):
+                parts.append(f"{c['cycle']}: exact")
+            else:
+                rel = 100 * (c["distance_ci95"] or float("inf")) / max(c["mean_interface_distance"], 1e-300)
+                parts.append(f"{c['cycle']}: {c['distance_sampled_cells']:,} ~ {rel:.2f}%")
+        print(f"- {name}: " + "; ".join(parts))
     if any(r[-1] for r in rows):
         print()
         print("pre-pass, seconds summed over the solids (they run in parallel, so sums exceed the wall time):")

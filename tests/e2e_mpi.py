@@ -65,7 +65,8 @@ def load(path):
 
 INT_FIELDS = ["cycle", "cells", "cells_per_level", "interface_cells", "queries", "inherited",
               "flagged_refine", "flagged_coarsen", "eps_stopped", "at_max_level", "cut_cells",
-              "distances_searched", "distances_kept", "misassigned_box_percent"]
+              "distances_searched", "distances_kept", "distance_exact", "distance_sampled_cells",
+              "misassigned_box_percent"]
 MATERIAL_EXACT = ["cells", "misassigned_percent", "wrongly_in_percent", "wrongly_out_percent", "finest_cell"]
 
 
@@ -82,6 +83,10 @@ def compare_reports(serial, mpi, what):
         for k in ["mean_interface_distance", "max_interface_distance"]:
             if abs(cs[k] - cm[k]) > 1e-9 * max(1.0, abs(cs[k])):
                 bad.append(f"cycle {cs['cycle']} {k}: serial {cs[k]} mpi {cm[k]}")
+        # The half-width comes from a sum of squares less its mean's: more rounding than the mean.
+        a, b = cs["distance_ci95"], cm["distance_ci95"]
+        if (a is None) != (b is None) or (a is not None and abs(a - b) > 1e-6 * max(1.0, abs(a))):
+            bad.append(f"cycle {cs['cycle']} distance_ci95: serial {a} mpi {b}")
         ms = {m["material"]: m for m in cs["materials"]}
         mm = {m["material"]: m for m in cm["materials"]}
         if ms.keys() != mm.keys():
@@ -108,12 +113,15 @@ basin = os.path.join(gen_dir, "model.json")
 # adaptive option somewhere, and the serial default strategy (no --strategy: adaptive in both
 # binaries). The last case reaches --max-level (the at-max-level figures and stop). Both
 # strategies on both models run on 1-4 ranks, as the issue asks.
-cases = [("faulted-paper", faulted, ["--strategy", "paper", "--cells", "2048", "--cycles", "2"], [1, 2, 3, 4]),
+# Two cases search a small deterministic sample of the interface cells (--distance-sample):
+# the same cells must be sampled and the same estimate stated on every rank count.
+cases = [("faulted-paper", faulted, ["--strategy", "paper", "--cells", "2048", "--cycles", "2",
+                                     "--distance-sample", "300"], [1, 2, 3, 4]),
          ("basin-paper", basin, ["--strategy", "paper", "--cells", "2048", "--cycles", "2"], [1, 2, 3, 4]),
          ("faulted-adaptive", faulted, ["--cells", "2048", "--misassigned", "8", "--tolerance", "0.2",
                                         "--max-cells", "12000"], [1, 2, 3, 4]),
          ("basin-adaptive", basin, ["--strategy", "adaptive", "--cells", "2048", "--misassigned-mean", "4",
-                                    "--samples", "3", "--max-cells", "15000"], [1, 2, 3, 4]),
+                                    "--samples", "3", "--max-cells", "15000", "--distance-sample", "500"], [1, 2, 3, 4]),
          ("faulted-adaptive-maxlevel", faulted, ["--strategy", "adaptive", "--cells", "512", "--misassigned", "0.5",
                                                  "--max-level", "4", "--samples", "2"], [3]),
          ]
@@ -148,6 +156,8 @@ for name, manifest, options, ranks in cases:
         # (adaptive: refined over cycles, and the budget or the finest level stopped it).
         check(len(levels) >= 3 and any(c["flagged_coarsen"] for c in sreport["cycles"]),
               f"{tag}: serial mesh has {len(levels)} levels and coarsening flags")
+        if "--distance-sample" in options:
+            check(any(not c["distance_exact"] for c in sreport["cycles"]), f"{tag}: some cycle's distances sampled")
         adaptive = "adaptive" in name
         if adaptive:
             stop = "max-level" if "maxlevel" in name else "max-cells"

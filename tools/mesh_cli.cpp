@@ -197,6 +197,13 @@ void add_mesh_options(CLI::App& app, MeshArgs* a) {
                  "misassigned-volume estimate: N^3 exact samples per cell a surface meets (default " +
                      std::to_string(defaults.samples_per_axis) + ")")
       ->check(CLI::Range(1, 16));
+  auto* sample = app.add_option("--distance-sample", a->mesh.distance_sample,
+                                 "report distances: interface cells searched per cycle at most, beyond the unchanged "
+                                 "ones; more and the mean is estimated from a deterministic sample (default " +
+                                     std::to_string(defaults.distance_sample) + ", 0: all)");
+  app.add_flag_callback("--exact-distances", [a] { a->mesh.distance_sample = 0; },
+                        "report distances: search every interface cell (exact mean and max every cycle)")
+      ->excludes(sample);
   app.add_flag("--strict", a->strict, "exit 1 when a formation is out of target or has no cells");
   app.add_option("--eps-factor", a->mesh.eps_factor, "eps = factor x max box extent (default " + shortest(defaults.eps_factor) + ")");
   app.add_option("--max-level", a->mesh.max_level, "finest refinement level (default R + cycles)");

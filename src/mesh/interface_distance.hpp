@@ -7,18 +7,19 @@
 // diagonal (where a neighbour of another material puts the surface when solids do not overlap),
 // widened to the whole model when nothing is that near. Seed and bound change the cost only,
 // not the answer: the search always returns the nearest point (distances in doubles, exact up
-// to their rounding).
+// to their rounding). When more cells need a search than `sample`, only a deterministic sample
+// of them is searched (distance_sample.hpp) and the mean is an estimate with a stated interval.
 #pragma once
 #include <cstdint>
 #include <vector>
 
 #include "hulk/forest/forest.hpp"
 #include "hulk/model/model.hpp"
+#include "distance_sample.hpp"
 
 namespace hulk::mesh_detail {
 
-struct DistanceFigures {
-  double mean = 0, max = 0;
+struct DistanceFigures : DistanceEstimate {
   std::size_t searched = 0;  // interface cells whose nearest point was searched this cycle
   std::size_t kept = 0;      // unchanged interface cells that kept the previous cycle's distance
   std::size_t widened = 0;   // searched cells whose surface was not within twice their diagonal
@@ -26,10 +27,11 @@ struct DistanceFigures {
 
 class InterfaceDistances {
  public:
-  // `from`: provenance of f's leaves from the previous cycle's forest (nullptr on the first).
+  // `from`: provenance of f's leaves from the previous cycle's forest (nullptr on the first);
+  // `sample`: cells searched at most (0: all, exact figures).
   DistanceFigures update(const Forest& f, const std::vector<std::int32_t>& mat,
                          const std::vector<std::uint8_t>& interface_cell, const std::vector<Provenance>* from,
-                         const Model& model, unsigned threads);
+                         const Model& model, int cycle, std::size_t sample, unsigned threads);
 
  private:
   static constexpr std::uint32_t kNoPart = 0xFFFFFFFFu;
@@ -39,7 +41,9 @@ class InterfaceDistances {
     std::uint32_t part = kNoPart;  // kNoPart: not computed (not an interface cell)
     std::int32_t material = 0;
   };
-  std::vector<Nearest> prev_;  // per leaf of the previous cycle's forest
+  // The previous cycle's computed (kept or searched) cells: leaf indices, ascending, and values.
+  std::vector<std::uint32_t> prev_leaf_;
+  std::vector<Nearest> prev_;
 };
 
 }  // namespace hulk::mesh_detail

@@ -198,11 +198,14 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
     auto tr = Clock::now();
     fill_report(rep, forest, mat, differs, model, start);
     const mesh_detail::DistanceFigures dist =
-        distances.update(forest, mat, differs, cycle == 0 ? nullptr : &provenance, model, threads);
+        distances.update(forest, mat, differs, cycle == 0 ? nullptr : &provenance, model, cycle,
+                         opt.distance_sample, threads);
     rep.mean_interface_distance = dist.mean;
     rep.max_interface_distance = dist.max;
     rep.distances_searched = dist.searched;
     rep.distances_kept = dist.kept;
+    rep.distance_exact = dist.exact;
+    rep.distance_ci95 = dist.ci95;
     rep.times.report = since(tr);
 
     auto tacc = Clock::now();

@@ -56,16 +56,24 @@ std::string format_report(const MeshResult& res) {
       << res.grid[2] << " (roots " << res.roots[0] << "x" << res.roots[1] << "x" << res.roots[2]
       << ", initial refinement " << res.initial_refinement << "), eps " << fmt("%.6g", res.eps) << ", stopped by "
       << res.stop_reason << "\n" << res.grid_choice << "\n\n";
-  out << "cycle       cells   interface  mean dist    max dist   queries  inherited  classify     flag  balance   refine   report accuracy\n";
+  out << "cycle       cells   interface  mean dist   +-95%    max dist   queries  inherited  classify     flag  balance   refine   report accuracy\n";
   for (const auto& r : res.cycles) {
     char line[256];
-    std::snprintf(line, sizeof line, "%5d %11s %11s %10.4g %11.4g %9s %10s %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f\n", r.cycle,
+    const std::string ci = r.distance_exact ? "exact" : fmt("%.2g", r.distance_ci95);
+    std::snprintf(line, sizeof line, "%5d %11s %11s %10.4g %7s %11.4g%s %9s %10s %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f\n", r.cycle,
                   grouped(r.cells).c_str(), grouped(r.interface_cells).c_str(), r.mean_interface_distance,
-                  r.max_interface_distance, grouped(r.queries).c_str(), grouped(r.inherited).c_str(),
+                  ci.c_str(), r.max_interface_distance, r.distance_exact ? " " : "*", grouped(r.queries).c_str(),
+                  grouped(r.inherited).c_str(),
                   r.times.classify, r.times.flag, r.times.balance, r.times.refine, r.times.report,
                   r.times.accuracy);
     out << line;
   }
+  bool sampled = false;
+  for (const auto& r : res.cycles) sampled = sampled || !r.distance_exact;
+  if (sampled)
+    out << "mean dist with +-95%: estimated from a deterministic sample of the interface cells (plus the unchanged "
+           "ones, exact); +-95% is the half-width of its 95% confidence interval; max dist* is over the searched "
+           "cells only, a lower bound (--exact-distances for exact figures)\n";
   out << "\nvolume deviation per material (%, meshed vs exact)\n";
   if (!res.cycles.empty()) {
     out << "cycle";
@@ -148,6 +156,9 @@ nlohmann::json report_json(const MeshResult& res) {
     c["max_interface_distance"] = r.max_interface_distance;
     c["distances_searched"] = r.distances_searched;
     c["distances_kept"] = r.distances_kept;
+    c["distance_exact"] = r.distance_exact;
+    c["distance_sampled_cells"] = r.distance_exact ? 0 : r.distances_searched;
+    c["distance_ci95"] = number_or_null(r.distance_ci95);
     c["queries"] = r.queries;
     c["inherited"] = r.inherited;
     c["flagged_refine"] = r.flagged_refine;

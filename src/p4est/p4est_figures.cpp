@@ -1,12 +1,14 @@
 // A cycle's report figures from the local leaves, reduced over the ranks. Counts and volumes
 // are exact integer sums (equal to the serial figures whatever the rank count); the distance sum
-// is a floating-point sum in rank order (equal to the serial mean up to rounding).
+// is a floating-point sum in rank order (equal to the serial mean up to rounding), over the
+// same deterministic sample of interface cells as the serial mesher (mesh/distance_sample.hpp).
 #include <algorithm>
 #include <cmath>
 #include <optional>
 #include <stdexcept>
 
 #include "hulk/mesh/accuracy.hpp"
+#include "../mesh/distance_sample.hpp"
 #include "p4est_internal.hpp"
 #include "p4est_reduce.hpp"
 
@@ -55,35 +57,64 @@ void fill_forest_figures(MPI_Comm comm, p8est_t* p, const std::vector<std::int32
   rep.interface_cells = static_cast<std::size_t>(sums.back());
 }
 
-void fill_distances(MPI_Comm comm, p8est_t* p, CycleReport& rep) {
+void fill_distances(MPI_Comm comm, p8est_t* p, int cycle, std::size_t sample, CycleReport& rep) {
   const Context& c = context(p);
-  std::vector<std::optional<Vec3>> hints;
-  double sum = 0, max = 0;
+  // Same cell, same material as last cycle (the leaf is not new): the same distance.
+  auto known = [](const QData& d) { return !d.fresh && d.distance >= 0 && std::isfinite(d.distance); };
   std::uint64_t counts[2] = {0, 0};  // interface cells, kept
-  for_each_local(p, [&](p4est_topidx_t t, p8est_quadrant_t* q) {
+  for_each_local(p, [&](p4est_topidx_t, p8est_quadrant_t* q) {
     QData& d = data(q);
     if (!d.differs) {
       d.distance = -1;
       return;
     }
     ++counts[0];
-    // Same cell, same material as last cycle (the leaf is not new): the same distance.
-    if (!d.fresh && d.distance >= 0 && std::isfinite(d.distance)) {
-      ++counts[1];
+    if (known(d)) ++counts[1];
+  });
+  sum_over_ranks(comm, counts, 2);
+  // The serial rule on the global count: the same cells are sampled on every rank count.
+  const mesh_detail::SampleRule rule = mesh_detail::sample_rule(counts[0] - counts[1], sample);
+  std::vector<std::optional<Vec3>> hints;
+  double sums[3] = {0, 0, 0};      // kept, searched, searched squared
+  std::uint64_t searched = 0;
+  double max = 0;
+  for_each_local(p, [&](p4est_topidx_t t, p8est_quadrant_t* q) {
+    QData& d = data(q);
+    if (!d.differs) return;
+    if (known(d)) {
+      sums[0] += d.distance;
     } else {
-      const Vec3 centre = octant_centre(*c.geometry, octant_of(c, t, q));
-      d.distance = c.model->nearest_surface_point(d.material, centre, hints, 0xFFFFFFFFu, nullptr).distance;
+      const Octant o = octant_of(c, t, q);
+      if (!rule.takes(o, cycle)) {
+        d.distance = -1;  // not searched: unknown next cycle too
+        return;
+      }
+      d.distance = c.model->nearest_surface_point(d.material, octant_centre(*c.geometry, o), hints, 0xFFFFFFFFu,
+                                                  nullptr).distance;
+      sums[1] += d.distance;
+      sums[2] += d.distance * d.distance;
+      ++searched;
     }
-    sum += d.distance;
     max = std::max(max, d.distance);
   });
-  double global_sum = 0;
-  MPI_Allreduce(&sum, &global_sum, 1, MPI_DOUBLE, MPI_SUM, comm);
-  sum_over_ranks(comm, counts, 2);
-  rep.max_interface_distance = max_over_ranks(comm, max);
-  rep.mean_interface_distance = counts[0] ? global_sum / static_cast<double>(counts[0]) : 0;
-  rep.distances_kept = counts[1];
-  rep.distances_searched = counts[0] - counts[1];
+  double global[3] = {0, 0, 0};
+  MPI_Allreduce(sums, global, 3, MPI_DOUBLE, MPI_SUM, comm);
+  sum_over_ranks(comm, &searched, 1);
+  mesh_detail::DistanceSums s;
+  s.cells = counts[0];
+  s.kept = counts[1];
+  s.searched = searched;
+  s.kept_sum = global[0];
+  s.searched_sum = global[1];
+  s.searched_sq = global[2];
+  s.max = max_over_ranks(comm, max);
+  const mesh_detail::DistanceEstimate e = mesh_detail::estimate(s, !rule.all);
+  rep.mean_interface_distance = e.mean;
+  rep.max_interface_distance = e.max;
+  rep.distance_exact = e.exact;
+  rep.distance_ci95 = e.ci95;
+  rep.distances_kept = s.kept;
+  rep.distances_searched = s.searched;
 }
 
 void cache_samples(QData& d, const LeafSamples& s) {

@@ -141,7 +141,7 @@ class RefineCandidates {
 // misassigned-volume estimate (samples kept for unchanged leaves).
 void fill_forest_figures(MPI_Comm comm, p8est_t* p, const std::vector<std::int32_t>& ids, const Model& model,
                          const MeshStart& start, CycleReport& rep);
-void fill_distances(MPI_Comm comm, p8est_t* p, CycleReport& rep);
+void fill_distances(MPI_Comm comm, p8est_t* p, int cycle, std::size_t sample, CycleReport& rep);
 void fill_accuracy(MPI_Comm comm, p8est_t* p, const std::vector<std::int32_t>& ids, const MeshStart& start,
                    CycleReport& rep);
 

@@ -144,7 +144,7 @@ DistributedResult run_mesher_p4est(MPI_Comm comm, const Model& model, const Mesh
     auto tr = Clock::now();
     fill_forest_figures(comm, h.p, ids, model, start, rep);
     rep.inherited = rep.cells - rep.queries;
-    fill_distances(comm, h.p, rep);
+    fill_distances(comm, h.p, cycle, opt.distance_sample, rep);
     rep.times.report = since(tr);
     auto tacc = Clock::now();
     fill_accuracy(comm, h.p, ids, start, rep);

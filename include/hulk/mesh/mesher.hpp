@@ -50,6 +50,9 @@ struct MeshOptions {
   bool drop_background = false;              // make_hexmesh: leave background cells out
   bool conforming = false;                   // write the conforming hex-dominant mesh (hexmesh/conforming)
   std::size_t max_memory = 0;                // bytes the run may reach (predicted); 0: no limit
+  // Report distances: interface cells searched at most per cycle, beyond the kept ones (a
+  // deterministic sample; the mean is then an estimate with a 95% interval); 0: all (exact).
+  std::size_t distance_sample = 2048;
 };
 
 // Sizes the mesher refuses before allocating (InputError naming the option and the limit).
@@ -95,6 +98,11 @@ struct CycleReport {
   // Of the interface cells: searched for their nearest surface point this cycle, or unchanged
   // since the previous cycle (same cell, same material) and so keeping their distance.
   std::size_t distances_searched = 0, distances_kept = 0;
+  // False when only a sample of the other interface cells was searched: the mean is then an
+  // estimate within +-distance_ci95 (95% confidence) and the max a lower bound (over the
+  // searched and kept cells).
+  bool distance_exact = true;
+  double distance_ci95 = 0;
   std::size_t queries = 0;    // BSP classifications this cycle
   std::size_t inherited = 0;  // leaves that took their material without a query
   std::size_t flagged_refine = 0, flagged_coarsen = 0, eps_stopped = 0;
