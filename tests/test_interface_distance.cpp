@@ -10,7 +10,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
-#include <utility>
+#include <string>
 #include <vector>
 
 #include "hulk/generate/generate.hpp"
@@ -94,10 +94,10 @@ MeshResult run(const Model& model, Strategy strategy, int cycles, std::size_t sa
 // sample size, cycle) cases: at least 85% of them inside, every one within twice the half-width
 // (~4 standard errors), the max a lower bound, the sample near its requested size.
 TEST_CASE("interface distances: the sampled mean's 95% interval holds the exact mean") {
-  const std::vector<std::pair<const char*, Model>> models = {
-      {"faulted", model_of(make_faulted(3, 12))}, {"basin", model_of(make_basin(4, 12))}, {"dike", model_of(make_dike(16))}};
   int cases = 0, inside = 0;
-  for (const auto& [name, model] : models) {
+  for (const char* name : {"faulted", "basin", "dike"}) {
+    const std::string kind = name;
+    const Model model = model_of(kind == "faulted" ? make_faulted(3, 12) : kind == "basin" ? make_basin(4, 12) : make_dike(16));
     for (Strategy strategy : {Strategy::Paper, Strategy::Adaptive}) {
       const MeshResult exact = run(model, strategy, 3, 0, 2);
       for (std::size_t sample : {100, 400, 1500}) {
@@ -120,7 +120,8 @@ TEST_CASE("interface distances: the sampled mean's 95% interval holds the exact 
           }
           const double candidates = double(e.interface_cells - e.distances_kept);
           CHECK(candidates > double(sample));
-          CHECK(std::abs(double(e.distances_searched) - double(sample)) <= 5 * std::sqrt(double(sample)));
+          const double expect = std::max(double(sample), std::floor(candidates / 64));
+          CHECK(std::abs(double(e.distances_searched) - expect) <= 5 * std::sqrt(expect));
           const double err = std::abs(e.mean_interface_distance - x.mean_interface_distance);
           CHECK(err <= 2 * e.distance_ci95);
           ++cases;
@@ -130,6 +131,7 @@ TEST_CASE("interface distances: the sampled mean's 95% interval holds the exact 
     }
   }
   INFO(inside << " of " << cases << " sampled cycles inside their 95% interval");
+  WARN(inside << " of " << cases << " sampled cycles inside their 95% interval");
   CHECK(cases >= 15);
   CHECK(inside >= 0.85 * cases);
 }
@@ -158,8 +160,8 @@ TEST_CASE("interface distances: the sample and its estimate do not depend on the
 TEST_CASE("interface distances: a model within the default sample is exact on every cycle") {
   const Model model = model_of(make_faulted(3, 8));
   MeshOptions opt;  // the default sample size
-  opt.cells = 512;
-  opt.cycles = 2;
+  opt.cells = 64;
+  opt.cycles = 1;
   opt.strategy = Strategy::Paper;
   const MeshResult r = run_mesher(model, opt);
   opt.distance_sample = 0;

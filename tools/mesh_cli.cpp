@@ -198,8 +198,9 @@ void add_mesh_options(CLI::App& app, MeshArgs* a) {
                      std::to_string(defaults.samples_per_axis) + ")")
       ->check(CLI::Range(1, 16));
   auto* sample = app.add_option("--distance-sample", a->mesh.distance_sample,
-                                 "report distances: interface cells searched per cycle at most, beyond the unchanged "
-                                 "ones; more and the mean is estimated from a deterministic sample (default " +
+                                 "report distances: with more interface cells to search in a cycle (beyond the unchanged "
+                                 "ones), search a deterministic sample of N or 1/64 of them, whichever is more, and "
+                                 "estimate the mean (default " +
                                      std::to_string(defaults.distance_sample) + ", 0: all)");
   app.add_flag_callback("--exact-distances", [a] { a->mesh.distance_sample = 0; },
                         "report distances: search every interface cell (exact mean and max every cycle)")

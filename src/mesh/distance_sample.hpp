@@ -34,12 +34,24 @@ struct SampleRule {
   bool takes(const Octant& o, int cycle) const { return all || cell_hash(o, cycle) < threshold; }
 };
 
+// One cell in kSampleFraction of the candidates is sampled when that is more than `sample`: the
+// search then costs a bounded share of a cycle whose other phases grow with the cells, and the
+// interval narrows on big meshes.
+inline constexpr std::size_t kSampleFraction = 64;
+
+// Expected sample size for `candidates` cells to search; == candidates: all of them (exact).
+inline std::size_t sample_size(std::size_t candidates, std::size_t sample) {
+  if (sample == 0 || candidates <= sample) return candidates;
+  return std::min(candidates, std::max(sample, candidates / kSampleFraction));
+}
+
 // sample == 0: exact (every candidate searched).
 inline SampleRule sample_rule(std::size_t candidates, std::size_t sample) {
   SampleRule r;
-  if (sample == 0 || candidates <= sample) return r;
+  const std::size_t n = sample_size(candidates, sample);
+  if (n == candidates) return r;
   r.all = false;
-  r.threshold = static_cast<std::uint64_t>((static_cast<unsigned __int128>(sample) << 64) / candidates);
+  r.threshold = static_cast<std::uint64_t>((static_cast<unsigned __int128>(n) << 64) / candidates);
   return r;
 }
 

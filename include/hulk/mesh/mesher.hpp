@@ -50,9 +50,10 @@ struct MeshOptions {
   bool drop_background = false;              // make_hexmesh: leave background cells out
   bool conforming = false;                   // write the conforming hex-dominant mesh (hexmesh/conforming)
   std::size_t max_memory = 0;                // bytes the run may reach (predicted); 0: no limit
-  // Report distances: interface cells searched at most per cycle, beyond the kept ones (a
-  // deterministic sample; the mean is then an estimate with a 95% interval); 0: all (exact).
-  std::size_t distance_sample = 2048;
+  // Report distances: when more interface cells than this need a search in a cycle (beyond the
+  // kept ones), a deterministic sample of this many or 1/64 of them, whichever is more, is
+  // searched and the mean is an estimate with a 95% interval; 0: all (exact).
+  std::size_t distance_sample = 512;
 };
 
 // Sizes the mesher refuses before allocating (InputError naming the option and the limit).
