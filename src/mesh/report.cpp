@@ -59,7 +59,7 @@ std::string format_report(const MeshResult& res) {
   out << "cycle       cells   interface  mean dist   +-95%    max dist   queries  inherited  classify     flag  balance   refine   report accuracy\n";
   for (const auto& r : res.cycles) {
     char line[256];
-    const std::string ci = r.distance_exact ? "exact" : fmt("%.2g", r.distance_ci95);
+    const std::string ci = r.distance_exact ? "exact" : fmt("%.3g", r.distance_ci95);
     std::snprintf(line, sizeof line, "%5d %11s %11s %10.4g %7s %11.4g%s %9s %10s %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f\n", r.cycle,
                   grouped(r.cells).c_str(), grouped(r.interface_cells).c_str(), r.mean_interface_distance,
                   ci.c_str(), r.max_interface_distance, r.distance_exact ? " " : "*", grouped(r.queries).c_str(),
@@ -72,8 +72,8 @@ std::string format_report(const MeshResult& res) {
   for (const auto& r : res.cycles) sampled = sampled || !r.distance_exact;
   if (sampled)
     out << "mean dist with +-95%: estimated from a deterministic sample of the interface cells (plus the unchanged "
-           "ones, exact); +-95% is the half-width of its 95% confidence interval; max dist* is over the searched "
-           "cells only, a lower bound (--exact-distances for exact figures)\n";
+           "ones, exact); +-95% is the half-width of its 95% confidence interval; max dist* is over the searched and "
+           "unchanged cells only, a lower bound (--exact-distances for exact figures)\n";
   out << "\nvolume deviation per material (%, meshed vs exact)\n";
   if (!res.cycles.empty()) {
     out << "cycle";
