@@ -6,6 +6,7 @@ output file after a failed run.
 """
 import json
 import os
+import time
 
 from hulk_e2e import check, finish, run, setup
 import meshio
@@ -114,10 +115,18 @@ run([CLI, "compare", dig1, out2])
 dike = os.path.join(args.source, "data", "dike", "model.json")
 full_rep = os.path.join(args.work, "dike_full.json")
 drop_vtu = os.path.join(args.work, "dike_drop.vtu")
+t0 = time.perf_counter()
 run([CLI, "mesh", dike, "--strategy", "paper", "--cycles", "2", "--report", full_rep, "-o", os.path.join(args.work, "dike_full.vtu"), "-q"])
+wall = time.perf_counter() - t0
 run([CLI, "mesh", dike, "--strategy", "paper", "--cycles", "2", "--drop-background", "-o", drop_vtu, "-q"])
 with open(full_rep) as f:
     full = json.load(f)
+# Every phase of the run is timed, the overlap check between solids included, and together they
+# fit in the command's wall time.
+timing = full["timing"]
+phases = ["load_repair_build", "overlap_check", "mesh", "write"]
+check(all(k in timing and timing[k] >= 0 for k in phases), f"report timing has {phases}: {timing}")
+check(sum(timing[k] for k in phases if k in timing) <= wall, f"the timed phases fit in the {wall:.2f} s run")
 dike_cells = [m for m in full["cycles"][-1]["materials"] if m["material"] == 1][0]["cells"]
 dm = meshio.read(drop_vtu)
 dmat = np.asarray(dm.cell_data_dict["MaterialIDs"]["hexahedron"]).ravel()

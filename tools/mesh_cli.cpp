@@ -286,7 +286,13 @@ LoadedModel load_model(const MeshArgs& a, const hulk::ModelSpec& spec, hulk::Pro
   progress.end(std::to_string(m.model.solids().size()) + " solid(s), " + std::to_string(parts) + " part(s), " +
                hulk::grouped(m.triangles) + " triangles, " + hulk::grouped(m.bsp_nodes) + " BSP nodes");
   if (!a.quiet) a.model.print_repairs(m.model);
+  // Timed on its own: on layered models every shared interface is tested exactly, which costs
+  // as much as a third of the run.
+  progress.begin("overlap check between solids");
+  const auto t_overlap = std::chrono::steady_clock::now();
   m.overlaps = hulk::find_overlaps(m.model, a.mesh.threads);
+  m.overlap_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_overlap).count();
+  progress.end(m.overlaps.empty() ? "none" : std::to_string(m.overlaps.size()) + " overlapping pair(s)");
   for (const auto& o : m.overlaps) {
     const auto& s = m.model.solids();
     char at[96];
@@ -361,7 +367,7 @@ int finish_mesh_run(const MeshArgs& a, const LoadedModel& m, hulk::MeshResult& r
     j["bsp_nodes"] = m.bsp_nodes;
     j["threads"] = a.mesh.threads;
     j["kernel"] = hulk::kernel_name();
-    j["timing"] = {{"load_repair_build", m.load_seconds}, {"mesh", mesh_s}, {"mesh_cpu", mesh_time.cpu},
+    j["timing"] = {{"load_repair_build", m.load_seconds}, {"overlap_check", m.overlap_seconds}, {"mesh", mesh_s}, {"mesh_cpu", mesh_time.cpu},
                    {"write", write_s}};
     j["overlaps"] = nlohmann::json::array();
     for (const auto& o : m.overlaps)
@@ -399,8 +405,9 @@ int finish_mesh_run(const MeshArgs& a, const LoadedModel& m, hulk::MeshResult& r
     if (conforming) std::cout << "\n" << hulk::format_conforming(conforming->stats());
     std::cout << "\nwrote " << written_cells << (conforming ? " elements, " : " cells, ") << written_nodes << " nodes:";
     for (const auto& o : written) std::cout << " " << o;
-    std::printf("\n%zu input triangles, %zu BSP nodes; time: read+repair+build %.2f s, cycles %.2f s, write %.2f s\n",
-                m.triangles, m.bsp_nodes, m.load_seconds, mesh_s, write_s);
+    std::printf("\n%zu input triangles, %zu BSP nodes; time: read+repair+build %.2f s, overlap check %.2f s, cycles "
+                "%.2f s, write %.2f s\n",
+                m.triangles, m.bsp_nodes, m.load_seconds, m.overlap_seconds, mesh_s, write_s);
     std::cout << extras.summary << std::flush;
   }
   if (write_error) std::rethrow_exception(write_error);

@@ -52,6 +52,7 @@ struct LoadedModel {
   hulk::Model model;
   std::vector<hulk::SolidOverlap> overlaps;
   double load_seconds = 0;
+  double overlap_seconds = 0;  // the exact test for overlapping solids, after the pre-pass
   std::size_t triangles = 0, bsp_nodes = 0;
 };
 
