@@ -25,6 +25,8 @@ import sys
 import tempfile
 import time
 
+from bench_child import run_child as run
+
 import numpy as np
 
 
@@ -100,20 +102,6 @@ def make_model(directory, solids, triangles):
     with open(os.path.join(directory, "model.json"), "w") as f:
         json.dump({"solids": entries, "bench_triangles": solids * len(t), "bench_k": k}, f)
     return solids * len(t)
-
-
-def run(cmd):
-    # stderr to a file: a pipe read only after the wait would block a child with many warnings.
-    with tempfile.TemporaryFile() as errf:
-        t0 = time.perf_counter()
-        p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=errf)
-        _, status, usage = os.wait4(p.pid, 0)
-        wall = time.perf_counter() - t0
-        errf.seek(0)
-        err = errf.read().decode(errors="replace")[-4000:]
-    if os.waitstatus_to_exitcode(status) != 0:
-        sys.exit(f"failed: {' '.join(cmd)}\n{err}")
-    return wall, usage.ru_maxrss / 1024.0
 
 
 def main():

@@ -17,6 +17,8 @@ import sys
 import tempfile
 import time
 
+from bench_child import run_child
+
 CASES = {
     # name: (kind, layers, target triangles, extra mesh args)
     "dike-0.2M": ("dike", 1, 200_000, []),
@@ -46,21 +48,6 @@ def ensure_model(gen, name, work):
         subprocess.run([gen, kind] + (["-l", str(layers)] if layers else []) + ["-t", str(target), "-o", model_dir],
                        check=True, stdout=subprocess.DEVNULL)
     return model_dir, extra
-
-
-def run_child(cmd):
-    # stderr to a file: a pipe read only after the wait would block a child with many warnings.
-    with tempfile.TemporaryFile() as errf:
-        t0 = time.perf_counter()
-        p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=errf)
-        _, status, usage = os.wait4(p.pid, 0)
-        wall = time.perf_counter() - t0
-        errf.seek(0)
-        err = errf.read().decode(errors="replace")[-4000:]
-    code = os.waitstatus_to_exitcode(status)
-    if code != 0:
-        sys.exit(f"failed ({code}): {' '.join(cmd)}\n{err}")
-    return wall, usage.ru_maxrss / 1024.0  # MiB
 
 
 def main():
