@@ -11,6 +11,7 @@
 #include <cstdint>
 
 #include "hulk/forest/forest.hpp"
+#include "hulk/mesh/mesher.hpp"
 
 namespace hulk::mesh_detail {
 
@@ -91,6 +92,16 @@ inline DistanceEstimate estimate(const DistanceSums& s, bool sampled) {
   const double var = n > 1 ? std::max(0.0, (s.searched_sq - n * m * m) / (n - 1)) : 0;
   e.ci95 = 1.96 * (Nb / N) * std::sqrt(var / n * std::max(0.0, 1 - n / Nb));
   return e;
+}
+
+// The cycle's distance figures into its report (serial and MPI alike).
+inline void store_distances(CycleReport& rep, const DistanceEstimate& e, std::uint64_t kept, std::uint64_t searched) {
+  rep.mean_interface_distance = e.mean;
+  rep.max_interface_distance = e.max;
+  rep.distance_exact = e.exact;
+  rep.distance_ci95 = e.ci95;
+  rep.distances_kept = kept;
+  rep.distances_searched = searched;
 }
 
 }  // namespace hulk::mesh_detail

@@ -200,12 +200,7 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
     const mesh_detail::DistanceFigures dist =
         distances.update(forest, mat, differs, cycle == 0 ? nullptr : &provenance, model, cycle,
                          opt.distance_sample, threads);
-    rep.mean_interface_distance = dist.mean;
-    rep.max_interface_distance = dist.max;
-    rep.distances_searched = dist.searched;
-    rep.distances_kept = dist.kept;
-    rep.distance_exact = dist.exact;
-    rep.distance_ci95 = dist.ci95;
+    mesh_detail::store_distances(rep, dist, dist.kept, dist.searched);
     rep.times.report = since(tr);
 
     auto tacc = Clock::now();

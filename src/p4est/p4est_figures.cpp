@@ -108,13 +108,7 @@ void fill_distances(MPI_Comm comm, p8est_t* p, int cycle, std::size_t sample, Cy
   s.searched_sum = global[1];
   s.searched_sq = global[2];
   s.max = max_over_ranks(comm, max);
-  const mesh_detail::DistanceEstimate e = mesh_detail::estimate(s, !rule.all);
-  rep.mean_interface_distance = e.mean;
-  rep.max_interface_distance = e.max;
-  rep.distance_exact = e.exact;
-  rep.distance_ci95 = e.ci95;
-  rep.distances_kept = s.kept;
-  rep.distances_searched = s.searched;
+  mesh_detail::store_distances(rep, mesh_detail::estimate(s, !rule.all), s.kept, s.searched);
 }
 
 void cache_samples(QData& d, const LeafSamples& s) {
