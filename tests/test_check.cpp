@@ -9,6 +9,7 @@
 #include <CGAL/Side_of_triangle_mesh.h>
 #include <CGAL/Surface_mesh.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -18,6 +19,7 @@
 #include <set>
 #include <sys/wait.h>
 
+#include "hulk/bsp/bsp.hpp"
 #include "hulk/check/check.hpp"
 #include "hulk/generate/generate.hpp"
 #include "hulk/surface_io/stl.hpp"
@@ -118,6 +120,47 @@ OverlapReport overlaps_of(const std::vector<TriangleSoup>& solids) {
   std::vector<SolidCheck> checks;
   for (auto& s : solids) checks.push_back(check_solid(s));
   return check_overlaps(solids, checks);
+}
+
+// The mesher's way: each solid's BSP tree as the inside oracle, on `threads` threads.
+OverlapReport overlaps_by_bsp(const std::vector<TriangleSoup>& solids, const std::vector<SolidCheck>& checks,
+                              unsigned threads, std::size_t* oracle_calls = nullptr) {
+  std::vector<BspTree> trees;
+  std::vector<const TriangleSoup*> ptrs;
+  for (auto& s : solids) {
+    trees.push_back(BspTree::build(s));
+    ptrs.push_back(&s);
+  }
+  std::atomic<std::size_t> asked{0};
+  CheckOptions opt;
+  opt.threads = threads;
+  OverlapReport r = check_overlaps(ptrs, checks, opt, [&](std::size_t i, Vec3 p) {
+    ++asked;
+    const Side s = trees[i].side(p);
+    return s == Side::Inside ? 1 : s == Side::OnBoundary ? 0 : -1;
+  });
+  if (oracle_calls) *oracle_calls = asked;
+  return r;
+}
+
+// Two reports say the same thing: pairs, evidence counts, flags and examples.
+void same_report(const OverlapReport& a, const OverlapReport& b) {
+  REQUIRE(a.overlaps.size() == b.overlaps.size());
+  CHECK(a.pairs_checked == b.pairs_checked);
+  CHECK(a.skipped == b.skipped);
+  for (std::size_t k = 0; k < a.overlaps.size(); ++k) {
+    const Overlap &x = a.overlaps[k], &y = b.overlaps[k];
+    CHECK(x.a == y.a);
+    CHECK(x.b == y.b);
+    CHECK(x.crossing_pairs == y.crossing_pairs);
+    CHECK(x.coincident_pairs == y.coincident_pairs);
+    CHECK(x.wedge_edges == y.wedge_edges);
+    CHECK(x.inside_vertices == y.inside_vertices);
+    CHECK(x.witness_points == y.witness_points);
+    CHECK(x.a_in_b == y.a_in_b);
+    CHECK(x.b_in_a == y.b_in_a);
+    CHECK(x.examples == y.examples);
+  }
 }
 
 }  // namespace
@@ -333,10 +376,21 @@ TEST_CASE("overlapping solids are found, touching ones are clean (sampling oracl
     CAPTURE(to_text(r, checks));
     CHECK(r.overlaps.size() == (cs.overlap ? 1u : 0u));
     CHECK(r.skipped.empty());
+    // The BSP trees as oracle, and two threads, give the same report.
+    std::size_t asked = 0;
+    same_report(r, overlaps_by_bsp({cs.a, cs.b}, checks, 1, &asked));
+    same_report(r, overlaps_by_bsp({cs.a, cs.b}, checks, 2));
+    if (!r.overlaps.empty() && !r.overlaps[0].crossing_pairs && !r.overlaps[0].coincident_pairs &&
+        !r.overlaps[0].wedge_edges)
+      CHECK(asked > 0);  // the verdict rests on inside tests: the oracle was used
   }
   // Containment is reported as such, and invalid solids are skipped.
   OverlapReport r = overlaps_of({cube(o, {4, 4, 4}), cube(one, {2, 2, 2})});
   REQUIRE(r.overlaps.size() == 1);
+  {
+    std::vector<TriangleSoup> nested = {cube(o, {4, 4, 4}), cube(one, {2, 2, 2})};
+    same_report(r, overlaps_by_bsp(nested, {check_solid(nested[0]), check_solid(nested[1])}, 2));
+  }
   CHECK(r.overlaps[0].b_in_a);
   CHECK_FALSE(r.overlaps[0].a_in_b);
   CHECK(r.overlaps[0].crossing_pairs == 0);
@@ -402,6 +456,7 @@ TEST_CASE("generated models are reported clean; faulted formations are checked p
     CAPTURE(to_text(r, checks));
     CHECK(r.overlaps.empty());
     CHECK(r.skipped.empty());
+    same_report(r, overlaps_by_bsp(solids, checks, 2));
     if (m.kind == "faulted") {
       // Lift one formation by a few metres: it now overlaps its neighbours.
       TriangleSoup moved = solids[1];
@@ -413,6 +468,10 @@ TEST_CASE("generated models are reported clean; faulted formations are checked p
       r = check_overlaps(bad, checks);
       CHECK(r.overlaps.size() >= 1);
       CHECK(sampled_overlap(moved, solids[2]));
+      // Formations of two parts are split into units; the oracle is asked only about whole
+      // ones, so the report is the same with it, on any thread count.
+      same_report(r, overlaps_by_bsp(bad, checks, 1));
+      same_report(r, overlaps_by_bsp(bad, checks, 2));
     }
   }
 }

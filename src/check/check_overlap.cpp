@@ -12,9 +12,11 @@
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 
 #include <map>
+#include <mutex>
 
 #include "check_internal.hpp"
 #include "check_kernel.hpp"
+#include "hulk/common/parallel.hpp"
 
 namespace hulk {
 namespace {
@@ -216,16 +218,190 @@ std::string Overlap::kind() const {
   return s;
 }
 
-OverlapReport check_overlaps(const std::vector<TriangleSoup>& solids,
-                             const std::vector<SolidCheck>& checks, const CheckOptions& opt) {
-  OverlapReport rep;
-  auto boxes_meet = [](const Box3& a, const Box3& b) {
-    for (int d = 0; d < 3; ++d)
-      if (a.lo[d] > b.hi[d] || b.lo[d] > a.hi[d]) return false;
-    return true;
+namespace {
+
+// The overlap test of one pair of units (A before B), evidence in unit triangle indices mapped
+// to the inputs' indices. `side(u, p)` is the exact inside test of unit u.
+struct PairResult {
+  Overlap ov;
+  std::vector<std::array<std::size_t, 2>> examples;
+  bool proven() const {
+    return ov.crossing_pairs || ov.coincident_pairs || ov.wedge_edges || ov.a_in_b || ov.b_in_a ||
+           ov.witness_points;
+  }
+};
+
+bool boxes_meet(const Box3& a, const Box3& b) {
+  for (int d = 0; d < 3; ++d)
+    if (a.lo[d] > b.hi[d] || b.lo[d] > a.hi[d]) return false;
+  return true;
+}
+
+// Boxes of the triangles of s that meet `other`, appended to `boxes` with their triangles.
+void boxes_of(const SolidData& s, const Box3& other, std::vector<Box3>& boxes, std::vector<std::uint32_t>& tri) {
+  for (std::size_t t = 0; t < s.prep.tris.size(); ++t) {
+    if (s.prep.skip[t]) continue;
+    Box3 b;
+    for (int c = 0; c < 3; ++c) b.add(s.prep.points[s.prep.tris[t][c]]);
+    if (!boxes_meet(b, other)) continue;
+    boxes.push_back(b);
+    tri.push_back(static_cast<std::uint32_t>(t));
+  }
+}
+
+template <class SideFn>
+PairResult test_pair(const SolidData& A, const SolidData& B, std::size_t x, std::size_t y, const SideFn& side,
+                     std::size_t max_examples) {
+  PairResult res;
+  Overlap& ov = res.ov;
+  std::vector<std::array<std::uint32_t, 2>> contacts;
+  auto example = [&](std::uint32_t ta, std::uint32_t tb) {
+    detail::keep_smallest(res.examples, {A.solid_tri(ta), B.solid_tri(tb)}, max_examples);
   };
-  // Units: the solids, or the parts of multi-part solids (see split_parts in check_solid.cpp).
-  std::vector<std::unique_ptr<SolidData>> data;
+  std::vector<Box3> boxes;
+  std::vector<std::uint32_t> tri;
+  boxes_of(A, B.box, boxes, tri);
+  const std::size_t na = boxes.size();
+  boxes_of(B, A.box, boxes, tri);
+  std::vector<std::uint8_t> group(boxes.size(), 0);
+  std::fill(group.begin() + static_cast<std::ptrdiff_t>(na), group.end(), 1);
+  detail::for_box_pairs(boxes, group, 1, [&](unsigned, std::uint32_t i, std::uint32_t j) {
+    const std::uint32_t ta = tri[i], tb = tri[j];  // i < j: i is in A
+    switch (classify(id_tri(A, ta), id_tri(B, tb))) {
+      case PairKind::Crossing: ++ov.crossing_pairs; example(ta, tb); break;
+      case PairKind::Coincident: ++ov.coincident_pairs; example(ta, tb); break;
+      case PairKind::Contact: contacts.push_back({ta, tb}); break;
+      case PairKind::None: break;
+    }
+  });
+  {
+    Overlap w;
+    wedge_tests(A, B, w, max_examples);
+    ov.wedge_edges = w.wedge_edges;
+    for (auto& e : w.examples) example(static_cast<std::uint32_t>(e[0]), static_cast<std::uint32_t>(e[1]));
+  }
+  std::sort(contacts.begin(), contacts.end());
+
+  // Vertices strictly inside the other unit: one per shell (finds containment), then the
+  // vertices of touching pairs, then sample points near touching pairs.
+  // A shell with a vertex outside the other's box is not contained in it (crossings are
+  // found above), so only shells inside the other's box are probed.
+  auto probe_shells = [&](const SolidData& S, const SolidData& O, std::size_t other, bool& flag) {
+    std::vector<std::uint8_t> done(S.prep.shells, 0);
+    std::vector<int> tries(S.prep.shells, 0);
+    for (std::size_t t = 0; t < S.prep.tris.size(); ++t) {
+      std::uint32_t sh = S.prep.shell[t];
+      if (sh != detail::kNone && !done[sh])
+        for (int c = 0; c < 3; ++c)
+          if (!O.box.contains(S.prep.points[S.prep.tris[t][c]])) done[sh] = 1;
+    }
+    for (std::size_t t = 0; t < S.prep.tris.size(); ++t) {
+      std::uint32_t sh = S.prep.shell[t];
+      if (sh == detail::kNone || done[sh]) continue;
+      for (int c = 0; c < 3 && !done[sh]; ++c) {
+        const int where = side(other, S.prep.points[S.prep.tris[t][c]]);
+        if (where != 0 || ++tries[sh] > 64) done[sh] = 1;
+        if (where > 0) { flag = true; ++ov.inside_vertices; }
+      }
+    }
+  };
+  probe_shells(A, B, y, ov.a_in_b);
+  probe_shells(B, A, x, ov.b_in_a);
+  if (res.proven() || contacts.empty()) return res;
+  std::vector<std::uint32_t> va, vb;
+  for (auto& c : contacts) {
+    for (int k = 0; k < 3; ++k) va.push_back(A.prep.tris[c[0]][k]);
+    for (int k = 0; k < 3; ++k) vb.push_back(B.prep.tris[c[1]][k]);
+  }
+  for (auto* v : {&va, &vb}) {
+    std::sort(v->begin(), v->end());
+    v->erase(std::unique(v->begin(), v->end()), v->end());
+  }
+  for (auto v : va)
+    if (side(y, A.prep.points[v]) > 0) { ov.a_in_b = true; ++ov.inside_vertices; }
+  for (auto v : vb)
+    if (side(x, B.prep.points[v]) > 0) { ov.b_in_a = true; ++ov.inside_vertices; }
+  constexpr std::size_t kMaxWitnessPairs = 2000;
+  for (std::size_t k = 0; k < contacts.size() && k < kMaxWitnessPairs && !ov.a_in_b && !ov.b_in_a && !ov.witness_points; ++k) {
+    for (int s = 0; s < 2 && !ov.witness_points; ++s) {
+      auto cands = s == 0 ? witness_candidates(A, contacts[k][0]) : witness_candidates(B, contacts[k][1]);
+      for (const Vec3& w : cands)
+        if (side(x, w) > 0 && side(y, w) > 0) {
+          ++ov.witness_points;
+          example(contacts[k][0], contacts[k][1]);
+          break;
+        }
+    }
+  }
+  return res;
+}
+
+// Welded points, degenerate/duplicate flags and shells of every unit of input i: the input
+// itself, or the files of a multi-part input (see split_parts in check_solid.cpp).
+std::vector<std::unique_ptr<SolidData>> prepare_units(const TriangleSoup& soup, std::size_t i,
+                                                      const CheckOptions& opt) {
+  std::vector<std::unique_ptr<SolidData>> out;
+  SolidCheck scratch;
+  std::vector<detail::Part> parts = detail::split_parts(soup);
+  if (parts.empty()) {
+    out.push_back(std::make_unique<SolidData>());
+    detail::analyze_topology(soup, opt, out.back()->prep, scratch);
+    out.back()->owner = i;
+  }
+  for (auto& p : parts) {
+    out.push_back(std::make_unique<SolidData>());
+    detail::analyze_topology(p.soup, opt, out.back()->prep, scratch);
+    out.back()->owner = i;
+    out.back()->to_solid = std::move(p.tri);
+  }
+  return out;
+}
+
+// Triangles in global point ids, boxes, and the unit's edges with one triangle each way.
+void index_edges(SolidData& s, const std::vector<std::uint32_t>& gid) {
+  const std::size_t nt = s.prep.tris.size();
+  s.gtris.resize(nt);
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> half;  // key, 2*triangle + (runs up)
+  half.reserve(3 * nt);
+  s.shell_box.assign(s.prep.shells, Box3{});
+  for (std::size_t t = 0; t < nt; ++t) {
+    for (int c = 0; c < 3; ++c) s.gtris[t][c] = gid[s.prep.tris[t][c]];
+    if (s.prep.shell[t] == detail::kNone) continue;
+    for (int c = 0; c < 3; ++c) {
+      s.shell_box[s.prep.shell[t]].add(s.prep.points[s.prep.tris[t][c]]);
+      s.box.add(s.prep.points[s.prep.tris[t][c]]);
+    }
+    for (int c = 0; c < 3; ++c) {
+      std::uint64_t a = s.gtris[t][c], b = s.gtris[t][(c + 1) % 3];
+      half.push_back({(std::min(a, b) << 32) | std::max(a, b), static_cast<std::uint32_t>(2 * t + (a < b))});
+    }
+  }
+  std::sort(half.begin(), half.end());
+  for (std::size_t k = 0; k < half.size();) {
+    std::size_t j = k;
+    while (j < half.size() && half[j].first == half[k].first) ++j;
+    if (j - k == 2 && ((half[k].second ^ half[k + 1].second) & 1)) {
+      std::uint32_t a = half[k].second, b = half[k + 1].second;
+      if (a & 1) std::swap(a, b);  // b runs up
+      s.edges.push_back({half[k].first, b >> 1, a >> 1});
+    }
+    k = j;
+  }
+}
+
+}  // namespace
+
+OverlapReport check_overlaps(const std::vector<TriangleSoup>& solids, const std::vector<SolidCheck>& checks,
+                             const CheckOptions& opt) {
+  std::vector<const TriangleSoup*> ptrs;
+  for (const TriangleSoup& s : solids) ptrs.push_back(&s);
+  return check_overlaps(ptrs, checks, opt, {});
+}
+
+OverlapReport check_overlaps(const std::vector<const TriangleSoup*>& solids, const std::vector<SolidCheck>& checks,
+                             const CheckOptions& opt, const InsideFn& inside) {
+  OverlapReport rep;
+  const unsigned threads = resolve_threads(opt.threads);
   std::vector<std::size_t> active;
   for (std::size_t i = 0; i < solids.size(); ++i) {
     const SolidCheck& c = checks.at(i);
@@ -239,19 +415,19 @@ OverlapReport check_overlaps(const std::vector<TriangleSoup>& solids,
     for (std::size_t y = x + 1; y < active.size(); ++y)
       rep.pairs_checked += boxes_meet(checks[active[x]].bbox, checks[active[y]].bbox);
   if (active.size() < 2) return rep;
-  for (std::size_t i : active) {
-    SolidCheck scratch;
-    std::vector<detail::Part> parts = detail::split_parts(solids[i]);
-    if (parts.empty()) {
-      data.push_back(std::make_unique<SolidData>());
-      detail::analyze_topology(solids[i], opt, data.back()->prep, scratch);
-      data.back()->owner = i;
-    }
-    for (auto& p : parts) {
-      data.push_back(std::make_unique<SolidData>());
-      detail::analyze_topology(p.soup, opt, data.back()->prep, scratch);
-      data.back()->owner = i;
-      data.back()->to_solid = std::move(p.tri);
+  // Units of each input in input order, prepared in parallel.
+  std::vector<std::vector<std::unique_ptr<SolidData>>> per_input(active.size());
+  parallel_tasks(active.size(), threads, [&](std::size_t k) {
+    CheckOptions one = opt;
+    one.threads = 1;
+    per_input[k] = prepare_units(*solids[active[k]], active[k], one);
+  });
+  std::vector<std::unique_ptr<SolidData>> data;
+  std::vector<std::uint8_t> whole;  // the unit is its whole input: the caller's oracle applies
+  for (auto& units : per_input) {
+    for (auto& u : units) {
+      whole.push_back(units.size() == 1 && u->to_solid.empty());
+      data.push_back(std::move(u));
     }
   }
 
@@ -268,167 +444,63 @@ OverlapReport check_overlaps(const std::vector<TriangleSoup>& solids,
       at += n;
     }
   }
-  for (std::size_t u = 0; u < data.size(); ++u) {
-    SolidData& s = *data[u];
-    const std::size_t nt = s.prep.tris.size();
-    s.gtris.resize(nt);
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> half;  // key, 2*triangle + (runs up)
-    half.reserve(3 * nt);
-    s.shell_box.assign(s.prep.shells, Box3{});
-    for (std::size_t t = 0; t < nt; ++t) {
-      for (int c = 0; c < 3; ++c) s.gtris[t][c] = gid[u][s.prep.tris[t][c]];
-      if (s.prep.shell[t] == detail::kNone) continue;
-      for (int c = 0; c < 3; ++c) {
-        s.shell_box[s.prep.shell[t]].add(s.prep.points[s.prep.tris[t][c]]);
-        s.box.add(s.prep.points[s.prep.tris[t][c]]);
-      }
-      for (int c = 0; c < 3; ++c) {
-        std::uint64_t a = s.gtris[t][c], b = s.gtris[t][(c + 1) % 3];
-        half.push_back({(std::min(a, b) << 32) | std::max(a, b), static_cast<std::uint32_t>(2 * t + (a < b))});
-      }
-    }
-    std::sort(half.begin(), half.end());
-    for (std::size_t k = 0; k < half.size();) {  // keep edges with one triangle each way
-      std::size_t j = k;
-      while (j < half.size() && half[j].first == half[k].first) ++j;
-      if (j - k == 2 && ((half[k].second ^ half[k + 1].second) & 1)) {
-        std::uint32_t a = half[k].second, b = half[k + 1].second;
-        if (a & 1) std::swap(a, b);  // b runs up
-        s.edges.push_back({half[k].first, b >> 1, a >> 1});
-      }
-      k = j;
-    }
-  }
+  parallel_tasks(data.size(), threads, [&](std::size_t u) {
+    index_edges(*data[u], gid[u]);
+    gid[u] = {};
+  });
 
-  auto tester = [&](std::size_t u) -> const detail::InsideTester& {
-    if (!data[u]->inside)
-      data[u]->inside = std::make_unique<detail::InsideTester>(data[u]->prep.points, data[u]->prep.tris, std::vector<std::uint32_t>{});
-    return *data[u]->inside;
+  // Exact inside tests: the caller's oracle for whole inputs, else a Surface_mesh tester built
+  // on first use (once, whichever pair task asks first).
+  std::vector<std::once_flag> built(data.size());
+  auto side = [&](std::size_t u, Vec3 p) -> int {
+    if (inside && whole[u]) return inside(data[u]->owner, p);
+    SolidData& s = *data[u];
+    std::call_once(built[u], [&] {
+      s.inside = std::make_unique<detail::InsideTester>(s.prep.points, s.prep.tris, std::vector<std::uint32_t>{});
+    });
+    return s.inside->side(p);
   };
-  // Boxes of the triangles of s that meet `other`, appended to `boxes` with their triangles.
-  auto boxes_of = [&](const SolidData& s, const Box3& other, std::vector<Box3>& boxes,
-                      std::vector<std::uint32_t>& tri) {
-    for (std::size_t t = 0; t < s.prep.tris.size(); ++t) {
-      if (s.prep.skip[t]) continue;
-      Box3 b;
-      for (int c = 0; c < 3; ++c) b.add(s.prep.points[s.prep.tris[t][c]]);
-      if (!boxes_meet(b, other)) continue;
-      boxes.push_back(b);
-      tri.push_back(static_cast<std::uint32_t>(t));
-    }
-  };
+
+  // Pairs as tasks, the largest first; results merged in pair order (any thread count gives
+  // the same report).
+  std::vector<std::array<std::size_t, 2>> pairs;
+  for (std::size_t x = 0; x < data.size(); ++x)
+    for (std::size_t y = x + 1; y < data.size(); ++y)
+      if (data[x]->owner != data[y]->owner && boxes_meet(data[x]->box, data[y]->box)) pairs.push_back({x, y});
+  std::vector<std::size_t> order(pairs.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  auto cost = [&](std::size_t k) { return data[pairs[k][0]]->prep.tris.size() + data[pairs[k][1]]->prep.tris.size(); };
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return cost(a) > cost(b); });
+  std::vector<PairResult> results(pairs.size());
+  parallel_tasks(pairs.size(), threads, [&](std::size_t k) {
+    const auto [x, y] = pairs[order[k]];
+    results[order[k]] = test_pair(*data[x], *data[y], x, y, side, opt.examples);
+  });
 
   std::map<std::pair<std::size_t, std::size_t>, Overlap> found;
-  for (std::size_t x = 0; x < data.size(); ++x)
-    for (std::size_t y = x + 1; y < data.size(); ++y) {
-      const SolidData& A = *data[x];
-      const SolidData& B = *data[y];
-      if (A.owner == B.owner || !boxes_meet(A.box, B.box)) continue;
-      // Evidence in unit triangle indices; mapped to the solids' indices when stored.
-      Overlap ov;
-      std::vector<std::array<std::uint32_t, 2>> contacts;
-      std::vector<std::array<std::size_t, 2>> examples;
-      auto example = [&](std::uint32_t ta, std::uint32_t tb) {
-        detail::keep_smallest(examples, {A.solid_tri(ta), B.solid_tri(tb)}, opt.examples);
-      };
-      std::vector<Box3> boxes;
-      std::vector<std::uint32_t> tri;
-      boxes_of(A, B.box, boxes, tri);
-      const std::size_t na = boxes.size();
-      boxes_of(B, A.box, boxes, tri);
-      std::vector<std::uint8_t> group(boxes.size(), 0);
-      std::fill(group.begin() + na, group.end(), 1);
-      // One thread: the classification may build Epeck (lazy exact) objects.
-      detail::for_box_pairs(boxes, group, 1, [&](unsigned, std::uint32_t i, std::uint32_t j) {
-        const std::uint32_t ta = tri[i], tb = tri[j];  // i < j: i is in A
-        switch (classify(id_tri(A, ta), id_tri(B, tb))) {
-          case PairKind::Crossing: ++ov.crossing_pairs; example(ta, tb); break;
-          case PairKind::Coincident: ++ov.coincident_pairs; example(ta, tb); break;
-          case PairKind::Contact: contacts.push_back({ta, tb}); break;
-          case PairKind::None: break;
-        }
-      });
-      {
-        Overlap w;
-        wedge_tests(A, B, w, opt.examples);
-        ov.wedge_edges = w.wedge_edges;
-        for (auto& e : w.examples) example(static_cast<std::uint32_t>(e[0]), static_cast<std::uint32_t>(e[1]));
-      }
-      std::sort(contacts.begin(), contacts.end());
-
-      // Vertices strictly inside the other unit: one per shell (finds containment), then the
-      // vertices of touching pairs, then sample points near touching pairs.
-      // A shell with a vertex outside the other's box is not contained in it (crossings are
-      // found above), so only shells inside the other's box are probed.
-      auto probe_shells = [&](const SolidData& S, std::size_t other, bool& flag) {
-        const SolidData& O = *data[other];
-        std::vector<std::uint8_t> done(S.prep.shells, 0);
-        std::vector<int> tries(S.prep.shells, 0);
-        for (std::size_t t = 0; t < S.prep.tris.size(); ++t) {
-          std::uint32_t sh = S.prep.shell[t];
-          if (sh != detail::kNone && !done[sh])
-            for (int c = 0; c < 3; ++c)
-              if (!O.box.contains(S.prep.points[S.prep.tris[t][c]])) done[sh] = 1;
-        }
-        for (std::size_t t = 0; t < S.prep.tris.size(); ++t) {
-          std::uint32_t sh = S.prep.shell[t];
-          if (sh == detail::kNone || done[sh]) continue;
-          for (int c = 0; c < 3 && !done[sh]; ++c) {
-            int side = tester(other).side(S.prep.points[S.prep.tris[t][c]]);
-            if (side != 0 || ++tries[sh] > 64) done[sh] = 1;
-            if (side > 0) { flag = true; ++ov.inside_vertices; }
-          }
-        }
-      };
-      probe_shells(A, y, ov.a_in_b);
-      probe_shells(B, x, ov.b_in_a);
-      const bool proven0 = ov.crossing_pairs || ov.coincident_pairs || ov.wedge_edges || ov.a_in_b || ov.b_in_a;
-      if (!proven0 && !contacts.empty()) {
-        std::vector<std::uint32_t> va, vb;
-        for (auto& c : contacts) {
-          for (int k = 0; k < 3; ++k) va.push_back(A.prep.tris[c[0]][k]);
-          for (int k = 0; k < 3; ++k) vb.push_back(B.prep.tris[c[1]][k]);
-        }
-        for (auto* v : {&va, &vb}) {
-          std::sort(v->begin(), v->end());
-          v->erase(std::unique(v->begin(), v->end()), v->end());
-        }
-        for (auto v : va)
-          if (tester(y).side(A.prep.points[v]) > 0) { ov.a_in_b = true; ++ov.inside_vertices; }
-        for (auto v : vb)
-          if (tester(x).side(B.prep.points[v]) > 0) { ov.b_in_a = true; ++ov.inside_vertices; }
-        constexpr std::size_t kMaxWitnessPairs = 2000;
-        for (std::size_t k = 0; k < contacts.size() && k < kMaxWitnessPairs && !ov.a_in_b && !ov.b_in_a && !ov.witness_points; ++k) {
-          for (int side = 0; side < 2 && !ov.witness_points; ++side) {
-            auto cands = side == 0 ? witness_candidates(A, contacts[k][0]) : witness_candidates(B, contacts[k][1]);
-            for (const Vec3& w : cands)
-              if (tester(x).side(w) > 0 && tester(y).side(w) > 0) {
-                ++ov.witness_points;
-                example(contacts[k][0], contacts[k][1]);
-                break;
-              }
-          }
-        }
-      }
-      if (!(ov.crossing_pairs || ov.coincident_pairs || ov.wedge_edges || ov.a_in_b || ov.b_in_a || ov.witness_points))
-        continue;
-      // Store under (owner a, owner b) with a < b, merging the parts' evidence.
-      const bool swap = A.owner > B.owner;
-      Overlap& o = found[{std::min(A.owner, B.owner), std::max(A.owner, B.owner)}];
-      o.a = std::min(A.owner, B.owner);
-      o.b = std::max(A.owner, B.owner);
-      o.crossing_pairs += ov.crossing_pairs;
-      o.coincident_pairs += ov.coincident_pairs;
-      o.wedge_edges += ov.wedge_edges;
-      o.inside_vertices += ov.inside_vertices;
-      o.witness_points += ov.witness_points;
-      o.a_in_b = o.a_in_b || (swap ? ov.b_in_a : ov.a_in_b);
-      o.b_in_a = o.b_in_a || (swap ? ov.a_in_b : ov.b_in_a);
-      for (auto e : examples) {
-        if (swap) std::swap(e[0], e[1]);
-        detail::keep_smallest(o.examples, e, opt.examples);
-      }
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const PairResult& pr = results[k];
+    if (!pr.proven()) continue;
+    const SolidData& A = *data[pairs[k][0]];
+    const SolidData& B = *data[pairs[k][1]];
+    const Overlap& ov = pr.ov;
+    // Store under (owner a, owner b) with a < b, merging the parts' evidence.
+    const bool swap = A.owner > B.owner;
+    Overlap& o = found[{std::min(A.owner, B.owner), std::max(A.owner, B.owner)}];
+    o.a = std::min(A.owner, B.owner);
+    o.b = std::max(A.owner, B.owner);
+    o.crossing_pairs += ov.crossing_pairs;
+    o.coincident_pairs += ov.coincident_pairs;
+    o.wedge_edges += ov.wedge_edges;
+    o.inside_vertices += ov.inside_vertices;
+    o.witness_points += ov.witness_points;
+    o.a_in_b = o.a_in_b || (swap ? ov.b_in_a : ov.a_in_b);
+    o.b_in_a = o.b_in_a || (swap ? ov.a_in_b : ov.b_in_a);
+    for (auto e : pr.examples) {
+      if (swap) std::swap(e[0], e[1]);
+      detail::keep_smallest(o.examples, e, opt.examples);
     }
+  }
   for (auto& [key, o] : found) rep.overlaps.push_back(std::move(o));
   return rep;
 }

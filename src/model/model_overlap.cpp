@@ -10,11 +10,13 @@
 namespace hulk {
 
 std::vector<SolidOverlap> find_overlaps(const Model& model, unsigned threads) {
-  std::vector<TriangleSoup> parts;
+  std::vector<const TriangleSoup*> parts;
+  std::vector<const SolidPart*> part_of;
   std::vector<std::size_t> solid_of;
   for (std::size_t s = 0; s < model.solids().size(); ++s)
     for (const SolidPart& p : model.solids()[s].parts) {
-      parts.push_back(p.soup());
+      parts.push_back(&p.soup());
+      part_of.push_back(&p);
       solid_of.push_back(s);
     }
   CheckOptions opt;
@@ -30,16 +32,24 @@ std::vector<SolidOverlap> find_overlaps(const Model& model, unsigned threads) {
     if (!s.validated) {
       CheckOptions one = opt;
       one.threads = 1;
-      checks[i] = check_solid(parts[i], one);
+      checks[i] = check_solid(*parts[i], one);
       return;
     }
     SolidCheck& c = checks[i];
-    c.name = parts[i].name;
-    c.triangles = parts[i].triangles.size();
-    c.bbox = parts[i].bbox();
+    c.name = parts[i]->name;
+    c.triangles = parts[i]->triangles.size();
+    c.bbox = parts[i]->bbox();
     c.volume_sign = 1;
   });
-  const OverlapReport r = check_overlaps(parts, checks, opt);
+  // Each part's BSP tree is an exact inside test: no second point-location structure is built.
+  const InsideFn inside = [&](std::size_t i, Vec3 p) {
+    switch (part_of[i]->bsp().side(p)) {
+      case Side::Inside: return 1;
+      case Side::OnBoundary: return 0;
+      default: return -1;
+    }
+  };
+  const OverlapReport r = check_overlaps(parts, checks, opt, inside);
   std::map<std::pair<std::size_t, std::size_t>, SolidOverlap> by_pair;
   for (const Overlap& o : r.overlaps) {
     const std::size_t a = solid_of[o.a], b = solid_of[o.b];
@@ -48,7 +58,7 @@ std::vector<SolidOverlap> find_overlaps(const Model& model, unsigned threads) {
     so.a = std::min(a, b);
     so.b = std::max(a, b);
     so.evidence = o.kind();
-    const TriangleSoup& pa = parts[a < b ? o.a : o.b];
+    const TriangleSoup& pa = *parts[a < b ? o.a : o.b];
     if (!o.examples.empty()) {
       const Tri& t = pa.triangles[a < b ? o.examples[0][0] : o.examples[0][1]];
       so.where = (1.0 / 3.0) * (pa.points[t[0]] + pa.points[t[1]] + pa.points[t[2]]);

@@ -4,7 +4,7 @@
   tests/fuzz/run_fuzz.py [--seconds 45] [--long] [--runs N] [--targets stl,vtu] [--build build-fuzz]
 
 --long runs each target for 3 hours (or --seconds when given); --runs N stops a target after N
-executions (the long campaign: --long --runs 10000000). Every target starts from the
+executions (the long campaign: --long --runs 10000000 --timeout 30). Every target starts from the
 seed corpus (tests/fuzz/make_seeds.py) plus its regression inputs and keeps a working corpus in
 BUILD/corpus/TARGET. A crash, leak, timeout or out-of-memory input is written to
 BUILD/findings/TARGET and the script exits 1; copy it to tests/fuzz/regressions/TARGET/ (the
@@ -31,6 +31,8 @@ def main():
     ap.add_argument("--build", default=str(source / "build-fuzz"))
     ap.add_argument("--jobs", type=int, default=1, help="targets run in parallel")
     ap.add_argument("--runs", type=int, help="stop each target after this many executions (then --seconds is a cap)")
+    ap.add_argument("--timeout", type=int, default=10,
+                    help="seconds one input may take (wall clock: raise it when the fuzzers share the machine)")
     a = ap.parse_args()
     seconds = a.seconds or (3 * 3600 if a.long else 45)
     build = pathlib.Path(a.build)
@@ -53,7 +55,7 @@ def main():
         log = open(build / f"fuzz_{t}.log", "w")
         # malloc limit: no input of at most max_len bytes may make a reader allocate 1 GB.
         cmd = [str(build / "tests/fuzz" / f"fuzz_{t}"), str(corpus), str(seeds / t),
-               f"-max_total_time={seconds}"] + ([f"-runs={a.runs}"] if a.runs else []) + ["-max_len=65536", "-timeout=10", "-rss_limit_mb=2048",
+               f"-max_total_time={seconds}"] + ([f"-runs={a.runs}"] if a.runs else []) + ["-max_len=65536", f"-timeout={a.timeout}", "-rss_limit_mb=2048",
                "-malloc_limit_mb=1024", "-print_final_stats=1", f"-artifact_prefix={findings}/"]
         return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env), log
     pending = list(targets)
@@ -61,8 +63,11 @@ def main():
         while pending and len(procs) < a.jobs:
             t = pending.pop(0)
             procs[t] = start(t)
-        t, (p, log) = next(iter(procs.items()))
-        rc = p.wait()
+        # Take whichever target ends first, so a free slot never waits on a slower target.
+        pid, status = os.wait()
+        t = next(k for k, (p, _) in procs.items() if p.pid == pid)
+        p, log = procs[t]
+        p.returncode = rc = os.waitstatus_to_exitcode(status)
         log.close()
         del procs[t]
         text = (build / f"fuzz_{t}.log").read_text(errors="replace")

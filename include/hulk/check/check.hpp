@@ -3,6 +3,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -98,6 +99,13 @@ struct OverlapReport {
 OverlapReport check_overlaps(const std::vector<TriangleSoup>& solids,
                              const std::vector<SolidCheck>& checks,
                              const CheckOptions& options = {});
+// The same on solids held elsewhere. `inside(i, p)`, when given, is an exact point test of solid
+// i (+1 strictly inside, 0 on its surface, -1 outside) used instead of building one (a mesher
+// has its BSP trees); it is asked only about solids that are one closed part.
+using InsideFn = std::function<int(std::size_t solid, Vec3 p)>;
+OverlapReport check_overlaps(const std::vector<const TriangleSoup*>& solids,
+                             const std::vector<SolidCheck>& checks, const CheckOptions& options,
+                             const InsideFn& inside);
 
 nlohmann::json to_json(const SolidCheck& check);
 nlohmann::json to_json(const OverlapReport& report, const std::vector<SolidCheck>& checks);
