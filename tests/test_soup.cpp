@@ -3,7 +3,10 @@
 // a part whose trees share its soup. Oracles: the construction (known cubes, depths, volumes).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
+#include <tuple>
 #include <stdexcept>
 
 #include "hulk/check/check.hpp"
@@ -65,6 +68,43 @@ TEST_CASE("soup: exact welding merges equal points (and -0 with +0) only") {
   CHECK(w.points.size() == 3);
   CHECK(w.merged() == 2);
   CHECK(w.points[2].x == next);
+}
+
+TEST_CASE("soup: edge uses come out in (a, b, t, c) order, as a comparison sort gives") {
+  // Random triangles over few vertices (long runs per vertex, repeated and collapsed corners),
+  // a fan of 200 triangles around one vertex, and a skip mask.
+  std::mt19937 rng(11);
+  std::vector<Tri> tris;
+  for (int t = 0; t < 3000; ++t) {
+    std::uniform_int_distribution<std::uint32_t> v(0, t < 1500 ? 40 : 5000);
+    tris.push_back({v(rng), v(rng), v(rng)});
+  }
+  for (std::uint32_t k = 0; k < 200; ++k) tris.push_back({7000, 7001 + k, 7002 + k});
+  std::vector<std::uint8_t> skip(tris.size());
+  for (auto& x : skip) x = rng() % 5 == 0;
+  const std::vector<std::uint8_t>* masks[] = {&skip, nullptr};
+  for (const auto* mask : masks) {
+    std::vector<soup::EdgeUse> want;
+    for (std::size_t t = 0; t < tris.size(); ++t) {
+      if (mask && (*mask)[t]) continue;
+      for (int c = 0; c < 3; ++c) {
+        const std::uint32_t u = tris[t][c], v = tris[t][(c + 1) % 3];
+        if (u != v)
+          want.push_back({std::min(u, v), std::max(u, v), std::uint32_t(t), std::uint8_t(c), u < v});
+      }
+    }
+    std::sort(want.begin(), want.end(), [](const soup::EdgeUse& x, const soup::EdgeUse& y) {
+      return std::tie(x.a, x.b, x.t, x.c) < std::tie(y.a, y.b, y.t, y.c);
+    });
+    const auto got = mask ? soup::edge_uses(tris, *mask) : soup::edge_uses(tris);
+    REQUIRE(got.size() == want.size());
+    std::size_t same = 0;
+    for (std::size_t i = 0; i < got.size(); ++i)
+      same += got[i].a == want[i].a && got[i].b == want[i].b && got[i].t == want[i].t && got[i].c == want[i].c &&
+              got[i].forward == want[i].forward;
+    CHECK(same == got.size());
+  }
+  CHECK(soup::edge_uses({}).empty());
 }
 
 TEST_CASE("soup: edge uses, closedness and shells of two cubes") {

@@ -16,6 +16,14 @@ using P3 = K::Point_3;
 
 inline P3 to_p3(const Vec3& v) { return P3(v.x, v.y, v.z); }
 
+// CGAL::orientation, with the exact zero of four points in one axis-parallel plane decided first:
+// box sides and flat layers make many of them, and each costs CGAL an exact evaluation.
+inline CGAL::Orientation orientation(const P3& p, const P3& q, const P3& r, const P3& s) {
+  for (int d = 0; d < 3; ++d)
+    if (p[d] == q[d] && p[d] == r[d] && p[d] == s[d]) return CGAL::COPLANAR;
+  return CGAL::orientation(p, q, r, s);
+}
+
 // A non-degenerate triangle with the identities of its corners (equal id <=> equal point).
 struct IdTri {
   std::array<P3, 3> p;
@@ -48,7 +56,7 @@ inline bool intersect_beyond_shared(const IdTri& a, const IdTri& b) {
     const P3& q = a.p[ia[1]];
     const P3& r = a.p[3 - ia[0] - ia[1]];
     const P3& s = b.p[3 - ib[0] - ib[1]];
-    if (CGAL::orientation(p, q, r, s) != CGAL::COPLANAR) return false;
+    if (orientation(p, q, r, s) != CGAL::COPLANAR) return false;
     return CGAL::coplanar_orientation(p, q, r, s) == CGAL::POSITIVE;
   }
   if (n == 1) {
@@ -59,9 +67,9 @@ inline bool intersect_beyond_shared(const IdTri& a, const IdTri& b) {
     const P3& r = a.p[(ia[0] + 2) % 3];
     const P3& s = b.p[(ib[0] + 1) % 3];
     const P3& t = b.p[(ib[0] + 2) % 3];
-    const auto o1 = CGAL::orientation(p, q, r, s), o2 = CGAL::orientation(p, q, r, t);
+    const auto o1 = orientation(p, q, r, s), o2 = orientation(p, q, r, t);
     if (o1 == o2 && o1 != CGAL::COPLANAR) return false;  // b touches a's plane only at p
-    const auto o3 = CGAL::orientation(p, s, t, q), o4 = CGAL::orientation(p, s, t, r);
+    const auto o3 = orientation(p, s, t, q), o4 = orientation(p, s, t, r);
     if (o3 == o4 && o3 != CGAL::COPLANAR) return false;
     return CGAL::do_intersect(K::Segment_3(q, r), K::Triangle_3(p, s, t)) ||
            CGAL::do_intersect(K::Segment_3(s, t), K::Triangle_3(p, q, r));

@@ -111,7 +111,7 @@ PairKind classify(const IdTri& a, const IdTri& b) {
     const P3& q = a.p[ia[1]];
     const P3& r = a.p[3 - ia[0] - ia[1]];
     const P3& s = b.p[3 - ib[0] - ib[1]];
-    if (CGAL::orientation(p, q, r, s) != CGAL::COPLANAR) return PairKind::None;  // wedge test
+    if (detail::orientation(p, q, r, s) != CGAL::COPLANAR) return PairKind::None;  // wedge test
     if (CGAL::coplanar_orientation(p, q, r, s) != CGAL::POSITIVE) return PairKind::None;
     return coplanar_relation(a, b).same_orientation ? PairKind::Coincident : PairKind::None;
   }
@@ -121,10 +121,10 @@ PairKind classify(const IdTri& a, const IdTri& b) {
     return PairKind::None;
   int pos_a = 0, neg_a = 0, pos_b = 0, neg_b = 0;
   for (int k = 0; k < 3; ++k) {
-    auto o = CGAL::orientation(b.p[0], b.p[1], b.p[2], a.p[k]);
+    auto o = detail::orientation(b.p[0], b.p[1], b.p[2], a.p[k]);
     pos_a += o == CGAL::POSITIVE;
     neg_a += o == CGAL::NEGATIVE;
-    o = CGAL::orientation(a.p[0], a.p[1], a.p[2], b.p[k]);
+    o = detail::orientation(a.p[0], a.p[1], a.p[2], b.p[k]);
     pos_b += o == CGAL::POSITIVE;
     neg_b += o == CGAL::NEGATIVE;
   }
@@ -140,9 +140,9 @@ PairKind classify(const IdTri& a, const IdTri& b) {
 // Is the point x strictly inside the solid's dihedral wedge at edge pq, whose faces are
 // (p, q, r1) and (q, p, r2), both outward oriented?
 bool inside_wedge(const P3& p, const P3& q, const P3& r1, const P3& r2, const P3& x) {
-  const auto c = CGAL::orientation(p, q, r1, r2);
-  const bool in1 = CGAL::orientation(p, q, r1, x) == CGAL::NEGATIVE;
-  const bool in2 = CGAL::orientation(q, p, r2, x) == CGAL::NEGATIVE;
+  const auto c = detail::orientation(p, q, r1, r2);
+  const bool in1 = detail::orientation(p, q, r1, x) == CGAL::NEGATIVE;
+  const bool in2 = detail::orientation(q, p, r2, x) == CGAL::NEGATIVE;
   if (c == CGAL::NEGATIVE) return in1 && in2;
   if (c == CGAL::POSITIVE) return in1 || in2;
   if (CGAL::coplanar_orientation(p, q, r1, r2) == CGAL::NEGATIVE) return in1;  // flat

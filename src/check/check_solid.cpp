@@ -39,15 +39,22 @@ SolidCheck check_solid(const TriangleSoup& soup, const CheckOptions& opt) {
 
   const std::size_t k = opt.examples;
   SolidCheck out;
-  detail::Prepared whole;
   {
-    SolidCheck scratch;
-    detail::analyze_topology(soup, opt, whole, scratch);
-    out.vertices = scratch.vertices;
-    out.bbox = scratch.bbox;
-    whole.shell.assign(whole.tris.size(), 0);  // only the total volume is wanted
-    whole.shells = 1;
-    detail::Volumes v = detail::exact_volumes(whole);
+    // The whole solid's distinct points, box and volume; its topology is the parts'.
+    const WeldMap weld = weld_exact(soup.points);
+    std::vector<std::uint8_t> used(weld.points.size(), 0);
+    for (const Tri& t : soup.triangles)
+      for (std::uint32_t v : t) used[weld.canon[v]] = 1;
+    out.vertices = 0;
+    out.bbox = Box3{};
+    for (std::size_t i = 0; i < used.size(); ++i)
+      if (used[i]) {
+        ++out.vertices;
+        out.bbox.add(weld.points[i]);
+      }
+    // The signed volume is a sum over triangles: welding does not change it.
+    const std::vector<std::uint32_t> one_shell(soup.triangles.size(), 0);
+    const detail::Volumes v = soup::exact_volumes(soup.points, soup.triangles, one_shell, 1);
     out.volume = v.total;
     out.volume_sign = v.total_sign;
   }

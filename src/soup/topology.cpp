@@ -9,19 +9,47 @@
 namespace hulk::soup {
 
 std::vector<EdgeUse> edge_uses(const std::vector<Tri>& tris, const std::vector<std::uint8_t>& skip) {
-  std::vector<EdgeUse> e;
-  e.reserve(3 * tris.size());
+  // A counting sort on a, then each vertex's short run sorted by b: both passes are stable and
+  // the uses are generated in (t, c) order, so this is the (a, b, t, c) order in linear time
+  // (a comparison sort of every use was a fifth of a mesher's pre-pass).
+  auto used = [&](std::size_t t) { return skip.empty() || !skip[t]; };
+  std::size_t vertices = 0;
+  for (std::size_t t = 0; t < tris.size(); ++t)
+    if (used(t))
+      for (std::uint32_t v : tris[t]) vertices = std::max<std::size_t>(vertices, std::size_t(v) + 1);
+  std::vector<std::size_t> start(vertices + 1, 0);
   for (std::size_t t = 0; t < tris.size(); ++t) {
-    if (!skip.empty() && skip[t]) continue;
+    if (!used(t)) continue;
     for (int c = 0; c < 3; ++c) {
       const std::uint32_t u = tris[t][c], v = tris[t][(c + 1) % 3];
-      if (u == v) continue;
-      e.push_back({std::min(u, v), std::max(u, v), static_cast<std::uint32_t>(t), static_cast<std::uint8_t>(c), u < v});
+      if (u != v) ++start[std::min(u, v) + 1];
     }
   }
-  std::sort(e.begin(), e.end(), [](const EdgeUse& x, const EdgeUse& y) {
-    return std::tie(x.a, x.b, x.t, x.c) < std::tie(y.a, y.b, y.t, y.c);
-  });
+  for (std::size_t v = 0; v < vertices; ++v) start[v + 1] += start[v];
+  std::vector<EdgeUse> e(start[vertices]);
+  {
+    std::vector<std::size_t> at(start.begin(), start.end() - 1);
+    for (std::size_t t = 0; t < tris.size(); ++t) {
+      if (!used(t)) continue;
+      for (int c = 0; c < 3; ++c) {
+        const std::uint32_t u = tris[t][c], v = tris[t][(c + 1) % 3];
+        if (u == v) continue;
+        e[at[std::min(u, v)]++] = {std::min(u, v), std::max(u, v), static_cast<std::uint32_t>(t),
+                                   static_cast<std::uint8_t>(c), u < v};
+      }
+    }
+  }
+  auto by_b = [](const EdgeUse& x, const EdgeUse& y) { return x.b < y.b; };
+  for (std::size_t v = 0; v < vertices; ++v) {
+    EdgeUse* first = e.data() + start[v];
+    EdgeUse* last = e.data() + start[v + 1];
+    if (last - first > 32) {
+      std::stable_sort(first, last, by_b);
+      continue;
+    }
+    for (EdgeUse* i = first + 1; i < last; ++i)  // insertion sort: stable, a vertex has few edges
+      for (EdgeUse* k = i; k > first && by_b(*k, *(k - 1)); --k) std::swap(*k, *(k - 1));
+  }
   return e;
 }
 
