@@ -107,6 +107,32 @@ TEST_CASE("soup: edge uses come out in (a, b, t, c) order, as a comparison sort 
   CHECK(soup::edge_uses({}).empty());
 }
 
+TEST_CASE("soup: later duplicates are the triangles a sort of vertex sets finds") {
+  std::mt19937 rng(5);
+  std::vector<Tri> tris;
+  std::uniform_int_distribution<std::uint32_t> v(0, 12);  // few vertices: many repeats
+  for (int t = 0; t < 4000; ++t) tris.push_back({v(rng), v(rng), v(rng)});
+  for (std::uint32_t k = 0; k < 100; ++k) tris.push_back({20, 21 + k % 40, 70 + k % 7});  // a long bucket
+  std::vector<std::uint8_t> skip(tris.size());
+  for (auto& x : skip) x = rng() % 4 == 0;
+  const std::vector<std::uint8_t>* masks[] = {&skip, nullptr};
+  for (const auto* mask : masks) {
+    std::vector<std::pair<Tri, std::uint32_t>> keys;
+    for (std::uint32_t t = 0; t < tris.size(); ++t) {
+      if (mask && (*mask)[t]) continue;
+      Tri s = tris[t];
+      std::sort(s.begin(), s.end());
+      keys.push_back({s, t});
+    }
+    std::sort(keys.begin(), keys.end());
+    std::vector<std::uint8_t> want(tris.size(), 0);
+    for (std::size_t i = 1; i < keys.size(); ++i) want[keys[i].second] = keys[i].first == keys[i - 1].first;
+    const auto got = mask ? soup::later_duplicates(tris, *mask) : soup::later_duplicates(tris);
+    CHECK(got == want);
+    CHECK(std::count(got.begin(), got.end(), 1) > 1000);
+  }
+}
+
 TEST_CASE("soup: edge uses, closedness and shells of two cubes") {
   const TriangleSoup s = merged({box({0, 0, 0}, 1), box({3, 0, 0}, 2)});
   const auto uses = soup::edge_uses(s.triangles);

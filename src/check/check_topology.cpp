@@ -71,16 +71,9 @@ void analyze_topology(const TriangleSoup& soup, const CheckOptions& opt, Prepare
 
   // Duplicates: same vertex set, either orientation; the first occurrence is kept.
   {
-    std::vector<std::pair<std::array<std::uint32_t, 3>, std::uint32_t>> keys(nt);
-    for (std::size_t t = 0; t < nt; ++t) {
-      std::array<std::uint32_t, 3> s = prep.tris[t];
-      std::sort(s.begin(), s.end());
-      keys[t] = {s, static_cast<std::uint32_t>(t)};
-    }
-    std::sort(keys.begin(), keys.end());
-    for (std::size_t i = 1; i < nt; ++i)
-      if (keys[i].first == keys[i - 1].first) {
-        std::size_t t = keys[i].second;
+    const std::vector<std::uint8_t> later = soup::later_duplicates(prep.tris);
+    for (std::size_t t = 0; t < nt; ++t)
+      if (later[t]) {
         prep.skip[t] = 1;
         ++out.duplicate.count;
         add_example(out.duplicate, t, k);

@@ -132,28 +132,22 @@ void weld_tolerance(Work& w, double tol, RepairReport& r) {
 
 void drop_degenerate_and_duplicates(Work& w, RepairReport& r) {
   std::vector<std::uint8_t> keep(w.tris.size(), 1);
-  std::vector<std::pair<Tri, std::uint32_t>> sorted;
-  sorted.reserve(w.tris.size());
+  std::vector<std::uint8_t> dropped(w.tris.size(), 0);
   for (std::uint32_t t = 0; t < w.tris.size(); ++t) {
     const Tri& x = w.tris[t];
     if (x[0] == x[1] || x[1] == x[2] || x[0] == x[2]) {
-      keep[t] = 0;
+      dropped[t] = 1;
       ++r.degenerate_dropped;
     } else if (CGAL::collinear(p3(w.points[x[0]]), p3(w.points[x[1]]), p3(w.points[x[2]]))) {
-      keep[t] = 0;
+      dropped[t] = 1;
       ++r.collinear_dropped;
-    } else {
-      Tri s = x;
-      std::sort(s.begin(), s.end());
-      sorted.emplace_back(s, t);
     }
   }
-  std::sort(sorted.begin(), sorted.end());
-  for (std::size_t i = 1; i < sorted.size(); ++i)
-    if (sorted[i].first == sorted[i - 1].first) {
-      keep[sorted[i].second] = 0;  // a later copy (pairs sort by triangle index)
-      ++r.duplicates_dropped;
-    }
+  const std::vector<std::uint8_t> later = soup::later_duplicates(w.tris, dropped);
+  for (std::size_t t = 0; t < w.tris.size(); ++t) {
+    keep[t] = !dropped[t] && !later[t];
+    r.duplicates_dropped += later[t];
+  }
   w.keep_only(keep);
 }
 

@@ -53,6 +53,47 @@ std::vector<EdgeUse> edge_uses(const std::vector<Tri>& tris, const std::vector<s
   return e;
 }
 
+std::vector<std::uint8_t> later_duplicates(const std::vector<Tri>& tris, const std::vector<std::uint8_t>& skip) {
+  // Sorted corner triples, bucketed by their smallest vertex (stable, in triangle order), each
+  // bucket sorted by the other two: equal triples end up adjacent, the earliest first.
+  const std::size_t nt = tris.size();
+  auto used = [&](std::size_t t) { return skip.empty() || !skip[t]; };
+  std::vector<Tri> key(nt);
+  std::size_t vertices = 0;
+  for (std::size_t t = 0; t < nt; ++t) {
+    key[t] = tris[t];
+    std::sort(key[t].begin(), key[t].end());
+    if (used(t)) vertices = std::max<std::size_t>(vertices, std::size_t(key[t][0]) + 1);
+  }
+  std::vector<std::size_t> start(vertices + 1, 0);
+  for (std::size_t t = 0; t < nt; ++t)
+    if (used(t)) ++start[key[t][0] + 1];
+  for (std::size_t v = 0; v < vertices; ++v) start[v + 1] += start[v];
+  std::vector<std::uint32_t> order(start[vertices]);
+  {
+    std::vector<std::size_t> at(start.begin(), start.end() - 1);
+    for (std::size_t t = 0; t < nt; ++t)
+      if (used(t)) order[at[key[t][0]]++] = static_cast<std::uint32_t>(t);
+  }
+  auto less = [&](std::uint32_t x, std::uint32_t y) {
+    return key[x][1] != key[y][1] ? key[x][1] < key[y][1] : key[x][2] < key[y][2];
+  };
+  std::vector<std::uint8_t> later(nt, 0);
+  for (std::size_t v = 0; v < vertices; ++v) {
+    std::uint32_t* first = order.data() + start[v];
+    std::uint32_t* last = order.data() + start[v + 1];
+    if (last - first > 32) {
+      std::stable_sort(first, last, less);
+    } else {
+      for (std::uint32_t* i = first + 1; i < last; ++i)
+        for (std::uint32_t* k = i; k > first && less(*k, *(k - 1)); --k) std::swap(*k, *(k - 1));
+    }
+    for (std::uint32_t* i = first + 1; i < last; ++i)
+      if (key[*i] == key[*(i - 1)]) later[*i] = 1;
+  }
+  return later;
+}
+
 bool closed(const std::vector<Tri>& tris) {
   if (tris.empty()) return false;
   const std::vector<EdgeUse> uses = edge_uses(tris);

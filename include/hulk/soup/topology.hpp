@@ -30,6 +30,9 @@ void for_each_edge(const std::vector<EdgeUse>& uses, F&& fn) {
     i = j;
   }
 }
+// 1 for every triangle whose vertex set (either orientation) is that of an earlier one; the first
+// of each set is kept. Triangles with skip[t] != 0 are left out (never marked, never matched).
+std::vector<std::uint8_t> later_duplicates(const std::vector<Tri>& tris, const std::vector<std::uint8_t>& skip = {});
 // No edge is used exactly once (false for no triangles).
 bool closed(const std::vector<Tri>& tris);
 
