@@ -31,15 +31,17 @@ def main():
     ap.add_argument("--build", default=str(source / "build-fuzz"))
     ap.add_argument("--jobs", type=int, default=1, help="targets run in parallel")
     ap.add_argument("--runs", type=int, help="stop each target after this many executions (then --seconds is a cap)")
+    ap.add_argument("--no-build", action="store_true", help="run the fuzz binaries as built (another run is using them)")
     ap.add_argument("--timeout", type=int, default=10,
                     help="seconds one input may take (wall clock: raise it when the fuzzers share the machine)")
     a = ap.parse_args()
     seconds = a.seconds or (3 * 3600 if a.long else 45)
     build = pathlib.Path(a.build)
-    subprocess.run(["cmake", "-S", str(source), "-B", str(build), "-DHULK_FUZZ=ON",
-                    "-DCMAKE_CXX_COMPILER=clang++-14", "-DCMAKE_BUILD_TYPE=RelWithDebInfo"],
-                   check=True, stdout=subprocess.DEVNULL)
-    subprocess.run(["cmake", "--build", str(build), "-j2"], check=True, stdout=subprocess.DEVNULL)
+    if not a.no_build:
+        subprocess.run(["cmake", "-S", str(source), "-B", str(build), "-DHULK_FUZZ=ON",
+                        "-DCMAKE_CXX_COMPILER=clang++-14", "-DCMAKE_BUILD_TYPE=RelWithDebInfo"],
+                       check=True, stdout=subprocess.DEVNULL)
+        subprocess.run(["cmake", "--build", str(build), "-j2"], check=True, stdout=subprocess.DEVNULL)
     seeds = build / "seeds"
     subprocess.run([sys.executable, str(here / "make_seeds.py"), str(source), str(seeds)], check=True)
     targets = [t for t in a.targets.split(",") if t]
