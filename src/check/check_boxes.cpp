@@ -86,22 +86,38 @@ void for_box_pairs(const std::vector<Box3>& boxes, const std::vector<std::uint8_
       each_cell(boxes[i], [&](std::size_t c) { items[fill[c]++] = static_cast<std::uint32_t>(i); });
   }
 
+  // A cell lists its boxes in index order, so with groups sorted by index (as the overlap check
+  // gives them) the second group is a suffix of every cell: only the cross pairs are visited.
+  const bool two_sorted = !group.empty() && std::is_sorted(group.begin(), group.end()) &&
+                          group.front() != group.back() && group.front() + 1 == group.back();
   auto run = [&](unsigned t, std::size_t c0, std::size_t c1) {
     for (std::size_t c = c0; c < c1; ++c) {
       const std::int64_t ci = static_cast<std::int64_t>(c % g.dim[0]);
       const std::int64_t cj = static_cast<std::int64_t>((c / g.dim[0]) % g.dim[1]);
       const std::int64_t ck = static_cast<std::int64_t>(c / (g.dim[0] * g.dim[1]));
+      auto visit = [&](std::uint32_t a, std::uint32_t b) {
+        const Box3 &ba = boxes[a], &bb = boxes[b];
+        if (!meet(ba, bb)) return;
+        // Report each pair once: in the cell of the low corner of the intersection.
+        if (g.cell(std::max(ba.lo.x, bb.lo.x), 0) != ci || g.cell(std::max(ba.lo.y, bb.lo.y), 1) != cj ||
+            g.cell(std::max(ba.lo.z, bb.lo.z), 2) != ck)
+          return;
+        f(t, std::min(a, b), std::max(a, b));
+      };
+      if (two_sorted) {
+        const std::uint32_t split = static_cast<std::uint32_t>(
+            std::partition_point(items.begin() + start[c], items.begin() + start[c + 1],
+                                 [&](std::uint32_t i) { return group[i] == group.front(); }) -
+            items.begin());
+        for (std::uint32_t x = start[c]; x < split; ++x)
+          for (std::uint32_t y = split; y < start[c + 1]; ++y) visit(items[x], items[y]);
+        continue;
+      }
       for (std::uint32_t x = start[c]; x < start[c + 1]; ++x)
         for (std::uint32_t y = x + 1; y < start[c + 1]; ++y) {
           const std::uint32_t a = items[x], b = items[y];
           if (!group.empty() && group[a] == group[b]) continue;
-          const Box3 &ba = boxes[a], &bb = boxes[b];
-          if (!meet(ba, bb)) continue;
-          // Report each pair once: in the cell of the low corner of the intersection.
-          if (g.cell(std::max(ba.lo.x, bb.lo.x), 0) != ci || g.cell(std::max(ba.lo.y, bb.lo.y), 1) != cj ||
-              g.cell(std::max(ba.lo.z, bb.lo.z), 2) != ck)
-            continue;
-          f(t, std::min(a, b), std::max(a, b));
+          visit(a, b);
         }
     }
   };
