@@ -19,6 +19,7 @@
 #include <set>
 #include <sys/wait.h>
 
+#include "../src/check/check_internal.hpp"
 #include "hulk/bsp/bsp.hpp"
 #include "hulk/check/check.hpp"
 #include "hulk/generate/generate.hpp"
@@ -141,6 +142,13 @@ OverlapReport overlaps_by_bsp(const std::vector<TriangleSoup>& solids, const std
   });
   if (oracle_calls) *oracle_calls = asked;
   return r;
+}
+
+// The checks with self-intersections marked untested: the overlap check then tests every
+// triangle pair, reversed twins included (the reference for the twin shortcut).
+std::vector<SolidCheck> untested(std::vector<SolidCheck> checks) {
+  for (auto& c : checks) c.self_intersections_checked = false;
+  return checks;
 }
 
 // Two reports say the same thing: pairs, evidence counts, flags and examples.
@@ -380,6 +388,7 @@ TEST_CASE("overlapping solids are found, touching ones are clean (sampling oracl
     std::size_t asked = 0;
     same_report(r, overlaps_by_bsp({cs.a, cs.b}, checks, 1, &asked));
     same_report(r, overlaps_by_bsp({cs.a, cs.b}, checks, 2));
+    same_report(r, check_overlaps({cs.a, cs.b}, untested(checks)));
     if (!r.overlaps.empty() && !r.overlaps[0].crossing_pairs && !r.overlaps[0].coincident_pairs &&
         !r.overlaps[0].wedge_edges)
       CHECK(asked > 0);  // the verdict rests on inside tests: the oracle was used
@@ -397,6 +406,26 @@ TEST_CASE("overlapping solids are found, touching ones are clean (sampling oracl
   r = overlaps_of({cube(o, one), flipped(cube(o, one)), cube({5, 5, 5}, {6, 6, 6})});
   CHECK(r.skipped == std::vector<std::size_t>{1});
   CHECK(r.overlaps.empty());
+}
+
+TEST_CASE("reversed twins: exact pairs across units in opposite order, nothing else") {
+  // Unit 0: two triangles; unit 1 repeats the first reversed and the second in the same order;
+  // unit 2 repeats the first reversed once more (three on one point set: none is marked) only
+  // when asked; a skipped triangle takes no part.
+  std::vector<Tri> u0 = {{0, 1, 2}, {1, 3, 2}}, u1 = {{2, 1, 0}, {1, 3, 2}, {4, 5, 6}}, u2 = {{0, 2, 1}};
+  std::vector<std::uint8_t> s0(2, 0), s1(3, 0), s2(1, 0);
+  auto t = detail::reversed_twins({&u0, &u1}, {&s0, &s1});
+  CHECK(t[0] == std::vector<std::uint32_t>{1, detail::kNone});
+  CHECK(t[1] == std::vector<std::uint32_t>{0, detail::kNone, detail::kNone});
+  t = detail::reversed_twins({&u0, &u1, &u2}, {&s0, &s1, &s2});
+  CHECK(t[0][0] == detail::kNone);
+  CHECK(t[1][0] == detail::kNone);
+  CHECK(t[2][0] == detail::kNone);
+  s2[0] = 1;
+  t = detail::reversed_twins({&u0, &u1, &u2}, {&s0, &s1, &s2});
+  CHECK(t[0][0] == 1);
+  CHECK(t[1][0] == 0);
+  CHECK(t[2][0] == detail::kNone);
 }
 
 TEST_CASE("a stack of layers sharing interfaces exactly is clean") {
@@ -423,6 +452,7 @@ TEST_CASE("a stack of layers sharing interfaces exactly is clean") {
   CAPTURE(to_text(r, checks));
   CHECK(r.overlaps.empty());
   CHECK(r.pairs_checked == 2);  // the bottom and top layers' boxes do not meet
+  same_report(r, check_overlaps(layers, untested(checks)));
   // Lift the middle layer's interior points: it now crosses its neighbours.
   std::vector<TriangleSoup> bad = layers;
   for (auto& p : bad[1].points)
@@ -430,6 +460,15 @@ TEST_CASE("a stack of layers sharing interfaces exactly is clean") {
   checks[1] = check_solid(bad[1]);
   r = check_overlaps(bad, checks);
   CHECK(r.overlaps.size() == 1);
+  same_report(r, check_overlaps(bad, untested(checks)));
+  // A layer shifted by half a cell in x: its interfaces no longer repeat its neighbours'
+  // triangles, and it crosses them.
+  bad = layers;
+  for (auto& p : bad[1].points) p.x += 0.5;
+  checks[1] = check_solid(bad[1]);
+  r = check_overlaps(bad, checks);
+  CHECK(r.overlaps.size() == 2);
+  same_report(r, check_overlaps(bad, untested(checks)));
   CHECK(sampled_overlap(bad[1], bad[2]));
 }
 
@@ -457,6 +496,7 @@ TEST_CASE("generated models are reported clean; faulted formations are checked p
     CHECK(r.overlaps.empty());
     CHECK(r.skipped.empty());
     same_report(r, overlaps_by_bsp(solids, checks, 2));
+    same_report(r, check_overlaps(solids, untested(checks)));
     if (m.kind == "faulted") {
       // Lift one formation by a few metres: it now overlaps its neighbours.
       TriangleSoup moved = solids[1];
@@ -472,6 +512,7 @@ TEST_CASE("generated models are reported clean; faulted formations are checked p
       // ones, so the report is the same with it, on any thread count.
       same_report(r, overlaps_by_bsp(bad, checks, 1));
       same_report(r, overlaps_by_bsp(bad, checks, 2));
+      same_report(r, check_overlaps(bad, untested(checks)));
     }
   }
 }

@@ -48,6 +48,20 @@ struct PairList {
 };
 PairList find_self_intersections(const Prepared& prep, std::size_t examples, unsigned threads);
 
+// Reversed twins across units: two triangles of different units on the same three points (ids
+// shared across units) in opposite cyclic order, as at a conforming interface. Per unit, per
+// triangle: the unit holding its twin, or kNone. Only exact pairs are marked (three or more
+// triangles on one point set mark nothing); skipped triangles take no part.
+//
+// Why the overlap check may leave a twin out: let ta in A repeat tm in B reversed. Every
+// predicate it asks of (ta, tb), tb in B, depends on the point sets and shared corners only, not
+// on the corners' order, so it has the answer it has for (tm, tb), two triangles of B. When B's
+// check found no self-intersection, degenerate or duplicate triangle (asking the same
+// predicates), those meet in nothing beyond shared corners and edges, and tb = tm only with the
+// opposite orientation to ta: the pair classifies as no contact, and no evidence is lost.
+std::vector<std::vector<std::uint32_t>> reversed_twins(const std::vector<const std::vector<Tri>*>& tris,
+                                                       const std::vector<const std::vector<std::uint8_t>*>& skip);
+
 // Calls f(thread, i, j), i < j, once for every pair of boxes that meet (closed boxes); with a
 // non-empty `group`, only for pairs in different groups. f runs on up to `threads` threads.
 void for_box_pairs(const std::vector<Box3>& boxes, const std::vector<std::uint8_t>& group,

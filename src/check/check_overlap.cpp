@@ -37,6 +37,11 @@ struct SolidData {
   std::vector<Box3> shell_box;
   std::unique_ptr<detail::InsideTester> inside;
   Box3 box;
+  // Decided free of self-intersections, degenerate and duplicate triangles by its check: then a
+  // triangle of another unit that repeats one of its triangles reversed meets none of its
+  // triangles beyond shared corners and edges (see reversed_twins in check_internal.hpp).
+  bool clean = false;
+  std::vector<std::uint32_t> twin_unit;  // per triangle: the unit holding its reversed twin, or kNone
   std::size_t owner = 0;             // index of the solid this part belongs to
   std::vector<std::uint32_t> to_solid;  // triangle index in the owner (empty: identity)
   std::uint32_t solid_tri(std::uint32_t t) const { return to_solid.empty() ? t : to_solid[t]; }
@@ -237,10 +242,12 @@ bool boxes_meet(const Box3& a, const Box3& b) {
   return true;
 }
 
-// Boxes of the triangles of s that meet `other`, appended to `boxes` with their triangles.
-void boxes_of(const SolidData& s, const Box3& other, std::vector<Box3>& boxes, std::vector<std::uint32_t>& tri) {
+// Boxes of the triangles of s that meet `other`, appended to `boxes` with their triangles;
+// without the triangles whose reversed twin is in unit `drop` (kNone: keep all).
+void boxes_of(const SolidData& s, const Box3& other, std::uint32_t drop, std::vector<Box3>& boxes,
+              std::vector<std::uint32_t>& tri) {
   for (std::size_t t = 0; t < s.prep.tris.size(); ++t) {
-    if (s.prep.skip[t]) continue;
+    if (s.prep.skip[t] || (drop != detail::kNone && s.twin_unit[t] == drop)) continue;
     Box3 b;
     for (int c = 0; c < 3; ++c) b.add(s.prep.points[s.prep.tris[t][c]]);
     if (!boxes_meet(b, other)) continue;
@@ -260,9 +267,12 @@ PairResult test_pair(const SolidData& A, const SolidData& B, std::size_t x, std:
   };
   std::vector<Box3> boxes;
   std::vector<std::uint32_t> tri;
-  boxes_of(A, B.box, boxes, tri);
+  // A triangle of A whose reversed twin is in a clean B classifies as None against every
+  // triangle of B (reversed_twins), and the other way round: such triangles are left out.
+  const std::uint32_t ux = static_cast<std::uint32_t>(x), uy = static_cast<std::uint32_t>(y);
+  boxes_of(A, B.box, B.clean ? uy : detail::kNone, boxes, tri);
   const std::size_t na = boxes.size();
-  boxes_of(B, A.box, boxes, tri);
+  boxes_of(B, A.box, A.clean ? ux : detail::kNone, boxes, tri);
   std::vector<std::uint8_t> group(boxes.size(), 0);
   std::fill(group.begin() + static_cast<std::ptrdiff_t>(na), group.end(), 1);
   detail::for_box_pairs(boxes, group, 1, [&](unsigned, std::uint32_t i, std::uint32_t j) {
@@ -448,6 +458,21 @@ OverlapReport check_overlaps(const std::vector<const TriangleSoup*>& solids, con
     index_edges(*data[u], gid[u]);
     gid[u] = {};
   });
+  for (auto& d : data) {
+    const SolidCheck& c = checks[d->owner];
+    d->clean = c.self_intersections_checked && !c.self_intersections.any() && !c.degenerate.any() &&
+               !c.duplicate.any();
+  }
+  {
+    std::vector<const std::vector<Tri>*> tris;
+    std::vector<const std::vector<std::uint8_t>*> skip;
+    for (auto& d : data) {
+      tris.push_back(&d->gtris);
+      skip.push_back(&d->prep.skip);
+    }
+    std::vector<std::vector<std::uint32_t>> twins = detail::reversed_twins(tris, skip);
+    for (std::size_t u = 0; u < data.size(); ++u) data[u]->twin_unit = std::move(twins[u]);
+  }
 
   // Exact inside tests: the caller's oracle for whole inputs, else a Surface_mesh tester built
   // on first use (once, whichever pair task asks first).

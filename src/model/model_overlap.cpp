@@ -40,6 +40,10 @@ std::vector<SolidOverlap> find_overlaps(const Model& model, unsigned threads) {
     c.triangles = parts[i]->triangles.size();
     c.bbox = parts[i]->bbox();
     c.volume_sign = 1;
+    // A repair that passed its check tested every triangle pair of the solid (valid() requires
+    // it): the overlap check may then skip the twins of its triangles. --no-repair validation
+    // does not test them.
+    c.self_intersections_checked = s.repair && s.repair->checked && s.repair->ok;
   });
   // Each part's BSP tree is an exact inside test: no second point-location structure is built.
   const InsideFn inside = [&](std::size_t i, Vec3 p) {
