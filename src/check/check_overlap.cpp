@@ -297,20 +297,23 @@ PairResult test_pair(const SolidData& A, const SolidData& B, std::size_t x, std:
   // A shell with a vertex outside the other's box is not contained in it (crossings are
   // found above), so only shells inside the other's box are probed.
   auto probe_shells = [&](const SolidData& S, const SolidData& O, std::size_t other, bool& flag) {
+    // Every vertex of a shell is in O's box exactly when the shell's box is.
     std::vector<std::uint8_t> done(S.prep.shells, 0);
     std::vector<int> tries(S.prep.shells, 0);
-    for (std::size_t t = 0; t < S.prep.tris.size(); ++t) {
-      std::uint32_t sh = S.prep.shell[t];
-      if (sh != detail::kNone && !done[sh])
-        for (int c = 0; c < 3; ++c)
-          if (!O.box.contains(S.prep.points[S.prep.tris[t][c]])) done[sh] = 1;
+    std::size_t open = 0;
+    for (std::size_t sh = 0; sh < S.prep.shells; ++sh) {
+      done[sh] = !(O.box.contains(S.shell_box[sh].lo) && O.box.contains(S.shell_box[sh].hi));
+      open += !done[sh];
     }
-    for (std::size_t t = 0; t < S.prep.tris.size(); ++t) {
+    for (std::size_t t = 0; t < S.prep.tris.size() && open; ++t) {
       std::uint32_t sh = S.prep.shell[t];
       if (sh == detail::kNone || done[sh]) continue;
       for (int c = 0; c < 3 && !done[sh]; ++c) {
         const int where = side(other, S.prep.points[S.prep.tris[t][c]]);
-        if (where != 0 || ++tries[sh] > 64) done[sh] = 1;
+        if (where != 0 || ++tries[sh] > 64) {
+          done[sh] = 1;
+          --open;
+        }
         if (where > 0) { flag = true; ++ov.inside_vertices; }
       }
     }
@@ -367,36 +370,31 @@ std::vector<std::unique_ptr<SolidData>> prepare_units(const TriangleSoup& soup, 
   return out;
 }
 
-// Triangles in global point ids, boxes, and the unit's edges with one triangle each way.
+// Triangles in global point ids, boxes, and the unit's edges with one triangle each way (in
+// global key order, for the merge of wedge_tests).
 void index_edges(SolidData& s, const std::vector<std::uint32_t>& gid) {
   const std::size_t nt = s.prep.tris.size();
   s.gtris.resize(nt);
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> half;  // key, 2*triangle + (runs up)
-  half.reserve(3 * nt);
   s.shell_box.assign(s.prep.shells, Box3{});
+  std::vector<std::uint8_t> off_shell(nt, 0);
   for (std::size_t t = 0; t < nt; ++t) {
     for (int c = 0; c < 3; ++c) s.gtris[t][c] = gid[s.prep.tris[t][c]];
-    if (s.prep.shell[t] == detail::kNone) continue;
+    if (s.prep.shell[t] == detail::kNone) {
+      off_shell[t] = 1;
+      continue;
+    }
     for (int c = 0; c < 3; ++c) {
       s.shell_box[s.prep.shell[t]].add(s.prep.points[s.prep.tris[t][c]]);
       s.box.add(s.prep.points[s.prep.tris[t][c]]);
     }
-    for (int c = 0; c < 3; ++c) {
-      std::uint64_t a = s.gtris[t][c], b = s.gtris[t][(c + 1) % 3];
-      half.push_back({(std::min(a, b) << 32) | std::max(a, b), static_cast<std::uint32_t>(2 * t + (a < b))});
-    }
   }
-  std::sort(half.begin(), half.end());
-  for (std::size_t k = 0; k < half.size();) {
-    std::size_t j = k;
-    while (j < half.size() && half[j].first == half[k].first) ++j;
-    if (j - k == 2 && ((half[k].second ^ half[k + 1].second) & 1)) {
-      std::uint32_t a = half[k].second, b = half[k + 1].second;
-      if (a & 1) std::swap(a, b);  // b runs up
-      s.edges.push_back({half[k].first, b >> 1, a >> 1});
-    }
-    k = j;
-  }
+  const std::vector<soup::EdgeUse> uses = soup::edge_uses(s.gtris, off_shell);
+  soup::for_each_edge(uses, [&](std::size_t i, std::size_t j) {
+    if (j - i != 2 || uses[i].forward == uses[i + 1].forward) return;
+    const soup::EdgeUse& up = uses[i].forward ? uses[i] : uses[i + 1];
+    const soup::EdgeUse& down = uses[i].forward ? uses[i + 1] : uses[i];
+    s.edges.push_back({(std::uint64_t(up.a) << 32) | up.b, up.t, down.t});
+  });
 }
 
 }  // namespace
