@@ -3,7 +3,7 @@
 (A, B, A, B, ...) so that the machine's load drifts over both alike.
 
   bench/prepass_ab.py --base OLD/hulk-robust --new build/hulk-robust --models DIR1,DIR2 \\
-      [--repeat 3] [--threads 1,2] [--cycles 0]
+      [--repeat 3] [--threads 1,2] [--cycles 0] [--mesh-args "--strategy paper"]
 
 Each model is a hulk-gen folder with model.json. Prints, per model and thread count, the
 median of each pre-pass step (summed over solids, from --report's `prepass`), the overlap check,
@@ -22,11 +22,11 @@ from bench_child import run_child  # noqa: E402
 STEPS = ["read", "repair", "check", "bsp_build", "aabb_build"]
 
 
-def one_run(binary, model, threads, cycles, work):
+def one_run(binary, model, threads, cycles, work, extra):
     rep = os.path.join(work, "r.json")
     out = os.path.join(work, "m.vtu")
     cmd = [binary, "mesh", os.path.join(model, "model.json"), "-o", out, "--report", rep, "--cycles", str(cycles),
-           "-q", "--threads", str(threads)]
+           "-q", "--threads", str(threads)] + extra
     wall, rss = run_child(cmd)
     with open(rep) as f:
         j = json.load(f)
@@ -48,6 +48,7 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--cycles", type=int, default=0)
+    ap.add_argument("--mesh-args", default="", help="extra mesh arguments, space-separated (e.g. --strategy paper)")
     a = ap.parse_args()
     work = tempfile.mkdtemp(prefix="hulk-ab-")
     cols = STEPS + ["overlap", "load_wall", "wall", "rss"]
@@ -59,7 +60,7 @@ def main():
             runs = {"base": [], "new": []}
             for _ in range(a.repeat):
                 for name, binary in (("base", a.base), ("new", a.new)):
-                    runs[name].append(one_run(binary, model, threads, a.cycles, work))
+                    runs[name].append(one_run(binary, model, threads, a.cycles, work, a.mesh_args.split()))
             med = {n: {c: statistics.median(r[c] for r in rs) for c in cols} for n, rs in runs.items()}
             label = f"{os.path.basename(model.rstrip('/'))} ({runs['new'][0]['triangles'] / 1e6:.2f}M)"
             for n in ("base", "new"):
