@@ -20,6 +20,7 @@
 #include <sys/wait.h>
 
 #include "../src/check/check_internal.hpp"
+#include "../src/check/check_kernel.hpp"
 #include "hulk/bsp/bsp.hpp"
 #include "hulk/check/check.hpp"
 #include "hulk/generate/generate.hpp"
@@ -406,6 +407,53 @@ TEST_CASE("overlapping solids are found, touching ones are clean (sampling oracl
   r = overlaps_of({cube(o, one), flipped(cube(o, one)), cube({5, 5, 5}, {6, 6, 6})});
   CHECK(r.skipped == std::vector<std::size_t>{1});
   CHECK(r.overlaps.empty());
+}
+
+TEST_CASE("orientation shortcuts in axis-parallel planes agree with CGAL's predicates") {
+  // Points on a small integer lattice (many collinear and coplanar cases), some quadruples
+  // forced into one plane x, y or z = const, some general.
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> c(-2, 2);
+  std::size_t flat = 0, compared = 0;
+  for (int n = 0; n < 20000; ++n) {
+    std::array<detail::P3, 4> p;
+    const int d = n % 4;  // 3: no shared coordinate forced
+    const double plane = c(rng) * 0.5;
+    for (auto& x : p) {
+      double v[3] = {c(rng) * 0.25, c(rng) * 0.25, c(rng) * 0.25};
+      if (d < 3) v[d] = plane;
+      x = detail::P3(v[0], v[1], v[2]);
+    }
+    CHECK(detail::orientation(p[0], p[1], p[2], p[3]) == CGAL::orientation(p[0], p[1], p[2], p[3]));
+    if (CGAL::collinear(p[0], p[1], p[2]) || CGAL::orientation(p[0], p[1], p[2], p[3]) != CGAL::COPLANAR) continue;
+    ++compared;
+    flat += d < 3;
+    CHECK(detail::coplanar_orientation(p[0], p[1], p[2], p[3]) == CGAL::coplanar_orientation(p[0], p[1], p[2], p[3]));
+  }
+  CHECK(flat > 5000);
+  CHECK(compared > flat);
+}
+
+TEST_CASE("coplanar triangles sharing a vertex: the angle test agrees with CGAL's segment tests") {
+  // Five points of one plane on a small lattice: z = 0, and the inclined plane x + 2y - z = 0.
+  std::mt19937 rng(9);
+  std::uniform_int_distribution<int> c(-3, 3);
+  std::size_t meet = 0, apart = 0;
+  for (int n = 0; n < 40000; ++n) {
+    auto pt = [&](int x, int y) {
+      return n % 2 ? detail::P3(x, y, 0) : detail::P3(x, y, x + 2.0 * y);
+    };
+    const detail::P3 p = pt(0, 0), q = pt(c(rng), c(rng)), r = pt(c(rng), c(rng)), s = pt(c(rng), c(rng)),
+                     t = pt(c(rng), c(rng));
+    if (CGAL::collinear(p, q, r) || CGAL::collinear(p, s, t)) continue;
+    if (q == s || q == t || r == s || r == t) continue;  // share only p
+    const bool want = CGAL::do_intersect(detail::K::Segment_3(q, r), detail::K::Triangle_3(p, s, t)) ||
+                      CGAL::do_intersect(detail::K::Segment_3(s, t), detail::K::Triangle_3(p, q, r));
+    CHECK(detail::coplanar_meet_beyond_vertex(p, q, r, s, t) == want);
+    (want ? meet : apart) += 1;
+  }
+  CHECK(meet > 1000);
+  CHECK(apart > 1000);
 }
 
 TEST_CASE("reversed twins: exact pairs across units in opposite order, nothing else") {

@@ -117,7 +117,7 @@ PairKind classify(const IdTri& a, const IdTri& b) {
     const P3& r = a.p[3 - ia[0] - ia[1]];
     const P3& s = b.p[3 - ib[0] - ib[1]];
     if (detail::orientation(p, q, r, s) != CGAL::COPLANAR) return PairKind::None;  // wedge test
-    if (CGAL::coplanar_orientation(p, q, r, s) != CGAL::POSITIVE) return PairKind::None;
+    if (detail::coplanar_orientation(p, q, r, s) != CGAL::POSITIVE) return PairKind::None;
     return coplanar_relation(a, b).same_orientation ? PairKind::Coincident : PairKind::None;
   }
   if (n == 1 ? !detail::intersect_beyond_shared(a, b)
@@ -150,7 +150,7 @@ bool inside_wedge(const P3& p, const P3& q, const P3& r1, const P3& r2, const P3
   const bool in2 = detail::orientation(q, p, r2, x) == CGAL::NEGATIVE;
   if (c == CGAL::NEGATIVE) return in1 && in2;
   if (c == CGAL::POSITIVE) return in1 || in2;
-  if (CGAL::coplanar_orientation(p, q, r1, r2) == CGAL::NEGATIVE) return in1;  // flat
+  if (detail::coplanar_orientation(p, q, r1, r2) == CGAL::NEGATIVE) return in1;  // flat
   return false;  // folded onto itself: a self-intersection, reported by check_solid
 }
 
