@@ -456,6 +456,28 @@ TEST_CASE("coplanar triangles sharing a vertex: the angle test agrees with CGAL'
   CHECK(apart > 1000);
 }
 
+TEST_CASE("triangle pairs: triangles_meet agrees with CGAL's do_intersect, coplanar or not") {
+  std::mt19937 rng(13);
+  std::uniform_int_distribution<int> c(-3, 3);
+  std::size_t coplanar_meet = 0, coplanar_apart = 0, other = 0;
+  for (int n = 0; n < 60000; ++n) {
+    const int kind = n % 3;  // 0: z = 0; 1: x + 2y - z = 0; 2: anywhere
+    auto pt = [&] {
+      const double x = c(rng), y = c(rng);
+      return kind == 0 ? detail::P3(x, y, 0) : kind == 1 ? detail::P3(x, y, x + 2 * y) : detail::P3(x, y, c(rng));
+    };
+    std::array<detail::P3, 3> a = {pt(), pt(), pt()}, b = {pt(), pt(), pt()};
+    if (CGAL::collinear(a[0], a[1], a[2]) || CGAL::collinear(b[0], b[1], b[2])) continue;
+    const bool want = CGAL::do_intersect(detail::K::Triangle_3(a[0], a[1], a[2]), detail::K::Triangle_3(b[0], b[1], b[2]));
+    CHECK(detail::triangles_meet(a, b) == want);
+    if (kind < 2) (want ? coplanar_meet : coplanar_apart) += 1;
+    else other += want;
+  }
+  CHECK(coplanar_meet > 1000);
+  CHECK(coplanar_apart > 1000);
+  CHECK(other > 1000);
+}
+
 TEST_CASE("reversed twins: exact pairs across units in opposite order, nothing else") {
   // Unit 0: two triangles; unit 1 repeats the first reversed and the second in the same order;
   // unit 2 repeats the first reversed once more (three on one point set: none is marked) only

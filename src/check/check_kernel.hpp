@@ -85,6 +85,41 @@ inline bool coplanar_meet_beyond_vertex(const P3& p, const P3& q, const P3& r, c
          CGAL::do_intersect(K::Segment_3(s, t), K::Triangle_3(p, q, r));
 }
 
+// CGAL::do_intersect of two non-degenerate closed triangles, with the coplanar case decided in
+// 2D (static filters, as above): coplanar triangles meet unless an edge line of one has the
+// other strictly outside (the separating-axis theorem for convex polygons). The plane side of
+// b's corners is computed once here and again inside CGAL for non-coplanar pairs.
+inline bool triangles_meet(const std::array<P3, 3>& a, const std::array<P3, 3>& b) {
+  const auto o0 = orientation(a[0], a[1], a[2], b[0]), o1 = orientation(a[0], a[1], a[2], b[1]),
+             o2 = orientation(a[0], a[1], a[2], b[2]);
+  if (o0 == o1 && o1 == o2 && o0 != CGAL::COPLANAR) return false;  // b strictly on one side
+  if (o0 == CGAL::COPLANAR && o1 == CGAL::COPLANAR && o2 == CGAL::COPLANAR) {
+    using P2 = K::Point_2;
+    for (int d = 0; d < 3; ++d) {
+      const int i = (d + 1) % 3, j = (d + 2) % 3;
+      std::array<P2, 3> A, B;
+      for (int k = 0; k < 3; ++k) {
+        A[k] = P2(a[k][i], a[k][j]);
+        B[k] = P2(b[k][i], b[k][j]);
+      }
+      const CGAL::Orientation sa = CGAL::orientation(A[0], A[1], A[2]);
+      if (sa == CGAL::COLLINEAR) continue;
+      if (sa == CGAL::CLOCKWISE) std::swap(A[1], A[2]);
+      if (CGAL::orientation(B[0], B[1], B[2]) == CGAL::CLOCKWISE) std::swap(B[1], B[2]);
+      auto outside = [](const std::array<P2, 3>& x, const std::array<P2, 3>& y) {
+        for (int e = 0; e < 3; ++e) {
+          bool all = true;
+          for (int k = 0; k < 3 && all; ++k) all = CGAL::orientation(x[e], x[(e + 1) % 3], y[k]) == CGAL::RIGHT_TURN;
+          if (all) return true;
+        }
+        return false;
+      };
+      return !outside(A, B) && !outside(B, A);
+    }
+  }
+  return CGAL::do_intersect(K::Triangle_3(a[0], a[1], a[2]), K::Triangle_3(b[0], b[1], b[2]));
+}
+
 // True when two non-degenerate triangles meet in more than the corners and edge they share
 // (sharing all three corners counts as no intersection: duplicates are reported apart).
 inline bool intersect_beyond_shared(const IdTri& a, const IdTri& b) {
@@ -117,8 +152,7 @@ inline bool intersect_beyond_shared(const IdTri& a, const IdTri& b) {
     return CGAL::do_intersect(K::Segment_3(q, r), K::Triangle_3(p, s, t)) ||
            CGAL::do_intersect(K::Segment_3(s, t), K::Triangle_3(p, q, r));
   }
-  return CGAL::do_intersect(K::Triangle_3(a.p[0], a.p[1], a.p[2]),
-                            K::Triangle_3(b.p[0], b.p[1], b.p[2]));
+  return triangles_meet(a.p, b.p);
 }
 
 }  // namespace hulk::detail

@@ -121,8 +121,7 @@ PairKind classify(const IdTri& a, const IdTri& b) {
     return coplanar_relation(a, b).same_orientation ? PairKind::Coincident : PairKind::None;
   }
   if (n == 1 ? !detail::intersect_beyond_shared(a, b)
-             : !CGAL::do_intersect(K::Triangle_3(a.p[0], a.p[1], a.p[2]),
-                                   K::Triangle_3(b.p[0], b.p[1], b.p[2])))
+             : !detail::triangles_meet(a.p, b.p))
     return PairKind::None;
   int pos_a = 0, neg_a = 0, pos_b = 0, neg_b = 0;
   for (int k = 0; k < 3; ++k) {
