@@ -166,7 +166,8 @@ GocadModel parse_gocad_model(std::string_view bytes, const std::string& file) {
     if (auto l = layer_of_region.find(def.id); l != layer_of_region.end()) region.layer = l->second;
     region.soup.name = def.name;
     region.soup.files = {file};
-    std::vector<Vec3> corners;
+    std::vector<Vec3> corners;                // of every part's triangles, in order
+    std::vector<std::uint32_t> corner_patch;  // per triangle
     for (long long s : def.signed_parts) {
       long long id = s < 0 ? -s : s;
       if (signs[id] == 3) {
@@ -183,13 +184,18 @@ GocadModel parse_gocad_model(std::string_view bytes, const std::string& file) {
       auto patch = static_cast<std::uint32_t>(region.soup.patch_names.size());
       region.soup.patch_names.push_back(parts.at(id).surface + ":" + std::to_string(id));
       region.soup.file_of_patch.push_back(0);
-      const std::size_t before = region.soup.triangles.size();
-      corners.clear();
-      for (const Tri& t : *p.tris)
+      for (const Tri& t : *p.tris) {
         for (int k : flip ? std::array<int, 3>{0, 2, 1} : std::array<int, 3>{0, 1, 2})
           corners.push_back(p.surface->points[t[k]]);
+        corner_patch.push_back(patch);
+      }
+    }
+    // One weld for the whole region: a weld per part re-hashed the region's points each time,
+    // quadratic in the number of parts (a fuzzed region listing one part hundreds of times).
+    if (!corners.empty()) {
+      const std::size_t before = region.soup.triangles.size();
       weld_into(region.soup, corners);
-      for (std::size_t t = before; t < region.soup.triangles.size(); ++t) region.soup.patch[t] = patch;
+      for (std::size_t t = before; t < region.soup.triangles.size(); ++t) region.soup.patch[t] = corner_patch[t - before];
     }
     if (region.soup.triangles.empty())
       throw InputError(file + ":" + std::to_string(def.line) + ": REGION " + def.name + " has no surface parts" +
