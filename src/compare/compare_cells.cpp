@@ -152,20 +152,21 @@ Lattice find_lattice(const std::vector<const CellBoxes*>& sets, double tolerance
   // Full check of every corner.
   double dev = 0;
   for (const CellBoxes* s : sets) {
-    std::vector<double> part(2, 0.0);
-    parallel_for(s->size(), 2, [&](std::size_t b, std::size_t e) {
+    // One maximum per chunk, taken together after: the same for any thread count.
+    const std::size_t chunk = 65536, n = s->size();
+    std::vector<double> part((n + chunk - 1) / chunk, 0.0);
+    parallel_tasks(part.size(), 2, [&](std::size_t c) {
       double d = 0;
-      for (std::size_t i = b; i < e; ++i)
+      for (std::size_t i = c * chunk; i < std::min(n, (c + 1) * chunk); ++i)
         for (int a = 0; a < 3; ++a) {
           const double scale = static_cast<double>(L.n[a]) / (L.box.hi[a] - L.box.lo[a]);
           const double t0 = (s->box[i].lo[a] - L.box.lo[a]) * scale;
           const double t1 = (s->box[i].hi[a] - L.box.lo[a]) * scale;
           d = std::max({d, std::abs(t0 - std::nearbyint(t0)), std::abs(t1 - std::nearbyint(t1))});
         }
-      double& slot = part[b == 0 ? 0 : 1];
-      slot = std::max(slot, d);
+      part[c] = d;
     });
-    dev = std::max({dev, part[0], part[1]});
+    for (double d : part) dev = std::max(dev, d);
   }
   L.max_deviation = dev;
   if (!(dev <= tolerance)) {

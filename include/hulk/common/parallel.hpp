@@ -18,32 +18,6 @@ inline unsigned resolve_threads(unsigned requested) {
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
-// Calls fn(begin, end) on at most `threads` disjoint ranges of at least `min_chunk` indices
-// covering [0, n) (threads <= 1 or small n: one call in this thread).
-template <class F>
-void parallel_for(std::size_t n, unsigned threads, F&& fn, std::size_t min_chunk = 4096) {
-  unsigned t = std::max(1u, threads);
-  min_chunk = std::max<std::size_t>(1, min_chunk);
-  if (t == 1 || n < 2 * min_chunk) {
-    if (n) fn(std::size_t(0), n);
-    return;
-  }
-  t = static_cast<unsigned>(std::min<std::size_t>(t, n / min_chunk));
-  std::vector<std::thread> pool;
-  std::vector<std::exception_ptr> errors(t);
-  for (unsigned w = 0; w < t; ++w)
-    pool.emplace_back([&, w] {
-      try {
-        fn(n * w / t, n * (w + 1) / t);
-      } catch (...) {
-        errors[w] = std::current_exception();
-      }
-    });
-  for (auto& th : pool) th.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
-}
-
 // Calls fn(i) for every i in [0, n) on at most `threads` workers, each taking the next index
 // when done: for a few tasks of uneven cost (solids, parts, sort halves).
 template <class F>
@@ -70,6 +44,24 @@ void parallel_tasks(std::size_t n, unsigned threads, F&& fn) {
   }
   for (auto& e : errors)
     if (e) std::rethrow_exception(e);
+}
+
+// Calls fn(begin, end) on disjoint ranges covering [0, n), on at most `threads` workers
+// (threads <= 1 or n < 2 * min_chunk: one call in this thread). The ranges are fixed chunks of at
+// least `min_chunk` indices, about 16 per worker, handed out as workers become free: the cost per
+// index is often uneven (cut cells lie where the surface is), and two fixed halves left one core
+// idle for most of a cycle. fn must not depend on which ranges it gets beyond per-call caches.
+template <class F>
+void parallel_for(std::size_t n, unsigned threads, F&& fn, std::size_t min_chunk = 4096) {
+  unsigned t = std::max(1u, threads);
+  min_chunk = std::max<std::size_t>(1, min_chunk);
+  if (t == 1 || n < 2 * min_chunk) {
+    if (n) fn(std::size_t(0), n);
+    return;
+  }
+  t = static_cast<unsigned>(std::min<std::size_t>(t, n / min_chunk));
+  const std::size_t chunk = std::max(min_chunk, n / (16 * static_cast<std::size_t>(t)));
+  parallel_tasks((n + chunk - 1) / chunk, t, [&](std::size_t i) { fn(i * chunk, std::min(n, (i + 1) * chunk)); });
 }
 
 }  // namespace hulk

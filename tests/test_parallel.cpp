@@ -1,0 +1,71 @@
+// The thread pool's contract: every index exactly once, in ranges handed out to free workers,
+// and the error of the lowest failing index whatever the thread count.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "hulk/common/parallel.hpp"
+
+using hulk::parallel_for;
+
+TEST_CASE("parallel_for covers every index once, in disjoint ranges", "[parallel]") {
+  for (std::size_t n : {0u, 1u, 100u, 4095u, 8192u, 100000u, 1234567u})
+    for (unsigned t : {1u, 2u, 3u, 8u}) {
+      std::vector<std::atomic<int>> hits(n);
+      std::mutex m;
+      std::vector<std::pair<std::size_t, std::size_t>> ranges;
+      parallel_for(n, t, [&](std::size_t b, std::size_t e) {
+        REQUIRE(b < e);
+        for (std::size_t i = b; i < e; ++i) ++hits[i];
+        std::lock_guard<std::mutex> g(m);
+        ranges.emplace_back(b, e);
+      }, 1024);
+      for (std::size_t i = 0; i < n; ++i) REQUIRE(hits[i] == 1);
+      std::sort(ranges.begin(), ranges.end());
+      for (std::size_t k = 1; k < ranges.size(); ++k) REQUIRE(ranges[k - 1].second == ranges[k].first);
+      if (n >= 16 * 1024 * t && t > 1) CHECK(ranges.size() > t);  // more ranges than workers: balance
+      if (t == 1 || n < 2 * 1024) CHECK(ranges.size() <= 1);
+      for (auto [b, e] : ranges)
+        if (e != n) CHECK(e - b >= 1024);
+    }
+}
+
+TEST_CASE("parallel_for keeps both workers busy when the cost is all in one half", "[parallel]") {
+  // Before: two fixed halves, so the half holding the expensive indices ran on one worker while
+  // the other idled. Now the second worker takes chunks of the expensive half too.
+  const std::size_t n = 64 * 1024;
+  std::mutex m;
+  std::set<std::thread::id> expensive_by;
+  parallel_for(n, 2, [&](std::size_t b, std::size_t e) {
+    if (b < n / 2) return;  // cheap half
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::lock_guard<std::mutex> g(m);
+    expensive_by.insert(std::this_thread::get_id());
+    (void)e;
+  }, 256);
+  CHECK(expensive_by.size() == 2);
+}
+
+TEST_CASE("parallel_for rethrows the error of the lowest failing index", "[parallel]") {
+  for (unsigned t : {1u, 2u, 4u}) {
+    std::string what;
+    try {
+      parallel_for(50000, t, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i)
+          if (i == 7777 || i == 31000 || i == 49999) throw std::runtime_error("index " + std::to_string(i));
+      }, 512);
+    } catch (const std::runtime_error& err) {
+      what = err.what();
+    }
+    CHECK(what == "index 7777");
+  }
+}
