@@ -2,7 +2,11 @@
 """Seed corpora for the fuzz targets: the bundled models' manifests and one with every field, small STL solids in both
 encodings, a cube in every other surface format and a two-box GOCAD Model3d, and a two-hexahedron mesh in every VTU encoding (ascii, inline base64, appended raw
 and base64; UInt32/UInt64 headers; zlib; both byte orders) and in legacy VTK (ASCII/BINARY,
-CELLS counts and OFFSETS/CONNECTIVITY). Usage: make_seeds.py SOURCE_DIR OUT_DIR"""
+CELLS counts and OFFSETS/CONNECTIVITY), and the regression inputs. Usage:
+  make_seeds.py SOURCE_DIR OUT_DIR [--skip-slow]
+--skip-slow leaves out the regression inputs named slow_* (kept because they once took seconds):
+the suite replays them, but as seeds of a long run their mutants, 14-28 KB each, cut a target's
+executions per second about fivefold (gocad: 250-500/s instead of about 2,500/s)."""
 import base64
 import pathlib
 import shutil
@@ -163,6 +167,7 @@ def vtk_seeds(out):
 
 def main():
     src, out = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
+    skip_slow = "--skip-slow" in sys.argv[3:]
     dirs = {t: out / t for t in ["stl", "vtu", "vtk", "manifest", "points", "off", "obj", "ply", "tsurf", "gocad"]}
     for d in dirs.values():
         d.mkdir(parents=True, exist_ok=True)
@@ -179,7 +184,9 @@ def main():
     (dirs["points"] / "ws.txt").write_text("# comment\n1 2 3\n\t4.5e3 -6 7\r\n1e-300;2;3\n")
     # Regression inputs seed their targets too.
     for t, d in dirs.items():
-        for f in (src / "tests/fuzz/regressions" / t).glob("*"):
+        for f in sorted((src / "tests/fuzz/regressions" / t).glob("*")):
+            if skip_slow and f.name.startswith("slow_"):
+                continue
             shutil.copy(f, d / f"regression_{f.name}")
 
 

@@ -5,7 +5,8 @@
 
 --long runs each target for 3 hours (or --seconds when given); --runs N stops a target after N
 executions (the long campaign: --long --runs 10000000 --timeout 30). Every target starts from the
-seed corpus (tests/fuzz/make_seeds.py) plus its regression inputs and keeps a working corpus in
+seed corpus (tests/fuzz/make_seeds.py) plus its regression inputs (a long run: not the slow_* ones,
+which cut its speed fivefold) and keeps a working corpus in
 BUILD/corpus/TARGET. A crash, leak, timeout or out-of-memory input is written to
 BUILD/findings/TARGET and the script exits 1; copy it to tests/fuzz/regressions/TARGET/ (the
 normal suite replays every file there) and fix the reader. Executions per target are printed
@@ -15,6 +16,7 @@ import json
 import os
 import pathlib
 import re
+import shutil
 import subprocess
 import sys
 
@@ -43,7 +45,11 @@ def main():
                        check=True, stdout=subprocess.DEVNULL)
         subprocess.run(["cmake", "--build", str(build), "-j2"], check=True, stdout=subprocess.DEVNULL)
     seeds = build / "seeds"
-    subprocess.run([sys.executable, str(here / "make_seeds.py"), str(source), str(seeds)], check=True)
+    # A long run leaves the slow regression inputs out of its seeds (make_seeds.py says why).
+    if seeds.exists():
+        shutil.rmtree(seeds)
+    subprocess.run([sys.executable, str(here / "make_seeds.py"), str(source), str(seeds)] + (["--skip-slow"] if a.long else []),
+                   check=True)
     targets = [t for t in a.targets.split(",") if t]
     env = dict(os.environ, ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:allocator_may_return_null=0",
                UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1")
