@@ -11,6 +11,7 @@ import argparse
 import json
 import os
 import shutil
+import signal
 import statistics
 import subprocess
 import sys
@@ -40,6 +41,28 @@ SETS = {
 }
 
 
+def hold(pattern):
+    """Stops the background jobs matching pattern (SIGSTOP); returns their pids."""
+    if not pattern:
+        return []
+    found = subprocess.run(["pgrep", "-f", pattern], capture_output=True, text=True).stdout.split()
+    pids = [int(p) for p in found if int(p) != os.getpid()]
+    for p in pids:
+        os.kill(p, signal.SIGSTOP)
+    time.sleep(0.5)  # let their in-flight work drain from the cores
+    return pids
+
+
+def release(pids, gap):
+    for p in pids:
+        try:
+            os.kill(p, signal.SIGCONT)
+        except ProcessLookupError:
+            pass
+    if pids:
+        time.sleep(gap)
+
+
 def ensure_model(gen, name, work):
     """Generates case `name` into work/name once; returns its directory and extra mesh args."""
     kind, layers, target, extra = CASES[name]
@@ -61,11 +84,15 @@ def main():
     ap.add_argument("--mesh-args", default="", help="extra mesh arguments, space-separated (e.g. --exact-distances)")
     ap.add_argument("--binary", help="hulk-robust to run (default: BUILD/hulk-robust), e.g. a baseline build")
     ap.add_argument("--keep", help="directory to keep generated models in (default: temporary)")
+    ap.add_argument("--hold", help="pgrep -f pattern of background jobs (a fuzz campaign) to stop with SIGSTOP during "
+                    "each run and resume between runs; keep runs well under their timeouts (libFuzzer's is wall-clock)")
+    ap.add_argument("--hold-gap", type=float, default=10, help="seconds the held jobs run between two runs")
     a = ap.parse_args()
     cli = a.binary or os.path.join(a.build, "hulk-robust")
     gen = os.path.join(a.build, "hulk-gen")
     names = SETS.get(a.cases, a.cases.split(","))
     work = a.keep or tempfile.mkdtemp(prefix="hulk-bench-")
+    load_at_start = open("/proc/loadavg").read().split()[0]
     rows = []
     dists = []
     for name in names:
@@ -78,11 +105,15 @@ def main():
                    "--cycles", str(a.cycles), "-q"] + extra + a.mesh_args.split() + (["--strategy", a.strategy] if a.strategy else [])
             if a.threads:
                 cmd += ["--threads", str(a.threads)]
-            wall, rss = run_child(cmd)
+            held = hold(a.hold)
+            try:
+                wall, rss = run_child(cmd)
+            finally:
+                release(held, a.hold_gap)
             with open(rep) as f:
                 j = json.load(f)
-            phases = {k: sum(c["times"][k] for c in j["cycles"]) for k in
-                      ["classify", "flag", "balance", "refine", "report"]}
+            phases = {k: sum(c["times"].get(k, 0.0) for c in j["cycles"]) for k in
+                      ["classify", "flag", "balance", "refine", "report", "accuracy"]}
             phases["cycles"] = sum(c["seconds"] for c in j["cycles"])
             pre = j.get("prepass", {}).get("sum")  # per-step sums (newer builds)
             runs.append(dict(wall=wall, rss=rss, j=j, phases=phases, pre=pre))
@@ -93,13 +124,17 @@ def main():
         rows.append((name, j["input_triangles"], j["cycles"][-1]["cells"], statistics.median(r["wall"] for r in runs),
                      j["timing"]["load_repair_build"], med["phases"], j["timing"]["write"], med["rss"], j["threads"],
                      med["pre"]))
-    print("| case | triangles | cells | wall s | read+repair+build | classify | flag | balance | refine | report | "
+    print(f"load average at the start: {load_at_start}; medians of {a.repeat} run(s)"
+          + (f"; jobs matching '{a.hold}' stopped during each run" if a.hold else ""))
+    print()
+    print("| case | triangles | cells | wall s | read+repair+build | classify | flag | balance | refine | accuracy | report | "
           "report % of cycles | write | peak MiB | threads |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name, tris, cells, wall, load, ph, write, rss, th, pre in rows:
         share = 100 * ph["report"] / ph["cycles"] if ph["cycles"] > 0 else 0
-        print(f"| {name} | {tris:,} | {cells:,} | {wall:.1f} | {load:.1f} | {ph['classify']:.1f} | {ph['flag']:.1f} | "
-              f"{ph['balance']:.1f} | {ph['refine']:.1f} | {ph['report']:.2f} | {share:.1f} | {write:.1f} | {rss:.0f} | {th} |")
+        print(f"| {name} | {tris:,} | {cells:,} | {wall:.2f} | {load:.2f} | {ph['classify']:.2f} | {ph['flag']:.2f} | "
+              f"{ph['balance']:.2f} | {ph['refine']:.2f} | {ph['accuracy']:.2f} | {ph['report']:.2f} | {share:.1f} | "
+              f"{write:.2f} | {rss:.0f} | {th} |")
     print()
     print("distance figures per cycle: exact, or searched cells ~ the mean's 95% half-width relative to it:")
     print()
