@@ -46,7 +46,13 @@ def hold(pattern):
     if not pattern:
         return []
     found = subprocess.run(["pgrep", "-f", pattern], capture_output=True, text=True).stdout.split()
-    pids = [int(p) for p in found if int(p) != os.getpid()]
+    # Not this script nor the shells above it, whose command lines may hold the pattern too.
+    mine, p = set(), os.getpid()
+    while p > 1:
+        mine.add(p)
+        with open(f"/proc/{p}/stat") as f:
+            p = int(f.read().rsplit(")", 1)[1].split()[1])
+    pids = [int(p) for p in found if int(p) not in mine]
     for p in pids:
         os.kill(p, signal.SIGSTOP)
     time.sleep(0.5)  # let their in-flight work drain from the cores
@@ -92,7 +98,8 @@ def main():
     gen = os.path.join(a.build, "hulk-gen")
     names = SETS.get(a.cases, a.cases.split(","))
     work = a.keep or tempfile.mkdtemp(prefix="hulk-bench-")
-    load_at_start = open("/proc/loadavg").read().split()[0]
+    with open("/proc/loadavg") as f:
+        load_at_start = f.read().split()[0]
     rows = []
     dists = []
     for name in names:

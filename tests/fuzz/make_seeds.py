@@ -5,8 +5,8 @@ and base64; UInt32/UInt64 headers; zlib; both byte orders) and in legacy VTK (AS
 CELLS counts and OFFSETS/CONNECTIVITY), and the regression inputs. Usage:
   make_seeds.py SOURCE_DIR OUT_DIR [--skip-slow]
 --skip-slow leaves out the regression inputs named slow_* (kept because they once took seconds):
-the suite replays them, but as seeds of a long run their mutants, 14-28 KB each, cut a target's
-executions per second about fivefold (gocad: 250-500/s instead of about 2,500/s)."""
+the suite replays them, but as seeds of a long run their mutants, 14-28 KB each, held gocad at
+250-500 executions/s in its first 15 minutes, against about 9,000/s from the hand seed."""
 import base64
 import pathlib
 import shutil

@@ -6,7 +6,7 @@
 --long runs each target for 3 hours (or --seconds when given); --runs N stops a target after N
 executions (the long campaign: --long --runs 10000000 --timeout 30). Every target starts from the
 seed corpus (tests/fuzz/make_seeds.py) plus its regression inputs (a long run: not the slow_* ones,
-which cut its speed fivefold) and keeps a working corpus in
+which slow it down many times over, see make_seeds.py) and keeps a working corpus in
 BUILD/corpus/TARGET. A crash, leak, timeout or out-of-memory input is written to
 BUILD/findings/TARGET and the script exits 1; copy it to tests/fuzz/regressions/TARGET/ (the
 normal suite replays every file there) and fix the reader. Executions per target are printed
@@ -45,7 +45,8 @@ def main():
                        check=True, stdout=subprocess.DEVNULL)
         subprocess.run(["cmake", "--build", str(build), "-j2"], check=True, stdout=subprocess.DEVNULL)
     seeds = build / "seeds"
-    # A long run leaves the slow regression inputs out of its seeds (make_seeds.py says why).
+    # A long run leaves the slow regression inputs out of its seeds (make_seeds.py says why);
+    # made afresh, so a short run's copies of them do not linger.
     if seeds.exists():
         shutil.rmtree(seeds)
     subprocess.run([sys.executable, str(here / "make_seeds.py"), str(source), str(seeds)] + (["--skip-slow"] if a.long else []),

@@ -49,8 +49,9 @@ void parallel_tasks(std::size_t n, unsigned threads, F&& fn) {
 // Calls fn(begin, end) on disjoint ranges covering [0, n), on at most `threads` workers
 // (threads <= 1 or n < 2 * min_chunk: one call in this thread). The ranges are fixed chunks of at
 // least `min_chunk` indices, about 16 per worker, handed out as workers become free: the cost per
-// index is often uneven (cut cells lie where the surface is), and two fixed halves left one core
-// idle for most of a cycle. fn must not depend on which ranges it gets beyond per-call caches.
+// index can be uneven (cut cells lie where the surface is), and a fixed range per worker would
+// then leave a core idle (on dike-0.2M the halves were balanced: no measurable change there).
+// fn must not depend on which ranges it gets beyond per-call caches.
 template <class F>
 void parallel_for(std::size_t n, unsigned threads, F&& fn, std::size_t min_chunk = 4096) {
   unsigned t = std::max(1u, threads);
