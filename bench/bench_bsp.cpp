@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "hulk/bsp/bsp.hpp"
+#include "hulk/common/malloc_huge_pages.hpp"
 #include "hulk/generate/generate.hpp"
 #include "hulk/soup/soup.hpp"
 
@@ -112,6 +113,7 @@ Built build_all(const std::vector<TriangleSoup>& solids, const BspOptions& opt, 
 }  // namespace
 
 int main(int argc, char** argv) {
+  hulk::enable_malloc_huge_pages(argv);  // as the CLI does
   CLI::App app{"BSP build and query benchmark"};
   std::vector<std::string> kinds{"dike", "faulted"};
   std::vector<double> targets{1e4, 3e4, 1e5, 3e5, 1e6, 2e6};

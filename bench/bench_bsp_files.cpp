@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "hulk/bsp/bsp.hpp"
+#include "hulk/common/malloc_huge_pages.hpp"
 #include "hulk/surface_io/stl.hpp"
 
 using namespace hulk;
@@ -37,6 +38,7 @@ std::string rate(const PredicateCount& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  hulk::enable_malloc_huge_pages(argv);  // as the CLI does
   CLI::App app{"BSP build on STL files"};
   std::vector<std::string> files;
   unsigned threads = 1;

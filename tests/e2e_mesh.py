@@ -6,6 +6,7 @@ output file after a failed run.
 """
 import json
 import os
+import subprocess
 import time
 
 from hulk_e2e import check, finish, run, setup
@@ -127,6 +128,35 @@ timing = full["timing"]
 phases = ["load_repair_build", "overlap_check", "mesh", "write"]
 check(all(k in timing and timing[k] >= 0 for k in phases), f"report timing has {phases}: {timing}")
 check(sum(timing[k] for k in phases if k in timing) <= wall, f"the timed phases fit in the {wall:.2f} s run")
+# glibc's malloc on huge pages: the CLI re-executes itself with glibc.malloc.hugetlb=1 when the
+# kernel grants huge pages on request only (not under a sanitizer's allocator); HULK_HUGE_PAGES=0
+# and a user's own setting of the tunable are kept; the mesh is the same either way.
+try:
+    with open("/sys/kernel/mm/transparent_hugepage/enabled") as f:
+        thp = f.read()
+except OSError:
+    thp = ""
+with open(CLI, "rb") as f:
+    sanitized = b"AddressSanitizer" in f.read()
+state = full.get("malloc_huge_pages", "")
+if "[madvise]" in thp and not sanitized:
+    check(state == "on", f"malloc huge pages on under THP madvise: {state}")
+elif sanitized:
+    check(state == "unavailable", f"no huge-page tunable under a sanitizer: {state}")
+else:
+    check(state in ("not needed (kernel mode is not madvise)", "unavailable"), f"huge pages: {state}")
+off_vtu = os.path.join(args.work, "dike_off.vtu")
+for var, val in [("HULK_HUGE_PAGES", "0"), ("GLIBC_TUNABLES", "glibc.malloc.hugetlb=0")]:
+    off_rep = os.path.join(args.work, "dike_off.json")
+    env = dict(os.environ, **{var: val})
+    subprocess.run([CLI, "mesh", dike, "--strategy", "paper", "--cycles", "2", "--report", off_rep, "-o", off_vtu, "-q"],
+                   env=env, check=True)
+    with open(off_rep) as f:
+        off_state = json.load(f).get("malloc_huge_pages", "")
+    want_off = not (sanitized and var == "GLIBC_TUNABLES")  # a sanitizer build ignores glibc's tunables
+    check(off_state.startswith("off") if want_off else off_state == "unavailable", f"{var}={val}: huge pages {off_state}")
+    with open(off_vtu, "rb") as a, open(os.path.join(args.work, "dike_full.vtu"), "rb") as b:
+        check(a.read() == b.read(), f"{var}={val}: the same VTU as with huge pages")
 dike_cells = [m for m in full["cycles"][-1]["materials"] if m["material"] == 1][0]["cells"]
 dm = meshio.read(drop_vtu)
 dmat = np.asarray(dm.cell_data_dict["MaterialIDs"]["hexahedron"]).ravel()

@@ -15,6 +15,7 @@
 #include <optional>
 
 #include "hulk/common/error.hpp"
+#include "hulk/common/malloc_huge_pages.hpp"
 #include "hulk/io/output_check.hpp"
 #include "hulk/p4est/p4est_mesher.hpp"
 #include "mesh_cli.hpp"
@@ -88,6 +89,7 @@ nlohmann::json mpi_report(MPI_Comm comm, const hulk::p4est::DistributedResult& d
 }  // namespace
 
 int main(int argc, char** argv) {
+  hulk::enable_malloc_huge_pages(argv);  // before MPI_Init: it may re-execute
   MPI_Init(&argc, &argv);
   int rank = 0, size = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);

@@ -9,6 +9,7 @@
 #include "hulk/bsp/bsp.hpp"
 #include "hulk/common/atomic_file.hpp"
 #include "hulk/common/error.hpp"
+#include "hulk/common/malloc_huge_pages.hpp"
 
 namespace hulk::cli {
 std::vector<Command>& registry() {
@@ -22,6 +23,7 @@ std::string& command_line() {
 }  // namespace hulk::cli
 
 int main(int argc, char** argv) {
+  hulk::enable_malloc_huge_pages(argv);
   using namespace hulk::cli;
   hulk::install_interrupt_cleanup("hulk-robust");
   for (int i = 0; i < argc; ++i) command_line() += (i ? " " : "") + std::string(argv[i]);

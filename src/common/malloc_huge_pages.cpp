@@ -1,0 +1,83 @@
+#include "hulk/common/malloc_huge_pages.hpp"
+
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <string>
+
+#if defined(__linux__) && defined(__GLIBC__)
+#include <unistd.h>
+#define HULK_GLIBC_LINUX 1
+#endif
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define HULK_SANITIZED_MALLOC 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
+#define HULK_SANITIZED_MALLOC 1
+#endif
+#endif
+
+namespace hulk {
+namespace {
+
+HugePages g_state = HugePages::unavailable;
+constexpr const char* kTunable = "glibc.malloc.hugetlb";
+
+// The kernel's mode, as "[madvise]" marks it in "always [madvise] never".
+std::string thp_mode() {
+  std::ifstream in("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string line;
+  std::getline(in, line);
+  const auto a = line.find('['), b = line.find(']');
+  return a != std::string::npos && b != std::string::npos && b > a ? line.substr(a + 1, b - a - 1) : "";
+}
+
+}  // namespace
+
+void enable_malloc_huge_pages([[maybe_unused]] char** argv) {
+  const char* opt = std::getenv("HULK_HUGE_PAGES");
+  if (opt && std::strcmp(opt, "0") == 0) {
+    g_state = HugePages::off_by_user;
+    return;
+  }
+#if defined(HULK_GLIBC_LINUX) && !defined(HULK_SANITIZED_MALLOC)
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  const std::string current = tunables ? tunables : "";
+  const auto at = current.find(std::string(kTunable) + "=");
+  if (at != std::string::npos) {
+    // Set by us before the re-execution, or by the user: glibc has read it.
+    const bool one = current.compare(at + std::strlen(kTunable) + 1, 1, "1") == 0;
+    g_state = one ? HugePages::on : HugePages::off_by_user;
+    return;
+  }
+  if (thp_mode() != "madvise") {
+    g_state = HugePages::not_needed;
+    return;
+  }
+  const std::string value = (current.empty() ? "" : current + ":") + kTunable + "=1";
+  if (setenv("GLIBC_TUNABLES", value.c_str(), 1) == 0) {
+    execv("/proc/self/exe", argv);
+    // Still here: no /proc, say. Run on without, and leave the environment as it was.
+    if (tunables)
+      setenv("GLIBC_TUNABLES", current.c_str(), 1);
+    else
+      unsetenv("GLIBC_TUNABLES");
+  }
+#endif
+  g_state = HugePages::unavailable;
+}
+
+HugePages malloc_huge_pages() { return g_state; }
+
+const char* to_string(HugePages h) {
+  switch (h) {
+    case HugePages::on: return "on";
+    case HugePages::off_by_user: return "off (HULK_HUGE_PAGES=0 or GLIBC_TUNABLES)";
+    case HugePages::not_needed: return "not needed (kernel mode is not madvise)";
+    case HugePages::unavailable: return "unavailable";
+  }
+  return "unavailable";
+}
+
+}  // namespace hulk
