@@ -46,6 +46,9 @@ int main(int argc, char** argv) {
   app.add_option("files", files, "binary or ASCII STL files, each one closed solid")->required();
   app.add_option("--threads", threads, "build threads per tree");
   app.add_option("--repeats", reps);
+  BspOptions opt;
+  app.add_option("--candidates", opt.candidates, "splitter candidates scored per node (heuristic experiments)");
+  app.add_option("--free-split-threshold", opt.free_split_threshold, "free splits above this many fragments");
   CLI11_PARSE(app, argc, argv);
 
   std::printf("| file | triangles | threads | build s (wall) | CPU s | s per 1M tri (wall) | nodes | free splits | cuts | "
@@ -53,7 +56,6 @@ int main(int argc, char** argv) {
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& f : files) {
     TriangleSoup soup = read_stl(f);
-    BspOptions opt;
     opt.threads = threads;
     std::vector<double> wall, cpu;
     BspStats st;

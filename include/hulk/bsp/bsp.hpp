@@ -24,7 +24,9 @@ struct BspOptions {
   BspOrder order = BspOrder::Hybrid;
   unsigned seed = 1;
   std::size_t free_split_threshold = 24;  // hybrid: free splits while a node holds more fragments
-  int candidates = 8;                     // hybrid: random splitter candidates scored per node
+  // Hybrid: random splitter candidates scored per node. 4 rather than 8: 7% less build time for
+  // 1% more nodes, the same mean depth (dike-1M, utm-1M and a faulted part, bench_bsp_files).
+  int candidates = 4;
   // Build threads: the top of the tree is split into subtrees built as independent tasks. The
   // subtrees and their order depend on the input only, so the tree is the same for any count.
   unsigned threads = 1;
