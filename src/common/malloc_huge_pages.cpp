@@ -51,6 +51,9 @@ void enable_malloc_huge_pages([[maybe_unused]] char** argv) {
     g_state = one ? HugePages::on : HugePages::off_by_user;
     return;
   }
+  // Under valgrind the new image would run natively, out of the tool's sight.
+  const char* preload = std::getenv("LD_PRELOAD");
+  if (preload && std::strstr(preload, "vgpreload")) return;
   if (thp_mode() != "madvise") {
     g_state = HugePages::not_needed;
     return;

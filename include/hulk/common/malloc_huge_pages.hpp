@@ -11,7 +11,7 @@ enum class HugePages {
   on,           // glibc.malloc.hugetlb=1 is in GLIBC_TUNABLES
   off_by_user,  // HULK_HUGE_PAGES=0
   not_needed,   // the kernel gives huge pages without being asked ("always"), or never
-  unavailable,  // not glibc on Linux, a sanitizer's allocator, or the re-execution failed
+  unavailable,  // not glibc on Linux, a sanitizer's allocator, valgrind, or the re-execution failed
 };
 
 // Call first in main, before any thread or MPI_Init: when huge pages would be granted on
