@@ -1,6 +1,7 @@
 // All intersecting pairs of axis-aligned boxes, by a uniform grid (CSR cell lists). Faster than
 // CGAL's box_intersection_d on the near-uniform triangle sizes of meshed surfaces, and splits
 // into independent cell ranges for threads.
+#include <array>
 #include <cmath>
 #include <algorithm>
 
@@ -73,17 +74,24 @@ void for_box_pairs(const std::vector<Box3>& boxes, const std::vector<std::uint8_
   }
   const std::size_t ncells = static_cast<std::size_t>(g.dim[0] * g.dim[1] * g.dim[2]);
   std::vector<std::uint32_t> start(ncells + 1, 0), items(inserted);
-  auto each_cell = [&](const Box3& b, auto&& fn) {
-    for (std::int64_t k = g.cell(b.lo.z, 2), k1 = g.cell(b.hi.z, 2); k <= k1; ++k)
-      for (std::int64_t j = g.cell(b.lo.y, 1), j1 = g.cell(b.hi.y, 1); j <= j1; ++j)
-        for (std::int64_t i = g.cell(b.lo.x, 0), i1 = g.cell(b.hi.x, 0); i <= i1; ++i) fn(g.index(i, j, k));
+  // Each box's lowest cell (each axis has at most 2n + 8 cells: fits 32 bits). cell() is
+  // monotone, so the cell of the low corner of two boxes' intersection is the per-axis maximum
+  // of their lowest cells: integer comparisons instead of three floors per candidate pair.
+  std::vector<std::array<std::uint32_t, 3>> lo_cell(n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) lo_cell[i][d] = static_cast<std::uint32_t>(g.cell(boxes[i].lo[d], d));
+  auto each_cell = [&](std::size_t b, auto&& fn) {
+    const Box3& x = boxes[b];
+    for (std::int64_t k = lo_cell[b][2], k1 = g.cell(x.hi.z, 2); k <= k1; ++k)
+      for (std::int64_t j = lo_cell[b][1], j1 = g.cell(x.hi.y, 1); j <= j1; ++j)
+        for (std::int64_t i = lo_cell[b][0], i1 = g.cell(x.hi.x, 0); i <= i1; ++i) fn(g.index(i, j, k));
   };
-  for (const Box3& b : boxes) each_cell(b, [&](std::size_t c) { ++start[c + 1]; });
+  for (std::size_t i = 0; i < n; ++i) each_cell(i, [&](std::size_t c) { ++start[c + 1]; });
   for (std::size_t c = 0; c < ncells; ++c) start[c + 1] += start[c];
   {
     std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
     for (std::size_t i = 0; i < n; ++i)
-      each_cell(boxes[i], [&](std::size_t c) { items[fill[c]++] = static_cast<std::uint32_t>(i); });
+      each_cell(i, [&](std::size_t c) { items[fill[c]++] = static_cast<std::uint32_t>(i); });
   }
 
   // A cell lists its boxes in index order, so with groups sorted by index (as the overlap check
@@ -92,16 +100,14 @@ void for_box_pairs(const std::vector<Box3>& boxes, const std::vector<std::uint8_
                           group.front() != group.back() && group.front() + 1 == group.back();
   auto run = [&](unsigned t, std::size_t c0, std::size_t c1) {
     for (std::size_t c = c0; c < c1; ++c) {
-      const std::int64_t ci = static_cast<std::int64_t>(c % g.dim[0]);
-      const std::int64_t cj = static_cast<std::int64_t>((c / g.dim[0]) % g.dim[1]);
-      const std::int64_t ck = static_cast<std::int64_t>(c / (g.dim[0] * g.dim[1]));
+      const auto ci = static_cast<std::uint32_t>(c % static_cast<std::size_t>(g.dim[0]));
+      const auto cj = static_cast<std::uint32_t>((c / static_cast<std::size_t>(g.dim[0])) % static_cast<std::size_t>(g.dim[1]));
+      const auto ck = static_cast<std::uint32_t>(c / static_cast<std::size_t>(g.dim[0] * g.dim[1]));
       auto visit = [&](std::uint32_t a, std::uint32_t b) {
-        const Box3 &ba = boxes[a], &bb = boxes[b];
-        if (!meet(ba, bb)) return;
         // Report each pair once: in the cell of the low corner of the intersection.
-        if (g.cell(std::max(ba.lo.x, bb.lo.x), 0) != ci || g.cell(std::max(ba.lo.y, bb.lo.y), 1) != cj ||
-            g.cell(std::max(ba.lo.z, bb.lo.z), 2) != ck)
-          return;
+        const auto &la = lo_cell[a], &lb = lo_cell[b];
+        if (std::max(la[0], lb[0]) != ci || std::max(la[1], lb[1]) != cj || std::max(la[2], lb[2]) != ck) return;
+        if (!meet(boxes[a], boxes[b])) return;
         f(t, std::min(a, b), std::max(a, b));
       };
       if (two_sorted) {
