@@ -137,7 +137,9 @@ try:
 except OSError:
     thp = ""
 with open(CLI, "rb") as f:
-    sanitized = b"AddressSanitizer" in f.read()
+    image = f.read()
+# gcc links the sanitizer runtime dynamically: its entry symbols are what the binary holds.
+sanitized = any(s in image for s in (b"__asan_init", b"__tsan_init", b"__msan_init"))
 state = full.get("malloc_huge_pages", "")
 if "[madvise]" in thp and not sanitized:
     check(state == "on", f"malloc huge pages on under THP madvise: {state}")
