@@ -98,7 +98,12 @@ void for_box_pairs(const std::vector<Box3>& boxes, const std::vector<std::uint8_
   // gives them) the second group is a suffix of every cell: only the cross pairs are visited.
   const bool two_sorted = !group.empty() && std::is_sorted(group.begin(), group.end()) &&
                           group.front() != group.back() && group.front() + 1 == group.back();
+  struct Span {
+    double lo, hi;  // the box's x extent
+    std::uint32_t box;
+  };
   auto run = [&](unsigned t, std::size_t c0, std::size_t c1) {
+    std::vector<Span> sweep;
     for (std::size_t c = c0; c < c1; ++c) {
       const auto ci = static_cast<std::uint32_t>(c % static_cast<std::size_t>(g.dim[0]));
       const auto cj = static_cast<std::uint32_t>((c / static_cast<std::size_t>(g.dim[0])) % static_cast<std::size_t>(g.dim[1]));
@@ -117,6 +122,17 @@ void for_box_pairs(const std::vector<Box3>& boxes, const std::vector<std::uint8_
             items.begin());
         for (std::uint32_t x = start[c]; x < split; ++x)
           for (std::uint32_t y = split; y < start[c + 1]; ++y) visit(items[x], items[y]);
+        continue;
+      }
+      if (group.empty() && start[c + 1] - start[c] > 4) {
+        // Sweep along x: only boxes whose x extents overlap are paired (a surface's triangles
+        // crowd into the cells it crosses, 20-45 per occupied cell at 1M triangles).
+        sweep.clear();
+        for (std::uint32_t x = start[c]; x < start[c + 1]; ++x)
+          sweep.push_back({boxes[items[x]].lo.x, boxes[items[x]].hi.x, items[x]});
+        std::sort(sweep.begin(), sweep.end(), [](const Span& a, const Span& b) { return a.lo < b.lo || (a.lo == b.lo && a.box < b.box); });
+        for (std::size_t x = 0; x < sweep.size(); ++x)
+          for (std::size_t y = x + 1; y < sweep.size() && sweep[y].lo <= sweep[x].hi; ++y) visit(sweep[x].box, sweep[y].box);
         continue;
       }
       for (std::uint32_t x = start[c]; x < start[c + 1]; ++x)
