@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 
 #include "compare_internal.hpp"
 #include "hulk/compare/compare.hpp"
@@ -90,12 +91,15 @@ Vec3 Lattice::spacing() const {
 
 namespace {
 
+// Distance of x from the nearest lattice plane lo + k / scale, in cells.
+double lattice_offset(double x, double lo, double scale) {
+  const double t = (x - lo) * scale;
+  return std::abs(t - std::nearbyint(t));
+}
+
 double max_dev_sample(const std::vector<double>& xs, double lo, double scale) {
   double d = 0;
-  for (double x : xs) {
-    const double t = (x - lo) * scale;
-    d = std::max(d, std::abs(t - std::nearbyint(t)));
-  }
+  for (double x : xs) d = std::max(d, lattice_offset(x, lo, scale));
   return d;
 }
 
@@ -151,23 +155,20 @@ Lattice find_lattice(const std::vector<const CellBoxes*>& sets, double tolerance
   }
   // Full check of every corner.
   double dev = 0;
-  for (const CellBoxes* s : sets) {
-    // One maximum per chunk, taken together after: the same for any thread count.
-    const std::size_t chunk = 65536, n = s->size();
-    std::vector<double> part((n + chunk - 1) / chunk, 0.0);
-    parallel_tasks(part.size(), 2, [&](std::size_t c) {
+  std::mutex dev_mutex;
+  for (const CellBoxes* s : sets)
+    // A maximum is the same however the corners are split into ranges.
+    parallel_for(s->size(), 2, [&](std::size_t b, std::size_t e) {
       double d = 0;
-      for (std::size_t i = c * chunk; i < std::min(n, (c + 1) * chunk); ++i)
+      for (std::size_t i = b; i < e; ++i)
         for (int a = 0; a < 3; ++a) {
           const double scale = static_cast<double>(L.n[a]) / (L.box.hi[a] - L.box.lo[a]);
-          const double t0 = (s->box[i].lo[a] - L.box.lo[a]) * scale;
-          const double t1 = (s->box[i].hi[a] - L.box.lo[a]) * scale;
-          d = std::max({d, std::abs(t0 - std::nearbyint(t0)), std::abs(t1 - std::nearbyint(t1))});
+          d = std::max({d, lattice_offset(s->box[i].lo[a], L.box.lo[a], scale),
+                        lattice_offset(s->box[i].hi[a], L.box.lo[a], scale)});
         }
-      part[c] = d;
+      std::lock_guard<std::mutex> lock(dev_mutex);
+      dev = std::max(dev, d);
     });
-    for (double d : part) dev = std::max(dev, d);
-  }
   L.max_deviation = dev;
   if (!(dev <= tolerance)) {
     L.why_not = "corners deviate up to " + std::to_string(dev) +
