@@ -6,7 +6,6 @@ output file after a failed run.
 """
 import json
 import os
-import subprocess
 import time
 
 from hulk_e2e import check, finish, run, setup
@@ -150,9 +149,8 @@ else:
 off_vtu = os.path.join(args.work, "dike_off.vtu")
 for var, val in [("HULK_HUGE_PAGES", "0"), ("GLIBC_TUNABLES", "glibc.malloc.hugetlb=0")]:
     off_rep = os.path.join(args.work, "dike_off.json")
-    env = dict(os.environ, **{var: val})
-    subprocess.run([CLI, "mesh", dike, "--strategy", "paper", "--cycles", "2", "--report", off_rep, "-o", off_vtu, "-q"],
-                   env=env, check=True)
+    run([CLI, "mesh", dike, "--strategy", "paper", "--cycles", "2", "--report", off_rep, "-o", off_vtu, "-q"],
+        env=dict(os.environ, **{var: val}))
     with open(off_rep) as f:
         off_state = json.load(f).get("malloc_huge_pages", "")
     want_off = not (sanitized and var == "GLIBC_TUNABLES")  # a sanitizer build ignores glibc's tunables

@@ -28,9 +28,9 @@ def check(cond, what):
         failures.append(what)
 
 
-def run(cmd, expect=0):
+def run(cmd, expect=0, env=None):
     """Runs a command, checks its exit code, returns the CompletedProcess (text output)."""
-    p = subprocess.run(cmd, capture_output=True, text=True)
+    p = subprocess.run(cmd, capture_output=True, text=True, env=env)
     if p.returncode != expect:
         print("command:", " ".join(cmd), "\nstdout:", p.stdout[-3000:], "\nstderr:", p.stderr[-3000:])
     check(p.returncode == expect, f"exit {expect}: {os.path.basename(cmd[0])} {' '.join(cmd[1:3])}")

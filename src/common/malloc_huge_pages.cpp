@@ -46,20 +46,25 @@ void enable_malloc_huge_pages([[maybe_unused]] char** argv) {
   const std::string current = tunables ? tunables : "";
   const auto at = current.find(std::string(kTunable) + "=");
   if (at != std::string::npos) {
-    // Set by us before the re-execution, or by the user: glibc has read it.
-    const bool one = current.compare(at + std::strlen(kTunable) + 1, 1, "1") == 0;
-    g_state = one ? HugePages::on : HugePages::off_by_user;
+    // Set by us before the re-execution, or by the user: glibc has read it (1: advised
+    // transparent huge pages, 2: hugetlbfs pages; 0 or an empty value: none).
+    const std::size_t from = at + std::strlen(kTunable) + 1;
+    const std::string value = current.substr(from, current.find(':', from) - from);  // to ':' or the end
+    g_state = value.empty() || value == "0" ? HugePages::off_by_user : HugePages::on;
     return;
   }
   // Under valgrind the new image would run natively, out of the tool's sight.
   const char* preload = std::getenv("LD_PRELOAD");
-  if (preload && std::strstr(preload, "vgpreload")) return;
+  if (preload && std::strstr(preload, "vgpreload")) {
+    g_state = HugePages::unavailable;
+    return;
+  }
   if (thp_mode() != "madvise") {
     g_state = HugePages::not_needed;
     return;
   }
-  const std::string value = (current.empty() ? "" : current + ":") + kTunable + "=1";
-  if (setenv("GLIBC_TUNABLES", value.c_str(), 1) == 0) {
+  const std::string with = (current.empty() ? "" : current + ":") + kTunable + "=1";
+  if (setenv("GLIBC_TUNABLES", with.c_str(), 1) == 0) {
     execv("/proc/self/exe", argv);
     // Still here: no /proc, say. Run on without, and leave the environment as it was.
     if (tunables)
