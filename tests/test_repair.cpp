@@ -471,3 +471,108 @@ TEST_CASE("repair: small patch files of one surface are not closed up on their o
   CHECK(r.triangles_flipped == 8);
   require_same_solid(s, clean);
 }
+
+namespace {
+
+// The same soup with its points renumbered in reverse: a numbering repair would change, so
+// repair_solid takes its full path (weld, drop, orient, holes, re-check) on it.
+TriangleSoup renumbered(const TriangleSoup& s) {
+  TriangleSoup r = s;
+  const auto n = static_cast<std::uint32_t>(s.points.size());
+  for (std::uint32_t i = 0; i < n; ++i) r.points[n - 1 - i] = s.points[i];
+  for (Tri& t : r.triangles)
+    for (auto& v : t) v = n - 1 - v;
+  return r;
+}
+
+// The soup with its points in order of first use (what repair leaves).
+TriangleSoup first_use_order(const TriangleSoup& s) {
+  TriangleSoup r = s;
+  std::vector<std::uint32_t> to(s.points.size(), 0xffffffffu);
+  r.points.clear();
+  for (Tri& t : r.triangles)
+    for (auto& v : t) {
+      if (to[v] == 0xffffffffu) {
+        to[v] = static_cast<std::uint32_t>(r.points.size());
+        r.points.push_back(s.points[v]);
+      }
+      v = to[v];
+    }
+  return r;
+}
+
+// Two disjoint cubes as two files of one solid (the faulted formations' case).
+TriangleSoup two_part_solid() {
+  TriangleSoup a = grid_cube(3, 3), b = grid_cube(2, 2, {5, 0, 0});
+  TriangleSoup s = a;
+  s.name = "blocks";
+  const auto off = static_cast<std::uint32_t>(a.points.size());
+  s.points.insert(s.points.end(), b.points.begin(), b.points.end());
+  for (Tri t : b.triangles) {
+    for (auto& v : t) v += off;
+    s.triangles.push_back(t);
+  }
+  s.files = {"west.stl", "east.stl"};
+  s.patch_names = {"west", "east"};
+  s.file_of_patch = {0, 1};
+  s.patch.assign(a.size(), 0);
+  s.patch.resize(s.size(), 1);
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("repair: a valid solid is checked once and not repaired, with the full repair's report",
+          "[repair]") {
+  for (const TriangleSoup& input : {first_use_order(dike()), first_use_order(two_part_solid())}) {
+    INFO(input.name);
+    TriangleSoup quick = input, full = renumbered(input);
+    const RepairReport q = repair_solid(quick), f = repair_solid(full);
+    // The shortcut left the soup exactly as it was and spent nothing on repairing.
+    CHECK(quick.points == input.points);
+    CHECK(quick.triangles == input.triangles);
+    CHECK(quick.patch == input.patch);
+    CHECK(q.seconds_repair == 0);
+    CHECK(f.seconds_repair > 0);
+    // Every figure of the full repair's report is the same.
+    CHECK_FALSE(q.changed());
+    CHECK_FALSE(f.changed());
+    CHECK(q.ok);
+    CHECK(q.checked);
+    CHECK(q.summary() == f.summary());
+    CHECK(q.parts == f.parts);
+    CHECK(q.shells == f.shells);
+    CHECK(q.shortest_edge == f.shortest_edge);
+    CHECK(q.triangles_in == f.triangles_in);
+    CHECK(q.vertices_in == f.vertices_in);
+    CHECK(q.triangles_out == f.triangles_out);
+    CHECK(q.vertices_out == f.vertices_out);
+    CHECK(q.volume_before == f.volume_before);
+    CHECK(q.volume_after == f.volume_after);
+    CHECK(q.float_exact == f.float_exact);
+    // and the full path's result is the same solid, renumbered.
+    CHECK(first_use_order(full).points == input.points);
+    CHECK(first_use_order(full).triangles == input.triangles);
+    CHECK(q.parts == input.files.size());
+  }
+}
+
+TEST_CASE("repair: a valid solid that still needs a change goes through the full repair", "[repair]") {
+  // An unused point and an exact duplicate point: the check passes, repair drops and welds them.
+  TriangleSoup s = first_use_order(dike());
+  s.points.push_back({1e6, 1e6, 1e6});
+  RepairReport r = repair_solid(s);
+  CHECK(r.vertices_out == s.points.size());
+  CHECK(s.points.back() != Vec3{1e6, 1e6, 1e6});
+  CHECK(r.seconds_repair > 0);
+
+  TriangleSoup d = first_use_order(dike());
+  const std::uint32_t v = d.triangles[0][0];
+  d.points.push_back(d.points[v]);
+  d.triangles[0][0] = static_cast<std::uint32_t>(d.points.size() - 1);
+  CHECK(check_solid(d).valid());  // exact coordinates: still a closed manifold
+  RepairReport w = repair_solid(d);
+  CHECK(w.exact_welded == 1);
+  CHECK(w.changed());
+  CHECK(d.points.size() == w.vertices_out);
+}

@@ -26,20 +26,31 @@ struct Prepared {
   std::size_t shells = 0;
 };
 
-// Welds, finds degenerate/duplicate triangles and the edge/vertex topology, fills `out`.
+// Welds (unless `welded`: the soup's points are distinct already), finds degenerate/duplicate
+// triangles and the edge/vertex topology, fills `out`.
 void analyze_topology(const TriangleSoup& soup, const CheckOptions& opt, Prepared& prep,
-                      SolidCheck& out);
+                      SolidCheck& out, bool welded = false);
+// The geometric stages after the topology: volumes, self-intersections, shell nesting.
+void check_geometry(const Prepared& prep, const CheckOptions& opt, SolidCheck& out);
+
+// A defect the topology stage finds (what stop_at_topology_defect stops at).
+inline bool topology_defect(const SolidCheck& c) {
+  return c.degenerate.any() || c.duplicate.any() || !c.closed() || !c.manifold() || !c.oriented();
+}
 
 // check_solid on one surface (no splitting into parts).
 SolidCheck check_part(const TriangleSoup& soup, const CheckOptions& opt);
 
 // The files of a multi-file solid as separate parts, when each file is a closed surface on its
-// own; empty otherwise (one file, or files that are patches of one surface).
+// own; empty otherwise (one file, or files that are patches of one surface). The soup is welded
+// once (`weld`, when parts are returned); each part's topology comes with it.
 struct Part {
-  TriangleSoup soup;               // re-indexed on the points it uses
+  TriangleSoup soup;               // re-indexed on the (distinct) points it uses
   std::vector<std::uint32_t> tri;  // index in the whole soup of each part triangle
+  Prepared prep;                   // its topology stage (analyze_topology)
+  SolidCheck check;                // what that stage found
 };
-std::vector<Part> split_parts(const TriangleSoup& soup);
+std::vector<Part> split_parts(const TriangleSoup& soup, const CheckOptions& opt, WeldMap* weld = nullptr);
 
 // Pairs of non-skipped triangles that intersect beyond the vertices/edge they share.
 struct PairList {

@@ -354,7 +354,7 @@ std::vector<std::unique_ptr<SolidData>> prepare_units(const TriangleSoup& soup, 
                                                       const CheckOptions& opt) {
   std::vector<std::unique_ptr<SolidData>> out;
   SolidCheck scratch;
-  std::vector<detail::Part> parts = detail::split_parts(soup);
+  std::vector<detail::Part> parts = detail::split_parts(soup, opt);
   if (parts.empty()) {
     out.push_back(std::make_unique<SolidData>());
     detail::analyze_topology(soup, opt, out.back()->prep, scratch);
@@ -362,7 +362,7 @@ std::vector<std::unique_ptr<SolidData>> prepare_units(const TriangleSoup& soup, 
   }
   for (auto& p : parts) {
     out.push_back(std::make_unique<SolidData>());
-    detail::analyze_topology(p.soup, opt, out.back()->prep, scratch);
+    out.back()->prep = std::move(p.prep);
     out.back()->owner = i;
     out.back()->to_solid = std::move(p.tri);
   }

@@ -5,20 +5,42 @@
 namespace hulk {
 namespace detail {
 
-std::vector<Part> split_parts(const TriangleSoup& soup) {
+std::vector<Part> split_parts(const TriangleSoup& soup, const CheckOptions& opt, WeldMap* weld_out) {
   if (soup.files.size() < 2 || soup.patch.size() != soup.triangles.size()) return {};
+  // Split the welded soup, so that each part's points are distinct and its topology stage
+  // needs no weld of its own.
+  WeldMap weld = weld_exact(soup.points);
   std::vector<std::vector<std::uint32_t>> origin;
-  std::vector<TriangleSoup> files = split_by_file(soup, &origin);
+  std::vector<TriangleSoup> files;
+  {
+    TriangleSoup welded;
+    welded.name = soup.name;
+    welded.files = soup.files;
+    welded.patch = soup.patch;
+    welded.patch_names = soup.patch_names;
+    welded.file_of_patch = soup.file_of_patch;
+    welded.points = weld.points;
+    welded.triangles.resize(soup.triangles.size());
+    for (std::size_t t = 0; t < soup.triangles.size(); ++t)
+      for (int c = 0; c < 3; ++c) welded.triangles[t][c] = weld.canon[soup.triangles[t][c]];
+    files = split_by_file(welded, &origin);
+  }
   if (files.size() < 2) return {};
-  // Parts mode only when every file is closed by itself.
-  for (const TriangleSoup& f : files)
-    if (!soup::closed(f.triangles)) return {};
   std::vector<Part> parts(files.size());
   for (std::size_t i = 0; i < files.size(); ++i) {
-    parts[i].soup = std::move(files[i]);
-    parts[i].soup.name = soup.name + "#" + std::to_string(i + 1);
-    parts[i].tri = std::move(origin[i]);
+    Part& p = parts[i];
+    p.soup = std::move(files[i]);
+    p.soup.name = soup.name + "#" + std::to_string(i + 1);
+    p.tri = std::move(origin[i]);
+    analyze_topology(p.soup, opt, p.prep, p.check, true);
+    // Parts mode only when every file is closed by itself (every edge used at least twice).
+    // Without a triangle with a repeated vertex, that is the topology stage's "no boundary
+    // edge"; with one, ask the edge count of all triangles, as it stands.
+    const bool collapsed = std::any_of(p.prep.tris.begin(), p.prep.tris.end(),
+                                       [](const Tri& f) { return f[0] == f[1] || f[1] == f[2] || f[0] == f[2]; });
+    if (collapsed ? !soup::closed(p.soup.triangles) : p.check.boundary_edges.any()) return {};
   }
+  if (weld_out) *weld_out = std::move(weld);
   return parts;
 }
 
@@ -34,14 +56,14 @@ void merge_defect(Defect& into, const Defect& part, const std::vector<std::uint3
 }  // namespace
 
 SolidCheck check_solid(const TriangleSoup& soup, const CheckOptions& opt) {
-  std::vector<detail::Part> parts = detail::split_parts(soup);
+  WeldMap weld;
+  std::vector<detail::Part> parts = detail::split_parts(soup, opt, &weld);
   if (parts.empty()) return detail::check_part(soup, opt);
 
   const std::size_t k = opt.examples;
   SolidCheck out;
   {
     // The whole solid's distinct points, box and volume; its topology is the parts'.
-    const WeldMap weld = weld_exact(soup.points);
     std::vector<std::uint8_t> used(weld.points.size(), 0);
     for (const Tri& t : soup.triangles)
       for (std::uint32_t v : t) used[weld.canon[v]] = 1;
@@ -66,8 +88,10 @@ SolidCheck check_solid(const TriangleSoup& soup, const CheckOptions& opt) {
   out.nesting_checked = true;
   std::vector<SolidCheck> checks;
   std::vector<TriangleSoup> soups;
-  for (const detail::Part& p : parts) {
-    SolidCheck c = detail::check_part(p.soup, opt);
+  for (detail::Part& p : parts) {
+    SolidCheck c = std::move(p.check);
+    detail::check_geometry(p.prep, opt, c);
+    p.prep = {};  // done with it: the next part's stages need the memory more
     merge_defect(out.degenerate, c.degenerate, p.tri, k);
     merge_defect(out.duplicate, c.duplicate, p.tri, k);
     merge_defect(out.boundary_edges, c.boundary_edges, p.tri, k);
@@ -84,8 +108,10 @@ SolidCheck check_solid(const TriangleSoup& soup, const CheckOptions& opt) {
     out.shells += c.shells;
     out.self_intersections_checked = out.self_intersections_checked && c.self_intersections_checked;
     out.nesting_checked = out.nesting_checked && c.nesting_checked;
+    const bool stop = opt.stop_at_topology_defect && detail::topology_defect(c);
     checks.push_back(std::move(c));
-    soups.push_back(p.soup);
+    if (opt.part_overlaps) soups.push_back(std::move(p.soup));
+    if (stop) return out;  // the merged defect makes valid() false; the other parts need no look
   }
   if (!opt.part_overlaps) return out;
   OverlapReport r = check_overlaps(soups, checks, opt);

@@ -26,24 +26,28 @@ bool SolidCheck::valid() const {
 namespace detail {
 
 void analyze_topology(const TriangleSoup& soup, const CheckOptions& opt, Prepared& prep,
-                      SolidCheck& out) {
+                      SolidCheck& out, bool welded) {
   const std::size_t k = opt.examples;
   const std::size_t nt = soup.triangles.size();
   out.name = soup.name;
   out.files = soup.files;
   out.triangles = nt;
 
-  // Weld on exact coordinates (-0 and +0 are the same point).
-  WeldMap weld = weld_exact(soup.points);
-  const std::vector<std::uint32_t>& canon = weld.canon;
-  prep.points = std::move(weld.points);
-  prep.tris.resize(nt);
+  // Weld on exact coordinates (-0 and +0 are the same point), unless the caller did.
+  if (welded) {
+    prep.points = soup.points;
+    prep.tris = soup.triangles;
+  } else {
+    WeldMap weld = weld_exact(soup.points);
+    const std::vector<std::uint32_t>& canon = weld.canon;
+    prep.points = std::move(weld.points);
+    prep.tris.resize(nt);
+    for (std::size_t t = 0; t < nt; ++t)
+      for (int c = 0; c < 3; ++c) prep.tris[t][c] = canon[soup.triangles[t][c]];
+  }
   std::vector<std::uint8_t> used(prep.points.size(), 0);
-  for (std::size_t t = 0; t < nt; ++t)
-    for (int c = 0; c < 3; ++c) {
-      prep.tris[t][c] = canon[soup.triangles[t][c]];
-      used[prep.tris[t][c]] = 1;
-    }
+  for (const Tri& f : prep.tris)
+    for (std::uint32_t v : f) used[v] = 1;
   out.vertices = std::count(used.begin(), used.end(), std::uint8_t(1));
   out.bbox = Box3{};
   for (std::size_t i = 0; i < used.size(); ++i)
@@ -175,7 +179,12 @@ SolidCheck check_part(const TriangleSoup& soup, const CheckOptions& opt) {
   SolidCheck out;
   detail::Prepared prep;
   detail::analyze_topology(soup, opt, prep, out);
+  check_geometry(prep, opt, out);
+  return out;
+}
 
+void check_geometry(const Prepared& prep, const CheckOptions& opt, SolidCheck& out) {
+  if (opt.stop_at_topology_defect && detail::topology_defect(out)) return;
   const detail::Volumes vol = detail::exact_volumes(prep);
   out.volume = vol.total;
   out.volume_sign = vol.total_sign;
@@ -195,7 +204,6 @@ SolidCheck check_part(const TriangleSoup& soup, const CheckOptions& opt) {
   if (out.closed() && out.manifold() && out.oriented() && !out.self_intersections.any() &&
       out.self_intersections_checked)
     check_nesting(prep, vol, opt.examples, out);
-  return out;
 }
 
 }  // namespace detail

@@ -412,6 +412,50 @@ bool files_closed_as_read(const TriangleSoup& solid) {
   return !parts.empty() && std::all_of(parts.begin(), parts.end(), [](const Work& w) { return soup::closed(w.tris); });
 }
 
+// Whether repair would leave the soup as it is once it passes the check: every point used and
+// in order of first use (so welding and compacting renumber nothing), and the triangles of a
+// multi-file solid grouped by file in file order (the order repair puts them back in).
+bool numbered_as_repaired(const TriangleSoup& solid) {
+  std::uint32_t next = 0;
+  for (const Tri& t : solid.triangles)
+    for (std::uint32_t v : t) {
+      if (v > next) return false;
+      if (v == next) ++next;
+    }
+  if (next != solid.points.size()) return false;
+  if (solid.files.size() < 2 || solid.patch.size() != solid.triangles.size()) return true;
+  const std::vector<std::uint32_t> file = file_of_triangles(solid);
+  return std::is_sorted(file.begin(), file.end());
+}
+
+// Input that already passes the check needs no repair: one check then stands for repair and
+// re-check (a clean export's common case; the mesher's pre-pass did both). Not when the options
+// ask for changes a valid solid can still get (tolerance welding, needle collapsing), nor for
+// files that are patches of one surface (repair first tries closing each file by itself). The
+// first look stops at a topology defect, so broken input pays little for it.
+std::optional<RepairReport> already_valid(const TriangleSoup& solid, const RepairOptions& opt,
+                                          const RepairReport& base) {
+  if (opt.weld_tol || opt.sliver_ratio > 0 || !opt.recheck || !numbered_as_repaired(solid)) return std::nullopt;
+  const auto t = Clock::now();
+  CheckOptions co = opt.check;
+  co.stop_at_topology_defect = true;
+  const SolidCheck c = check_solid(solid, co);
+  const bool by_file = solid.files.size() > 1 && solid.patch.size() == solid.triangles.size();
+  if (!c.valid() || c.vertices != solid.points.size() || (by_file && c.parts != solid.files.size()))
+    return std::nullopt;
+  RepairReport r = base;
+  r.shortest_edge = shortest_edge(solid.points, solid.triangles);
+  r.shells = c.shells;
+  r.parts = c.parts;
+  r.triangles_out = solid.triangles.size();
+  r.vertices_out = solid.points.size();
+  r.volume_after = r.volume_before;
+  r.float_exact = float_exact(solid.points);
+  r.checked = r.ok = true;
+  r.seconds_check = seconds_since(t);
+  return r;
+}
+
 }  // namespace
 
 RepairReport repair_solid(TriangleSoup& solid, const RepairOptions& opt) {
@@ -425,6 +469,7 @@ RepairReport repair_solid(TriangleSoup& solid, const RepairOptions& opt) {
     for (auto u : used) base.vertices_in += u;
   }
   base.volume_before = soup::rounded_volume(solid.points, solid.triangles);
+  if (std::optional<RepairReport> r = already_valid(solid, opt, base)) return *r;
 
   // Several files that each repair into a closed surface are tried as separate bodies first;
   // when that does not pass the check (small patches of one surface closed up as flat

@@ -31,7 +31,9 @@ inline std::vector<EdgeUse> edge_uses(const Work& w) { return soup::edge_uses(w.
 
 // 1. weld
 void weld_exact(Work& w, RepairReport& r);
-double shortest_edge(const Work& w);  // shortest edge between distinct points (0 if none)
+// Shortest edge between distinct points (0 if none).
+double shortest_edge(const std::vector<Vec3>& points, const std::vector<Tri>& tris);
+inline double shortest_edge(const Work& w) { return shortest_edge(w.points, w.tris); }
 void weld_tolerance(Work& w, double tol, RepairReport& r);
 
 // 2. degenerate (repeated vertex, exactly collinear) and duplicate triangles

@@ -75,13 +75,13 @@ void weld_exact(Work& w, RepairReport& r) {
   remap(w, to);
 }
 
-double shortest_edge(const Work& w) {
+double shortest_edge(const std::vector<Vec3>& points, const std::vector<Tri>& tris) {
   double best = std::numeric_limits<double>::infinity();
-  for (const Tri& t : w.tris)
+  for (const Tri& t : tris)
     for (int k = 0; k < 3; ++k) {
       std::uint32_t u = t[k], v = t[(k + 1) % 3];
       if (u == v) continue;
-      Vec3 d = w.points[u] - w.points[v];
+      Vec3 d = points[u] - points[v];
       double l = std::sqrt(dot(d, d));
       if (l > 0) best = std::min(best, l);
     }

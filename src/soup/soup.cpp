@@ -50,9 +50,14 @@ std::vector<TriangleSoup> split_by_file(const TriangleSoup& soup,
   std::vector<std::vector<std::uint32_t>> remap(nfiles);
   std::vector<std::vector<std::uint32_t>> patch_remap(nfiles);
   constexpr std::uint32_t kNone = ~0u;
+  std::vector<std::size_t> count(nfiles, 0);
+  for (std::uint32_t f : file) ++count[f];
   for (std::size_t f = 0; f < nfiles; ++f) {
     parts[f].name = soup.name;
     if (f < soup.files.size()) parts[f].files = {soup.files[f]};
+    parts[f].triangles.reserve(count[f]);
+    parts[f].patch.reserve(count[f]);
+    origin[f].reserve(count[f]);
   }
   for (std::size_t t = 0; t < soup.triangles.size(); ++t) {
     const std::uint32_t f = file[t];

@@ -29,6 +29,9 @@ struct CheckOptions {
   // BSP tree and the solid is their union, overlapping or not.
   bool part_overlaps = true;
   unsigned threads = 0;         // 0: std::thread::hardware_concurrency()
+  // Stop after the topology stage when it finds a defect (the geometric stages are then left
+  // unchecked): for callers that only ask valid(), such as the repair's first look.
+  bool stop_at_topology_defect = false;
 };
 
 struct SolidCheck {
