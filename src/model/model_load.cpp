@@ -1,8 +1,11 @@
 // Reading a model: each solid's files, the repair pre-pass (or validation), and the split into
 // parts when every file is a closed surface by itself.
 #include <algorithm>
-#include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <thread>
 #include <filesystem>
 
 #include "hulk/common/error.hpp"
@@ -110,20 +113,87 @@ Model Model::load(const ModelSpec& spec_in, const ModelOptions& options) {
   std::vector<std::size_t> order(spec.solids.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return bytes[a] > bytes[b]; });
-  // parallel_tasks rethrows the lowest task index's error: map back to the first solid in user order.
-  std::vector<std::exception_ptr> errors(solids.size());
-  std::atomic<std::size_t> loaded{0};
+  // One queue for the whole pre-pass: loading a solid (read, repair, check) releases the tree
+  // builds of its parts, which the workers take once no load is left to start, so no core waits
+  // for the last load while trees are still to build (faulted-12M: 5 solids on 2 cores). A solid
+  // with at least 1/threads of the bytes is left to finish(), which builds such a part alone
+  // with every thread on its subtrees. Where each tree is built does not change it.
+  std::uintmax_t total_bytes = 0;
+  for (auto b : bytes) total_bytes += b;
+  const unsigned threads = std::max(1u, options.threads);
+  std::vector<std::exception_ptr> errors(solids.size()), build_errors(solids.size());
+  std::mutex mu;
+  std::condition_variable wake;
+  std::deque<std::pair<SolidPart*, std::size_t>> builds;  // part, its solid
+  std::size_t next_load = 0, loading = 0, loaded = 0;
+  bool failed = false;
   if (options.progress) options.progress("reading and repairing solids", 0, solids.size());
-  parallel_tasks(order.size(), workers, [&](std::size_t k) {
-    const std::size_t i = order[k];
-    try {
-      solids[i] = load_solid(spec.solids[i], options, inner);
-    } catch (...) {
-      errors[i] = std::current_exception();
+  auto worker = [&] {
+    std::unique_lock<std::mutex> lock(mu);
+    for (;;) {
+      if (next_load < order.size()) {
+        const std::size_t i = order[next_load++];
+        ++loading;
+        lock.unlock();
+        Solid solid;
+        std::exception_ptr error;
+        try {
+          solid = load_solid(spec.solids[i], options, inner);
+        } catch (...) {
+          error = std::current_exception();
+        }
+        lock.lock();
+        --loading;
+        if (error) {
+          errors[i] = error;
+          failed = true;
+        } else {
+          solids[i] = std::move(solid);
+          if (threads == 1 || bytes[i] * threads < total_bytes) {
+            std::vector<SolidPart*> parts;
+            for (SolidPart& p : solids[i].parts) parts.push_back(&p);
+            std::stable_sort(parts.begin(), parts.end(),
+                             [](const SolidPart* a, const SolidPart* b) { return a->soup().size() > b->soup().size(); });
+            for (SolidPart* p : parts) builds.emplace_back(p, i);
+          }
+        }
+        if (options.progress) options.progress("reading and repairing solids", ++loaded, solids.size());
+        wake.notify_all();
+      } else if (!builds.empty()) {
+        const auto [p, i] = builds.front();
+        builds.pop_front();
+        if (failed) continue;  // the model is refused: its trees are not needed
+        lock.unlock();
+        std::exception_ptr error;
+        try {
+          BspOptions bo = options.bsp;
+          bo.threads = 1;
+          p->build(bo, options.build_surfaces);
+        } catch (...) {
+          error = std::current_exception();
+        }
+        lock.lock();
+        if (error) {
+          if (!build_errors[i]) build_errors[i] = error;
+          failed = true;
+        }
+      } else if (loading > 0) {
+        wake.wait(lock);
+      } else {
+        return;
+      }
     }
-    if (options.progress) options.progress("reading and repairing solids", ++loaded, solids.size());
-  });
+  };
+  if (workers <= 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (unsigned w = 0; w < workers; ++w) pool.emplace_back(worker);
+    for (auto& th : pool) th.join();
+  }
   for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  for (auto& e : build_errors)
     if (e) std::rethrow_exception(e);
   m.solids_ = std::move(solids);
   m.finish(options);
