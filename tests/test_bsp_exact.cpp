@@ -64,6 +64,40 @@ TEST_CASE("edge x plane point: implicit predicate is exact where rounding fails"
   }
 }
 
+TEST_CASE("input point vs plane: the per-plane filter is exact near and in the plane", "[bsp][exact]") {
+  // Points rounded from exact points of the plane, then nudged by a few ulps: the sign is
+  // decided within the rounding error, the hard case of any floating-point filter.
+  for (double offset : {0.0, 4.5e5, 5.2e6}) {
+    Gen gen{std::mt19937_64(7), 1.0, offset};
+    std::size_t fallbacks = 0, zero = 0, wrong = 0, wrong_plain = 0;
+    const int trials = 20000;
+    for (int i = 0; i < trials; ++i) {
+      const Vec3 a = gen.point(), b = gen.point(), c = gen.point();
+      // Every other point is an integer combination (exactly in the plane on these grids, so
+      // zero before the nudge), the others random points of the plane rounded.
+      std::uniform_real_distribution<double> uv(-0.5, 1.5);
+      const double u = i % 2 ? std::round(2 * uv(gen.g)) : uv(gen.g), v = i % 2 ? std::round(2 * uv(gen.g)) : uv(gen.g);
+      const EK::Point_3 on = ep(a) + EK::FT(u) * (ep(b) - ep(a)) + EK::FT(v) * (ep(c) - ep(a));
+      Vec3 p = rounded(on);
+      const int axis = i % 3, steps = (i / 2) % 5 - 2;
+      for (int s = 0; s < std::abs(steps); ++s) p[axis] = std::nextafter(p[axis], steps > 0 ? 1e300 : -1e300);
+      const int exact = static_cast<int>(CGAL::orientation(ep(a), ep(b), ep(c), ep(p)));
+      zero += exact == 0;
+      wrong += hulk::bsp_detail::orientation_per_plane(a, b, c, p, &fallbacks) != exact;
+      // The same determinant rounded, sign taken as is: what the filter must not do.
+      const Vec3 n = cross(b - a, c - a);
+      const double d = dot(n, p - a);
+      wrong_plain += (d > 0 ? 1 : d < 0 ? -1 : 0) != exact;
+    }
+    INFO("offset " << offset << ": " << fallbacks << " exact fallbacks, " << zero << " points exactly in the plane, "
+                   << wrong_plain << " rounded signs wrong");
+    CHECK(wrong == 0);
+    CHECK(zero > trials / 20);        // points exactly in the plane: only exact arithmetic says 0
+    CHECK(wrong_plain > 0);           // the cases really are beyond plain rounding
+    CHECK(fallbacks >= wrong_plain);  // every one of those went to the exact evaluation
+  }
+}
+
 TEST_CASE("three-plane point: implicit predicate is exact where rounding fails", "[bsp][exact]") {
   for (double offset : {0.0, 4.5e5}) {
     Gen gen{std::mt19937_64(7), 1.0, offset};

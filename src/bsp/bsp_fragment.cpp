@@ -191,6 +191,9 @@ double FragmentStore::score(std::uint32_t t, double bound) const {
 
 void FragmentStore::set_plane(std::uint32_t id) {
   H_ = plane(id);
+#ifndef HULK_INEXACT
+  if (H_.axis < 0) hf_ = PointSideFilter(H_.a, H_.b, H_.c);
+#endif
   hid_ = id;
   hcls_ = class_of(id);
   if (++cur_ == 0) {  // stamp wrap-around: forget every memo
@@ -199,15 +202,21 @@ void FragmentStore::set_plane(std::uint32_t id) {
   }
 }
 
+int FragmentStore::point_side(Vec3 p) {
+  ++point_count.calls;
+#ifndef HULK_INEXACT
+  if (H_.axis < 0) return hf_.side(p, point_count.fallbacks);
+#endif
+  return side_of_point(H_, p, point_count.fallbacks);
+}
+
 int FragmentStore::vside(std::uint32_t v) {
   if (stamp_[v] == cur_) return memo_[v];
   int s;
   if (v < nP_) {
-    ++point_count.calls;
-    s = side_of_point(H_, D.points[v], point_count.fallbacks);
+    s = point_side(D.points[v]);
   } else if (!kExactKernel) {
-    ++point_count.calls;
-    s = side_of_point(H_, approx_[v - nP_], point_count.fallbacks);  // the rounded vertex, as is
+    s = point_side(approx_[v - nP_]);  // the rounded vertex, as is
   } else {
     const SplitVertex x = sv_[v - nP_];
     if (x.kind == 0) {

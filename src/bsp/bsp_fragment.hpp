@@ -99,8 +99,11 @@ class FragmentStore {
   std::vector<std::uint32_t> gstart_, gcls_;
   double gsize_ = 0;
   std::uint32_t cur_ = 0;
-  // The current splitting plane.
+  // The current splitting plane (and, for a triangle plane, its point filter).
   PlaneD H_;
+#ifndef HULK_INEXACT
+  PointSideFilter hf_;
+#endif
   std::uint32_t hid_ = 0, hcls_ = 0;
   std::size_t undo_sv_ = 0, undo_splits_ = 0;
 
@@ -111,6 +114,7 @@ class FragmentStore {
   std::uint32_t class_of(std::uint32_t id) const { return id < nT_ ? cls_[id] : nC_ + (id - nT_); }
   Vec3 pos(std::uint32_t v) const { return v < nP_ ? D.points[v] : approx_[v - nP_]; }
   void set_plane(std::uint32_t id);
+  int point_side(Vec3 p);  // an input point against the current plane
   int vside(std::uint32_t v);
   int classify(const std::uint32_t* f);
   std::uint32_t new_vertex(std::uint32_t t, std::uint32_t support);

@@ -64,6 +64,45 @@ inline int orient3d_double(Vec3 a, Vec3 b, Vec3 c, Vec3 p) {
   return det < 0 ? 1 : (det > 0 ? -1 : 0);
 }
 
+#ifndef HULK_INEXACT
+// orient3d_filtered's sign for many points against one plane (a, b, c): the plane's half of
+// the work (edge vectors, their 2x2 minors and those minors' magnitudes) is done once. The
+// expansion along p - a has the shape Shewchuk's bound covers (each term a rounded difference
+// times a difference of two rounded products, differences of input doubles first), so the
+// same static bound holds; what it leaves undecided goes to the exact evaluation, as there.
+struct PointSideFilter {
+  Vec3 a, b, c;
+  double nx, ny, nz;  // rounded (b - a) x (c - a)
+  double mx, my, mz;  // |products| summed per component, for the permanent
+  PointSideFilter() = default;
+  explicit PointSideFilter(Vec3 pa, Vec3 pb, Vec3 pc) : a(pa), b(pb), c(pc) {
+    const double ux = b.x - a.x, uy = b.y - a.y, uz = b.z - a.z;
+    const double vx = c.x - a.x, vy = c.y - a.y, vz = c.z - a.z;
+    const double yz = uy * vz, zy = uz * vy, zx = uz * vx, xz = ux * vz, xy = ux * vy, yx = uy * vx;
+    nx = yz - zy;
+    ny = zx - xz;
+    nz = xy - yx;
+    mx = std::fabs(yz) + std::fabs(zy);
+    my = std::fabs(zx) + std::fabs(xz);
+    mz = std::fabs(xy) + std::fabs(yx);
+  }
+  int side(Vec3 p, std::size_t& fallbacks) const {
+    const double wx = p.x - a.x, wy = p.y - a.y, wz = p.z - a.z;
+    const double det = wx * nx + wy * ny + wz * nz;
+    const double perm = std::fabs(wx) * mx + std::fabs(wy) * my + std::fabs(wz) * mz;
+    constexpr double eps = 0x1p-53;
+    constexpr double bound = (7.0 + 56.0 * eps) * eps;
+    if (perm > 1e-250) {  // below that, underflow could void the bound
+      const double err = bound * perm;
+      if (det > err) return 1;
+      if (-det > err) return -1;
+    }
+    ++fallbacks;
+    return orient3d_exact(a, b, c, p);
+  }
+};
+#endif
+
 // The kernel switch. HULK_INEXACT (hulk-fast) is set only on the kernel translation units
 // (bsp_predicates, bsp_fragment, bsp_query, distance); the inline namespace gives the two
 // variants different symbols, so a common object can never silently pick up the other one.

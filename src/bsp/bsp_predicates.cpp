@@ -255,4 +255,15 @@ int orientation(Vec3 a, Vec3 b, Vec3 c, Vec3 p) {
   std::size_t fb = 0;
   return bspi::orient3d(a, b, c, p, fb);
 }
+int orientation_per_plane(Vec3 a, Vec3 b, Vec3 c, Vec3 p, std::size_t* fallbacks) {
+#ifdef HULK_INEXACT
+  (void)fallbacks;
+  return bspi::orient3d_double(a, b, c, p);
+#else
+  std::size_t fb = 0;
+  const int s = bspi::PointSideFilter(a, b, c).side(p, fb);
+  if (fallbacks) *fallbacks += fb;
+  return s;
+#endif
+}
 }  // namespace hulk::bsp_detail

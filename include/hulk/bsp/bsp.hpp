@@ -111,6 +111,9 @@ int side_of_three_plane_point(const Plane3& f, const Plane3& p1, const Plane3& p
                               const Plane3& q);
 // Exact orientation of an input point.
 int orientation(Vec3 a, Vec3 b, Vec3 c, Vec3 p);
+// The same through the per-plane filter the build uses (the plane's part computed once);
+// *fallbacks counts the points it left to the exact evaluation.
+int orientation_per_plane(Vec3 a, Vec3 b, Vec3 c, Vec3 p, std::size_t* fallbacks = nullptr);
 }  // namespace bsp_detail
 
 }  // namespace hulk
