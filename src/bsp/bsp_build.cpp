@@ -28,9 +28,11 @@ constexpr std::size_t kScoreMin = 12;
 // ranks planes, so a sample ranks them alike; the partition itself is exact and sees them all):
 // the heuristic then costs O(kFreeSample) per node instead of O(fragments), which makes the
 // free-split levels linear in the input instead of n log n (measured on upsampled real exports:
-// a third of the build was these passes over every fragment at every level).
+// a third of the build was these passes over every fragment at every level). 128 rather than
+// 256: 2.8% less build time on dike-1M and three 1.2M faulted parts (alternating runs), node
+// counts within 1%; 64 and 32 were no better.
 constexpr int kFreeBins = 32;
-constexpr std::size_t kFreeSample = 256;
+constexpr std::size_t kFreeSample = 128;
 constexpr std::size_t kQuartileSample = 16;  // centres the quartiles are taken from
 // Solids of at least kParallelMin triangles are built as a top part and subtrees of about
 // 1/kTaskShare of the triangles each (enough tasks to balance two to eight workers).
