@@ -69,3 +69,76 @@ TEST_CASE("parallel_for rethrows the error of the lowest failing index", "[paral
     CHECK(what == "index 7777");
   }
 }
+
+TEST_CASE("parallel_pipeline runs every task and every released job once, jobs after the tasks",
+          "[parallel]") {
+  for (unsigned t : {1u, 2u, 3u, 8u})
+    for (std::size_t n : {0u, 1u, 5u, 40u}) {
+      std::vector<std::atomic<int>> task_runs(n), job_runs(3 * n);
+      std::atomic<std::size_t> tasks_started{0};
+      std::atomic<bool> job_before_last_task{false};
+      hulk::parallel_pipeline(n, t, [&](std::size_t i, const auto& release) {
+        ++tasks_started;
+        ++task_runs[i];
+        // Task i releases i % 4 jobs (0 to 3).
+        for (std::size_t r = 0; r < i % 4; ++r)
+          release([&, i, r] {
+            if (tasks_started < n) job_before_last_task = true;
+            ++job_runs[3 * i + r];
+          });
+      });
+      for (std::size_t i = 0; i < n; ++i) {
+        CHECK(task_runs[i] == 1);
+        for (std::size_t r = 0; r < 3; ++r) CHECK(job_runs[3 * i + r] == (r < i % 4 ? 1 : 0));
+      }
+      CHECK_FALSE(job_before_last_task);  // no job starts while a task is left to start
+    }
+}
+
+TEST_CASE("parallel_pipeline keeps the other core busy with released jobs", "[parallel]") {
+  // Task 0 is slow; task 1 releases jobs at once: with two workers they run while task 0 does.
+  std::atomic<bool> task0_done{false};
+  std::atomic<int> jobs_during_task0{0};
+  hulk::parallel_pipeline(2, 2, [&](std::size_t i, const auto& release) {
+    if (i == 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+      task0_done = true;
+      return;
+    }
+    for (int r = 0; r < 4; ++r)
+      release([&] {
+        if (!task0_done) ++jobs_during_task0;
+      });
+  });
+  CHECK(jobs_during_task0 == 4);
+}
+
+TEST_CASE("parallel_pipeline rethrows the lowest failing task, then the first failing job", "[parallel]") {
+  for (unsigned t : {1u, 2u, 4u}) {
+    std::atomic<int> ran{0};
+    try {
+      hulk::parallel_pipeline(10, t, [&](std::size_t i, const auto& release) {
+        ++ran;
+        release([i] {
+          if (i >= 2) throw std::runtime_error("job " + std::to_string(i));
+        });
+        if (i == 7 || i == 5) throw std::runtime_error("task " + std::to_string(i));
+      });
+      FAIL("no error");
+    } catch (const std::runtime_error& e) {
+      CHECK(std::string(e.what()) == "task 5");
+    }
+    CHECK(ran == 10);  // the other tasks still ran
+    try {
+      hulk::parallel_pipeline(10, t, [&](std::size_t i, const auto& release) {
+        for (int r = 0; r < 2; ++r)
+          release([i, r] {
+            if (i >= 3) throw std::runtime_error("job " + std::to_string(i) + "." + std::to_string(r));
+          });
+      });
+      FAIL("no error");
+    } catch (const std::runtime_error& e) {
+      CHECK(std::string(e.what()) == "job 3.0");
+    }
+  }
+}

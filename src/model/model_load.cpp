@@ -1,11 +1,8 @@
 // Reading a model: each solid's files, the repair pre-pass (or validation), and the split into
 // parts when every file is a closed surface by itself.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
-#include <condition_variable>
-#include <deque>
-#include <mutex>
-#include <thread>
 #include <filesystem>
 
 #include "hulk/common/error.hpp"
@@ -121,80 +118,41 @@ Model Model::load(const ModelSpec& spec_in, const ModelOptions& options) {
   std::uintmax_t total_bytes = 0;
   for (auto b : bytes) total_bytes += b;
   const unsigned threads = std::max(1u, options.threads);
-  std::vector<std::exception_ptr> errors(solids.size()), build_errors(solids.size());
-  std::mutex mu;
-  std::condition_variable wake;
-  std::deque<std::pair<SolidPart*, std::size_t>> builds;  // part, its solid
-  std::size_t next_load = 0, loading = 0, loaded = 0;
-  bool failed = false;
+  // Load errors are kept per solid and rethrown in user order, before any build's.
+  std::vector<std::exception_ptr> errors(solids.size());
+  std::exception_ptr build_error;
+  std::atomic<bool> failed{false};
+  std::atomic<std::size_t> loaded{0};
   if (options.progress) options.progress("reading and repairing solids", 0, solids.size());
-  auto worker = [&] {
-    std::unique_lock<std::mutex> lock(mu);
-    for (;;) {
-      if (next_load < order.size()) {
-        const std::size_t i = order[next_load++];
-        ++loading;
-        lock.unlock();
-        Solid solid;
-        std::exception_ptr error;
-        try {
-          solid = load_solid(spec.solids[i], options, inner);
-        } catch (...) {
-          error = std::current_exception();
-        }
-        lock.lock();
-        --loading;
-        if (error) {
-          errors[i] = error;
-          failed = true;
-        } else {
-          solids[i] = std::move(solid);
-          if (threads == 1 || bytes[i] * threads < total_bytes) {
-            std::vector<SolidPart*> parts;
-            for (SolidPart& p : solids[i].parts) parts.push_back(&p);
-            std::stable_sort(parts.begin(), parts.end(),
-                             [](const SolidPart* a, const SolidPart* b) { return a->soup().size() > b->soup().size(); });
-            for (SolidPart* p : parts) builds.emplace_back(p, i);
-          }
-        }
-        if (options.progress) options.progress("reading and repairing solids", ++loaded, solids.size());
-        wake.notify_all();
-      } else if (!builds.empty()) {
-        const auto [p, i] = builds.front();
-        builds.pop_front();
-        if (failed) continue;  // the model is refused: its trees are not needed
-        lock.unlock();
-        std::exception_ptr error;
-        try {
+  try {
+    parallel_pipeline(order.size(), workers, [&](std::size_t k, const auto& release) {
+      const std::size_t i = order[k];
+      try {
+        solids[i] = load_solid(spec.solids[i], options, inner);
+      } catch (...) {
+        errors[i] = std::current_exception();
+        failed = true;
+      }
+      if (options.progress) options.progress("reading and repairing solids", ++loaded, solids.size());
+      if (errors[i] || !(threads == 1 || bytes[i] * threads < total_bytes)) return;
+      std::vector<SolidPart*> parts;
+      for (SolidPart& p : solids[i].parts) parts.push_back(&p);
+      std::stable_sort(parts.begin(), parts.end(),
+                       [](const SolidPart* a, const SolidPart* b) { return a->soup().size() > b->soup().size(); });
+      for (SolidPart* p : parts)
+        release([&options, &failed, p] {
+          if (failed) return;  // the model is refused: its trees are not needed
           BspOptions bo = options.bsp;
           bo.threads = 1;
           p->build(bo, options.build_surfaces);
-        } catch (...) {
-          error = std::current_exception();
-        }
-        lock.lock();
-        if (error) {
-          if (!build_errors[i]) build_errors[i] = error;
-          failed = true;
-        }
-      } else if (loading > 0) {
-        wake.wait(lock);
-      } else {
-        return;
-      }
-    }
-  };
-  if (workers <= 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    for (unsigned w = 0; w < workers; ++w) pool.emplace_back(worker);
-    for (auto& th : pool) th.join();
+        });
+    });
+  } catch (...) {
+    build_error = std::current_exception();
   }
   for (auto& e : errors)
     if (e) std::rethrow_exception(e);
-  for (auto& e : build_errors)
-    if (e) std::rethrow_exception(e);
+  if (build_error) std::rethrow_exception(build_error);
   m.solids_ = std::move(solids);
   m.finish(options);
   if (spec.box) m.box_ = *spec.box;

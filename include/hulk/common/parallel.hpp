@@ -5,9 +5,14 @@
 #pragma once
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
 #include <cstddef>
+#include <deque>
 #include <exception>
+#include <functional>
+#include <mutex>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace hulk {
@@ -63,6 +68,79 @@ void parallel_for(std::size_t n, unsigned threads, F&& fn, std::size_t min_chunk
   t = static_cast<unsigned>(std::min<std::size_t>(t, n / min_chunk));
   const std::size_t chunk = std::max(min_chunk, n / (16 * static_cast<std::size_t>(t)));
   parallel_tasks((n + chunk - 1) / chunk, t, [&](std::size_t i) { fn(i * chunk, std::min(n, (i + 1) * chunk)); });
+}
+
+// Calls fn(i, release) for every i in [0, n), in index order, on at most `threads` workers;
+// release(job) queues follow-up work that workers take once no fn(i) is left to start (in
+// release order): a two-stage pipeline whose second stage fills the cores the first would leave
+// idle at its end (loading solids, then building their parts' trees). Errors: fn(i)'s are
+// rethrown lowest i first, then a job's, the first released by the lowest i; the other tasks
+// and jobs still run (a job can skip its work by looking at its own flags).
+template <class F>
+void parallel_pipeline(std::size_t n, unsigned threads, F&& fn) {
+  using Job = std::function<void()>;
+  std::mutex mu;
+  std::condition_variable wake;
+  struct Queued {
+    std::size_t task, rank;  // released by fn(task), as its rank-th job
+    Job job;
+  };
+  std::deque<Queued> jobs;
+  std::vector<std::exception_ptr> errors(n);
+  std::size_t failed_task = n, failed_rank = 0;  // the first failed job in release order
+  std::exception_ptr job_error;
+  std::size_t next = 0, running = 0;
+  auto worker = [&] {
+    std::unique_lock<std::mutex> lock(mu);
+    for (;;) {
+      if (next < n) {
+        const std::size_t i = next++;
+        ++running;
+        lock.unlock();
+        std::vector<Job> released;
+        try {
+          fn(i, [&](Job job) { released.push_back(std::move(job)); });
+        } catch (...) {
+          errors[i] = std::current_exception();
+        }
+        lock.lock();
+        --running;
+        for (std::size_t r = 0; r < released.size(); ++r) jobs.push_back({i, r, std::move(released[r])});
+        wake.notify_all();
+      } else if (!jobs.empty()) {
+        Queued q = std::move(jobs.front());
+        jobs.pop_front();
+        lock.unlock();
+        std::exception_ptr error;
+        try {
+          q.job();
+        } catch (...) {
+          error = std::current_exception();
+        }
+        lock.lock();
+        if (error && (q.task < failed_task || (q.task == failed_task && q.rank < failed_rank))) {
+          failed_task = q.task;
+          failed_rank = q.rank;
+          job_error = error;
+        }
+      } else if (running > 0) {
+        wake.wait(lock);  // a running task may still release jobs
+      } else {
+        return;
+      }
+    }
+  };
+  const unsigned t = static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(std::max(1u, threads), std::max<std::size_t>(n, 1))));
+  if (t <= 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (unsigned w = 0; w < t; ++w) pool.emplace_back(worker);
+    for (auto& th : pool) th.join();
+  }
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  if (job_error) std::rethrow_exception(job_error);
 }
 
 }  // namespace hulk
