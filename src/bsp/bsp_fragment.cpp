@@ -4,6 +4,7 @@
 #include "bsp_fragment.hpp"
 
 #include "common/disjoint_sets.hpp"
+#include "hulk/soup/topology.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -18,26 +19,18 @@ void FragmentStore::prepare() {
   // Plane classes: union edge-adjacent triangles that are exactly coplanar.
   DisjointSets uf(nT_);
   {
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> e;
-    e.reserve(3 * static_cast<std::size_t>(nT_));
-    for (std::uint32_t t = 0; t < nT_; ++t)
-      for (int k = 0; k < 3; ++k) {
-        std::uint64_t a = D.tris[t][k], b = D.tris[t][(k + 1) % 3];
-        if (a > b) std::swap(a, b);
-        e.push_back({(a << 32) | b, 3 * t + k});
-      }
-    std::sort(e.begin(), e.end());
+    // Edge uses in (edge, triangle, corner) order (the triangles are non-degenerate).
+    const std::vector<soup::EdgeUse> e = soup::edge_uses(D.tris);
     prepare_bytes = e.capacity() * sizeof(e[0]) + uf.p.capacity() * 4 + 3 * 4 * static_cast<std::size_t>(nT_) +
                     2 * 4 * static_cast<std::size_t>(nT_);  // edges, union-find, neighbours, class ids
     nbr_own_.assign(3 * static_cast<std::size_t>(nT_), kNoNbr);
-    for (std::size_t i = 0; i < e.size();) {
-      std::size_t j = i;
-      while (j < e.size() && e[j].first == e[i].first) ++j;
+    soup::for_each_edge(e, [&](std::size_t i, std::size_t j) {
       for (std::size_t x = i; x < j; ++x)
         for (std::size_t y = x + 1; y < j; ++y) {
-          std::uint32_t tx = e[x].second / 3, ty = e[y].second / 3;
-          if (nbr_own_[e[x].second] == kNoNbr) nbr_own_[e[x].second] = ty;
-          if (nbr_own_[e[y].second] == kNoNbr) nbr_own_[e[y].second] = tx;
+          const std::uint32_t tx = e[x].t, ty = e[y].t;
+          const std::size_t ux = 3 * std::size_t(tx) + e[x].c, uy = 3 * std::size_t(ty) + e[y].c;
+          if (nbr_own_[ux] == kNoNbr) nbr_own_[ux] = ty;
+          if (nbr_own_[uy] == kNoNbr) nbr_own_[uy] = tx;
           std::int8_t sx = D.shape[tx], sy = D.shape[ty];
           bool coplanar;
           if (sx >= 0 || sy >= 0) {
@@ -46,15 +39,14 @@ void FragmentStore::prepare() {
           } else {
             const Tri& a = D.tris[tx];
             const Tri& b = D.tris[ty];
-            int k = (e[y].second % 3 + 2) % 3;  // corner of ty opposite the shared edge
+            const int k = (e[y].c + 2) % 3;  // corner of ty opposite the shared edge
             ++point_count.calls;
             coplanar = orient3d(D.points[a[0]], D.points[a[1]], D.points[a[2]], D.points[b[k]],
                                 point_count.fallbacks) == 0;
           }
           if (coplanar) uf.unite(tx, ty);
         }
-      i = j;
-    }
+    });
   }
   cls_own_.assign(nT_, 0);
   std::vector<std::uint32_t>& cls = cls_own_;
