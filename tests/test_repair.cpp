@@ -576,3 +576,35 @@ TEST_CASE("repair: a valid solid that still needs a change goes through the full
   CHECK(w.changed());
   CHECK(d.points.size() == w.vertices_out);
 }
+
+TEST_CASE("check: stop_at_first_defect skips the later stages only for broken input", "[repair][check]") {
+  CheckOptions stop;
+  stop.stop_at_first_defect = true;
+  const TriangleSoup clean = first_use_order(dike());
+  // Valid: the same answer as the full check, every stage run.
+  const SolidCheck full = check_solid(clean), quick = check_solid(clean, stop);
+  CHECK(quick.valid());
+  CHECK(quick.self_intersections_checked);
+  CHECK(quick.nesting_checked);
+  CHECK(quick.volume == full.volume);
+  // Inverted (negative volume): no self-intersection pass, not valid.
+  TriangleSoup inverted = clean;
+  flip_all(inverted);
+  const SolidCheck inv = check_solid(inverted, stop);
+  CHECK_FALSE(inv.valid());
+  CHECK(inv.volume_sign < 0);
+  CHECK_FALSE(inv.self_intersections_checked);
+  CHECK(check_solid(inverted).self_intersections_checked);
+  // A hole: stops after the topology stage (no volume either).
+  TriangleSoup holed = clean;
+  remove_triangles(holed, {3});
+  const SolidCheck hole = check_solid(holed, stop);
+  CHECK_FALSE(hole.valid());
+  CHECK(hole.boundary_edges.count == 3);
+  CHECK(hole.volume_sign == 0);
+  CHECK_FALSE(hole.self_intersections_checked);
+  // Repair still turns the inverted solid outward.
+  RepairReport r = repair_solid(inverted);
+  CHECK(r.ok);
+  CHECK(r.shells_inverted == 1);
+}

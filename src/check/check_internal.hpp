@@ -33,10 +33,13 @@ void analyze_topology(const TriangleSoup& soup, const CheckOptions& opt, Prepare
 // The geometric stages after the topology: volumes, self-intersections, shell nesting.
 void check_geometry(const Prepared& prep, const CheckOptions& opt, SolidCheck& out);
 
-// A defect the topology stage finds (what stop_at_topology_defect stops at).
+// A defect the topology stage finds.
 inline bool topology_defect(const SolidCheck& c) {
   return c.degenerate.any() || c.duplicate.any() || !c.closed() || !c.manifold() || !c.oriented();
 }
+// What stop_at_first_defect stops at: a topology defect, or a volume that is not positive
+// (0 also when the check stopped before the volumes).
+inline bool early_defect(const SolidCheck& c) { return topology_defect(c) || c.volume_sign <= 0; }
 
 // check_solid on one surface (no splitting into parts).
 SolidCheck check_part(const TriangleSoup& soup, const CheckOptions& opt);

@@ -108,7 +108,7 @@ SolidCheck check_solid(const TriangleSoup& soup, const CheckOptions& opt) {
     out.shells += c.shells;
     out.self_intersections_checked = out.self_intersections_checked && c.self_intersections_checked;
     out.nesting_checked = out.nesting_checked && c.nesting_checked;
-    const bool stop = opt.stop_at_topology_defect && detail::topology_defect(c);
+    const bool stop = opt.stop_at_first_defect && detail::early_defect(c);
     checks.push_back(std::move(c));
     if (opt.part_overlaps) soups.push_back(std::move(p.soup));
     if (stop) return out;  // the merged defect makes valid() false; the other parts need no look

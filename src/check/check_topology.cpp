@@ -184,10 +184,11 @@ SolidCheck check_part(const TriangleSoup& soup, const CheckOptions& opt) {
 }
 
 void check_geometry(const Prepared& prep, const CheckOptions& opt, SolidCheck& out) {
-  if (opt.stop_at_topology_defect && detail::topology_defect(out)) return;
+  if (opt.stop_at_first_defect && detail::topology_defect(out)) return;
   const detail::Volumes vol = detail::exact_volumes(prep);
   out.volume = vol.total;
   out.volume_sign = vol.total_sign;
+  if (opt.stop_at_first_defect && out.volume_sign <= 0) return;
 
   if (opt.self_intersections) {
     const unsigned threads = resolve_threads(opt.threads);

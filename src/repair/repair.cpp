@@ -432,13 +432,14 @@ bool numbered_as_repaired(const TriangleSoup& solid) {
 // re-check (a clean export's common case; the mesher's pre-pass did both). Not when the options
 // ask for changes a valid solid can still get (tolerance welding, needle collapsing), nor for
 // files that are patches of one surface (repair first tries closing each file by itself). The
-// first look stops at a topology defect, so broken input pays little for it.
+// first look stops at a topology defect or a volume that is not positive, so broken or inverted
+// input pays little for it.
 std::optional<RepairReport> already_valid(const TriangleSoup& solid, const RepairOptions& opt,
                                           const RepairReport& base) {
   if (opt.weld_tol || opt.sliver_ratio > 0 || !opt.recheck || !numbered_as_repaired(solid)) return std::nullopt;
   const auto t = Clock::now();
   CheckOptions co = opt.check;
-  co.stop_at_topology_defect = true;
+  co.stop_at_first_defect = true;
   const SolidCheck c = check_solid(solid, co);
   const bool by_file = solid.files.size() > 1 && solid.patch.size() == solid.triangles.size();
   if (!c.valid() || c.vertices != solid.points.size() || (by_file && c.parts != solid.files.size()))

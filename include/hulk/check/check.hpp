@@ -29,9 +29,10 @@ struct CheckOptions {
   // BSP tree and the solid is their union, overlapping or not.
   bool part_overlaps = true;
   unsigned threads = 0;         // 0: std::thread::hardware_concurrency()
-  // Stop after the topology stage when it finds a defect (the geometric stages are then left
-  // unchecked): for callers that only ask valid(), such as the repair's first look.
-  bool stop_at_topology_defect = false;
+  // Stop at the first stage that finds a defect (topology, then the volume sign), leaving the
+  // later ones unchecked: for callers that only ask valid(), such as the repair's first look,
+  // which then costs an inverted or unclosed solid no self-intersection pass.
+  bool stop_at_first_defect = false;
 };
 
 struct SolidCheck {
