@@ -456,6 +456,21 @@ void spatial_order(BspTree::Impl& d) {
   d.points = std::move(pts);
 }
 
+// True when a component of (b - a) x (c - a) is nonzero by Shewchuk's static orient2d bound, so
+// the triangle is not degenerate; false leaves it to the exact 2D orientations.
+bool surely_a_triangle(Vec3 a, Vec3 b, Vec3 c) {
+  const Vec3 u = b - a, v = c - a;
+  constexpr double eps = 0x1p-53;
+  constexpr double bound = (3.0 + 16.0 * eps) * eps;
+  for (int k = 0; k < 3; ++k) {
+    const int i = (k + 1) % 3, j = (k + 2) % 3;
+    const double l = u[i] * v[j], r = u[j] * v[i];
+    const double sum = std::fabs(l) + std::fabs(r);
+    if (sum > 1e-250 && std::fabs(l - r) > bound * sum) return true;  // below 1e-250, underflow
+  }
+  return false;
+}
+
 }  // namespace
 
 BspTree BspTree::build(const TriangleSoup& solid, const BspOptions& options) {
@@ -469,8 +484,8 @@ BspTree BspTree::build(const TriangleSoup& solid, const BspOptions& options) {
     for (auto v : t)
       if (v >= solid.points.size()) throw ModelError("bsp: triangle refers to a missing point in solid '" + solid.name + "'");
     Vec3 a = solid.points[t[0]], b = solid.points[t[1]], c = solid.points[t[2]];
-    bool degenerate = orient2d_axis(a, b, c, 0) == 0 && orient2d_axis(a, b, c, 1) == 0 &&
-                      orient2d_axis(a, b, c, 2) == 0;
+    bool degenerate = !surely_a_triangle(a, b, c) && orient2d_axis(a, b, c, 0) == 0 &&
+                      orient2d_axis(a, b, c, 1) == 0 && orient2d_axis(a, b, c, 2) == 0;
     if (degenerate) {
       ++d.stats.dropped_degenerate;
       continue;
