@@ -213,16 +213,14 @@ class Builder {
     const std::size_t stride = std::max<std::size_t>(1, m / kQuartileSample);
     vals_.clear();
     for (std::size_t i = 0; i < m; i += stride) vals_.push_back(0.5 * (boxes_[i].lo[axis] + boxes_[i].hi[axis]));
+    // At most about 2 kQuartileSample values: one sort is cheaper than two nth_element calls
+    // and picks the same quartiles.
     const std::size_t n = vals_.size();
-    auto q1 = vals_.begin() + static_cast<std::ptrdiff_t>(n / 4);
-    std::nth_element(vals_.begin(), q1, vals_.end());
-    double a = *q1;
-    auto q3 = vals_.begin() + static_cast<std::ptrdiff_t>((3 * n) / 4);
-    std::nth_element(q1, q3, vals_.end());
-    double b = *q3;
+    std::sort(vals_.begin(), vals_.end());
+    double a = vals_[n / 4], b = vals_[(3 * n) / 4];
     if (!(a < b)) {  // half the centres share one coordinate: widen to all of them
-      a = *std::min_element(vals_.begin(), vals_.end());
-      b = *std::max_element(vals_.begin(), vals_.end());
+      a = vals_.front();
+      b = vals_.back();
       if (!(a < b)) return std::nullopt;
     }
     // Plane j (1..kFreeBins-1) at a + (b - a) j / kFreeBins. For each fragment: kl planes at or
