@@ -29,6 +29,16 @@ int side_of_three_point(const PlaneD& f, const PlaneD& p1, const PlaneD& p2, con
 // CGAL Epick orientation (exact): +1 when p is on the side where (b-a)x(c-a) points.
 int orient3d_exact(Vec3 a, Vec3 b, Vec3 c, Vec3 p);
 
+// Shewchuk's static orient3d bound on a determinant expanded from rounded differences of input
+// doubles, with its permanent: the determinant's sign when the bound proves it, else 0.
+inline int orient3d_bound_sign(double det, double perm) {
+  constexpr double eps = 0x1p-53;
+  constexpr double bound = (7.0 + 56.0 * eps) * eps;
+  if (!(perm > 1e-250)) return 0;  // below that, underflow could void the bound
+  const double err = bound * perm;
+  return det > err ? 1 : (-det > err ? -1 : 0);
+}
+
 // The same sign, first from Shewchuk's orient3d with its static error bound (inline: it is the
 // inner loop of queries); *fallbacks counts the cases it leaves to the exact evaluation.
 inline int orient3d_filtered(Vec3 a, Vec3 b, Vec3 c, Vec3 p, std::size_t& fallbacks) {
@@ -42,13 +52,7 @@ inline int orient3d_filtered(Vec3 a, Vec3 b, Vec3 c, Vec3 p, std::size_t& fallba
   double perm = (std::fabs(bdxcdy) + std::fabs(cdxbdy)) * std::fabs(adz) +
                 (std::fabs(cdxady) + std::fabs(adxcdy)) * std::fabs(bdz) +
                 (std::fabs(adxbdy) + std::fabs(bdxady)) * std::fabs(cdz);
-  constexpr double eps = 0x1p-53;
-  constexpr double bound = (7.0 + 56.0 * eps) * eps;
-  double err = bound * perm;
-  if (perm > 1e-250) {  // below that, underflow could void the bound
-    if (det > err) return -1;  // Shewchuk's sign is the opposite of ours
-    if (-det > err) return 1;
-  }
+  if (const int s = orient3d_bound_sign(det, perm)) return -s;  // Shewchuk's sign is the opposite of ours
   ++fallbacks;
   return orient3d_exact(a, b, c, p);
 }
@@ -69,7 +73,7 @@ inline int orient3d_double(Vec3 a, Vec3 b, Vec3 c, Vec3 p) {
 // the work (edge vectors, their 2x2 minors and those minors' magnitudes) is done once. The
 // expansion along p - a has the shape Shewchuk's bound covers (each term a rounded difference
 // times a difference of two rounded products, differences of input doubles first), so the
-// same static bound holds; what it leaves undecided goes to the exact evaluation, as there.
+// same orient3d_bound_sign holds; what it leaves undecided goes to the exact evaluation.
 struct PointSideFilter {
   Vec3 a, b, c;
   double nx, ny, nz;  // rounded (b - a) x (c - a)
@@ -90,13 +94,7 @@ struct PointSideFilter {
     const double wx = p.x - a.x, wy = p.y - a.y, wz = p.z - a.z;
     const double det = wx * nx + wy * ny + wz * nz;
     const double perm = std::fabs(wx) * mx + std::fabs(wy) * my + std::fabs(wz) * mz;
-    constexpr double eps = 0x1p-53;
-    constexpr double bound = (7.0 + 56.0 * eps) * eps;
-    if (perm > 1e-250) {  // below that, underflow could void the bound
-      const double err = bound * perm;
-      if (det > err) return 1;
-      if (-det > err) return -1;
-    }
+    if (const int s = orient3d_bound_sign(det, perm)) return s;
     ++fallbacks;
     return orient3d_exact(a, b, c, p);
   }

@@ -134,7 +134,7 @@ Model Model::load(const ModelSpec& spec_in, const ModelOptions& options) {
         failed = true;
       }
       if (options.progress) options.progress("reading and repairing solids", ++loaded, solids.size());
-      if (errors[i] || !(threads == 1 || bytes[i] * threads < total_bytes)) return;
+      if (errors[i] || bytes[i] * threads >= total_bytes) return;  // refused, or left to finish()
       std::vector<SolidPart*> parts;
       for (SolidPart& p : solids[i].parts) parts.push_back(&p);
       std::stable_sort(parts.begin(), parts.end(),

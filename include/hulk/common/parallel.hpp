@@ -130,7 +130,7 @@ void parallel_pipeline(std::size_t n, unsigned threads, F&& fn) {
       }
     }
   };
-  const unsigned t = static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(std::max(1u, threads), std::max<std::size_t>(n, 1))));
+  const unsigned t = static_cast<unsigned>(std::min<std::size_t>(std::max(1u, threads), n));
   if (t <= 1) {
     worker();
   } else {
