@@ -160,6 +160,50 @@ TEST_CASE("layered block: plateaus, walls and lattice points on interfaces", "[b
   CHECK(tree.side({0, 5, 3}) == Side::OnBoundary);
 }
 
+TEST_CASE("queries from entry(box) give side()'s answers at every point of the box", "[bsp]") {
+  // Boxes on the layered block's lattice put corners, faces and sample points exactly in plateau
+  // planes, walls and free splitting planes; random boxes and point boxes cover the rest.
+  TriangleSoup layer = make_layer(40, 10.0, 1.5);
+  BspTree tree = BspTree::build(layer);
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> cell(-4, 84), up(0, 24), len(0, 6);
+  std::uniform_real_distribution<double> u(-0.5, 10.5);
+  const hulk::Box3 everything{{-1e9, -1e9, -1e9}, {1e9, 1e9, 1e9}};
+  const BspTree::NodeId root = tree.entry(everything);
+  std::size_t deeper = 0, checked = 0;
+  for (int n = 0; n < 3000; ++n) {
+    hulk::Box3 b;
+    if (n % 3 == 0) {
+      b.lo = {0.125 * cell(rng), 0.125 * cell(rng), 0.25 * up(rng)};
+      b.hi = {b.lo.x + 0.125 * len(rng), b.lo.y + 0.125 * len(rng), b.lo.z + 0.25 * (len(rng) % 3)};
+    } else if (n % 3 == 1) {
+      b.lo = {u(rng), u(rng), u(rng) * 0.6};
+      b.hi = {b.lo.x + std::fabs(u(rng)) / 20, b.lo.y + std::fabs(u(rng)) / 20, b.lo.z + std::fabs(u(rng)) / 20};
+    } else {
+      b.lo = b.hi = {0.125 * cell(rng), 0.125 * cell(rng), 0.25 * up(rng)};
+    }
+    const BspTree::NodeId e = tree.entry(b);
+    // Entering from an enclosing box's entry reaches the same node.
+    hulk::Box3 big = b;
+    for (int a = 0; a < 3; ++a) {
+      big.lo[a] -= 0.5;
+      big.hi[a] += 0.5;
+    }
+    REQUIRE(tree.entry(b, tree.entry(big)) == e);
+    deeper += e != root;
+    for (int k = 0; k < 27; ++k) {  // corners, face and edge midpoints, centre
+      const int c[3] = {k % 3, (k / 3) % 3, k / 9};
+      Vec3 p;
+      for (int a = 0; a < 3; ++a) p[a] = c[a] == 0 ? b.lo[a] : c[a] == 2 ? b.hi[a] : 0.5 * (b.lo[a] + b.hi[a]);
+      if (!b.contains(p)) continue;
+      REQUIRE(tree.side(p, e) == tree.side(p));
+      ++checked;
+    }
+  }
+  CHECK(checked > 50000);
+  CHECK(deeper > 1500);  // most small boxes skip the top of the tree
+}
+
 TEST_CASE("every splitter order gives the same answers", "[bsp]") {
   TriangleSoup solids[] = {make_dart(), make_layer(16, 10.0, 2.0), make_sphere({0, 0, 0}, 2.0, 16, 32)};
   for (const auto& s : solids) {

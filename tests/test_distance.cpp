@@ -169,7 +169,7 @@ bool brute_meets(const TriangleSoup& s, const hulk::Box3& b) {
 
 }  // namespace
 
-TEST_CASE("meets agrees with the brute-force exact box-triangle test, touching boxes included") {
+TEST_CASE("meets agrees with the brute-force exact box-triangle test, touching boxes included, also through a region's candidates") {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-10, 10);
   auto lattice = [&](double step) { return std::round(u(rng) / step) * step; };
@@ -217,6 +217,21 @@ TEST_CASE("meets agrees with the brute-force exact box-triangle test, touching b
     INFO("box " << std::setprecision(17) << b.lo.x << " " << b.lo.y << " " << b.lo.z << " - " << b.hi.x << " "
                 << b.hi.y << " " << b.hi.z);
     REQUIRE(idx.meets(b) == want);
+    // Through the candidates of a region holding the box: the box itself (faces shared), or the
+    // box grown by up to its own size on each side.
+    hulk::Box3 region = b;
+    if (i % 3) {
+      const Vec3 e = b.extent();
+      for (int a = 0; a < 3; ++a) {
+        region.lo[a] -= e[a] * (rng() % 4) / 3.0;
+        region.hi[a] += e[a] * (rng() % 4) / 3.0;
+      }
+    }
+    std::vector<hulk::SurfaceIndex::Candidate> near;
+    idx.candidates(region, near);
+    for (const auto& c : near) REQUIRE(c.box.meets(region));
+    REQUIRE(idx.meets(b, near) == want);
+    if (want) REQUIRE(!near.empty());
     (want ? hits : misses) += 1;
   }
   CHECK(hits > 500);  // both answers exercised

@@ -157,6 +157,17 @@ TEST_CASE("root grid and geometry", "[forest]") {
     REQUIRE(g.cell_box(i).contains(g.centre(i)));
   }
   REQUIRE(vol == Approx(box.volume()).epsilon(1e-12));
+  // A leaf's parent box holds it, is the box of the leaf its family coarsens into, and is its
+  // own box at level 0.
+  for (std::size_t i = 0; i < f.size(); ++i) REQUIRE(f.parent_box(i) == f.cell_box(i));
+  Forest h = f.refined_all(1);
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    const Box3 p = g.parent_box(i);
+    const Box3 c = g.cell_box(i);
+    REQUIRE((p.contains(c.lo) && p.contains(c.hi)));
+    REQUIRE(p.volume() == Approx(8 * c.volume()).epsilon(1e-12));
+    REQUIRE(p == h.cell_box(i / 8));  // refined_all keeps each family together, in parent order
+  }
   REQUIRE_THROWS(Forest(box, 0, 1, 1, 3));
   REQUIRE_THROWS(Forest(box, 1 << 13, 1, 1, 20));
 }

@@ -145,7 +145,7 @@ TEST_CASE("part index: containing, meeting and nearest visit exactly the boxes b
       return false;
     });
     for (std::size_t i = 0; i < boxes.size(); ++i)
-      if (PartIndex::meets(boxes[i], qb)) want.push_back(ids[i]);
+      if (boxes[i].meets(qb)) want.push_back(ids[i]);
     std::sort(got.begin(), got.end());
     CHECK(got == want);
 

@@ -103,11 +103,10 @@ class LinkStack {
 
 // Visits every leaf whose closed cell holds p; the answer is the union of their labels.
 template <class OnNode>
-Side descend(const BspTree::Impl& d, Vec3 p, OnNode&& on_node) {
+Side descend(const BspTree::Impl& d, Vec3 p, std::uint32_t link, OnNode&& on_node) {
   LinkStack stack;
   bool in = false, out = false;
   if (!d.box.contains(p)) return Side::Outside;
-  std::uint32_t link = d.root;
   for (;;) {
     while (link < kLeafOut) {
       const BspTree::Impl::QNode& n = d.qnodes[link];
@@ -134,12 +133,45 @@ Side descend(const BspTree::Impl& d, Vec3 p, OnNode&& on_node) {
 }  // namespace
 
 Side BspTree::side(Vec3 p) const {
-  return descend(*impl_, p, [] {});
+  return descend(*impl_, p, impl_->root, [] {});
+}
+
+Side BspTree::side(Vec3 p, NodeId entry) const {
+  return descend(*impl_, p, entry, [] {});
+}
+
+BspTree::NodeId BspTree::entry(const Box3& box) const { return entry(box, impl_->root); }
+
+BspTree::NodeId BspTree::entry(const Box3& box, NodeId from) const {
+  const Impl& d = *impl_;
+  std::uint32_t link = from;
+  while (link < kLeafOut) {
+    const Impl::QNode& n = d.qnodes[link];
+    int s;
+    if (n.w[0] & Impl::kAxisTag) {
+      // Axis plane: the box's extent along the axis decides it (the corners share those values).
+      const int axis = static_cast<int>(n.w[0] & 3u);
+      double c;
+      std::memcpy(&c, &n.w[1], sizeof c);
+      s = box.lo[axis] > c ? 1 : (box.hi[axis] < c ? -1 : 0);
+      if (n.w[0] & 4u) s = -s;
+    } else {
+      s = d.node_side(n, box.lo);
+      for (int k = 1; k < 8 && s != 0; ++k) {
+        const Vec3 corner{(k & 1) ? box.hi.x : box.lo.x, (k & 2) ? box.hi.y : box.lo.y,
+                          (k & 4) ? box.hi.z : box.lo.z};
+        if (d.node_side(n, corner) != s) s = 0;
+      }
+    }
+    if (s == 0) break;
+    link = s > 0 ? n.w[3] : n.w[4];
+  }
+  return link;
 }
 
 std::size_t BspTree::query_nodes_visited(Vec3 p) const {
   std::size_t n = 0;
-  descend(*impl_, p, [&] { ++n; });
+  descend(*impl_, p, impl_->root, [&] { ++n; });
   return n;
 }
 

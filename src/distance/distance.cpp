@@ -238,6 +238,32 @@ class MeetsTraversal {
   bool found_ = false;
 };
 
+// Collects the primitives whose triangle's bounding box meets the closed query box.
+class CandidateTraversal {
+ public:
+  using Node = CGAL::AABB_node<Traits>;
+  CandidateTraversal(const TriangleSoup* soup, const Box3& box, std::vector<SurfaceIndex::Candidate>& out)
+      : soup_(soup), box_(box), out_(out) {}
+  bool go_further() const { return true; }
+  void intersection(const K::Iso_cuboid_3&, const TrianglePrimitive& prim) {
+    const Tri& t = soup_->triangles[prim.index];
+    const Vec3 &a = soup_->points[t[0]], &b = soup_->points[t[1]], &c = soup_->points[t[2]];
+    const Box3 tb{{std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::min({a.z, b.z, c.z})},
+                  {std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z})}};
+    if (tb.meets(box_)) out_.push_back({tb, prim.index});
+  }
+  bool do_intersect(const K::Iso_cuboid_3&, const Node& node) const {
+    const CGAL::Bbox_3& n = node.bbox();
+    return !(n.xmax() < box_.lo.x || n.xmin() > box_.hi.x || n.ymax() < box_.lo.y || n.ymin() > box_.hi.y ||
+             n.zmax() < box_.lo.z || n.zmin() > box_.hi.z);
+  }
+
+ private:
+  const TriangleSoup* soup_;
+  Box3 box_;
+  std::vector<SurfaceIndex::Candidate>& out_;
+};
+
 // Closest point of triangle abc to p (Ericson, Real-Time Collision Detection 5.1.5): the Voronoi
 // region of p among the vertices, edges and face, in doubles.
 Vec3 closest_on_triangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
@@ -368,6 +394,26 @@ bool SurfaceIndex::meets(const Box3& b) const {
   MeetsTraversal traversal(impl_->soup.get(), b);
   impl_->tree.traversal(K::Iso_cuboid_3(b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z), traversal);
   return traversal.found();
+}
+
+void SurfaceIndex::candidates(const Box3& region, std::vector<Candidate>& out) const {
+  out.clear();
+  if (impl_->tree.empty()) return;
+  CandidateTraversal traversal(impl_->soup.get(), region, out);
+  impl_->tree.traversal(K::Iso_cuboid_3(region.lo.x, region.lo.y, region.lo.z, region.hi.x, region.hi.y, region.hi.z),
+                        traversal);
+}
+
+bool SurfaceIndex::meets(const Box3& b, std::span<const Candidate> near) const {
+  const TriangleSoup& soup = *impl_->soup;
+  const K::Iso_cuboid_3 q(b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z);
+  for (const Candidate& c : near) {
+    if (!c.box.meets(b)) continue;
+    TrianglePrimitive prim;
+    prim.index = c.triangle;
+    if (CGAL::do_intersect(q, prim.datum(&soup))) return true;
+  }
+  return false;
 }
 
 Vec3 SurfaceIndex::closest_point(Vec3 p, Vec3 hint) const {

@@ -44,13 +44,26 @@ std::vector<std::size_t> Forest::count_per_level() const {
   return c;
 }
 
+namespace {
+Box3 octant_box(const Forest& f, std::uint32_t x, std::uint32_t y, std::uint32_t z, int level) {
+  const std::uint64_t s = f.edge(level);
+  Box3 b;
+  b.lo = {f.coord(0, x), f.coord(1, y), f.coord(2, z)};
+  b.hi = {f.coord(0, x + s), f.coord(1, y + s), f.coord(2, z + s)};
+  return b;
+}
+}  // namespace
+
 Box3 Forest::cell_box(std::size_t n) const {
   const Octant& o = leaves_[n];
-  const std::uint64_t s = edge(o.level);
-  Box3 b;
-  b.lo = {coord(0, o.x), coord(1, o.y), coord(2, o.z)};
-  b.hi = {coord(0, o.x + s), coord(1, o.y + s), coord(2, o.z + s)};
-  return b;
+  return octant_box(*this, o.x, o.y, o.z, o.level);
+}
+
+Box3 Forest::parent_box(std::size_t n) const {
+  const Octant& o = leaves_[n];
+  if (o.level == 0) return cell_box(n);
+  const std::uint32_t mask = ~(edge(o.level - 1) - 1);
+  return octant_box(*this, o.x & mask, o.y & mask, o.z & mask, o.level - 1);
 }
 
 Vec3 Forest::centre(std::size_t n) const {

@@ -39,6 +39,11 @@ std::uint16_t tally_wrong(const std::vector<std::int32_t>& truth, std::int32_t m
 // octants recursively and a sub-lattice whose (closed, tight) bounding box the surface misses is
 // connected and surface-free, so one query answers all of its samples. Only samples in sub-boxes
 // the surface reaches are located one by one. Same answers as one query per sample and part.
+//
+// The leaves of one parent share a region (the parent's box): the parts near it, each part's
+// triangles whose boxes meet it, where its BSP queries may start (BspTree::entry), and, for a
+// part no triangle of which comes near, the one side of the whole region. A leaf's box tests
+// then look at a handful of triangles instead of the part's AABB tree.
 class Sampler {
  public:
   Sampler(const Model& model, int s) : model_(model), s_(s), per_cell_(static_cast<std::size_t>(s) * s * s) {
@@ -46,19 +51,27 @@ class Sampler {
       for (const SolidPart& part : solid.parts) parts_.push_back({&part, solid.material});
     inside_.resize(parts_.size());
     state_.resize(parts_.size());
+    candidates_.resize(parts_.size());
+    region_side_.resize(parts_.size());
+    entry_.resize(parts_.size());
     pts_.resize(per_cell_);
   }
 
-  // False (and `truth` untouched) when no surface meets the closed box.
-  bool classify(const Box3& box, std::vector<std::int32_t>& truth) {
+  // False (and `truth` untouched) when no surface meets the closed box. `region` is a closed box
+  // holding `box`; calls with the same region reuse its look-ups.
+  bool classify(const Box3& box, const Box3& region, std::vector<std::int32_t>& truth) {
+    enter(region);
     // Only the parts whose boxes meet this one (ids ascending, in solid order): the others are
     // outside at every sample (a model of 10,000 solids).
-    model_.parts_meeting(box, near_);
+    near_.clear();
     bool cut = false;
-    for (std::uint32_t i : near_) {
+    for (std::uint32_t i : region_near_) {
       const SolidPart& part = *parts_[i].part;
-      state_[i] = part.surface().meets(box) ? kCut : kUnknown;
-      cut = cut || state_[i] == kCut;
+      if (!part.bbox().meets(box)) continue;
+      near_.push_back(i);
+      const bool meets = !candidates_[i].empty() && part.surface().meets(box, candidates_[i]);
+      state_[i] = meets ? kCut : kUnknown;
+      cut = cut || meets;
     }
     if (!cut) return false;
     const Vec3 size = box.extent();
@@ -69,9 +82,16 @@ class Sampler {
       for (int b = 0; b < s_; ++b)
         for (int a = 0; a < s_; ++a) pts_[k++] = {coord_[0][a], coord_[1][b], coord_[2][c]};
     for (std::uint32_t i : near_) {
-      if (state_[i] == kUnknown)  // surface-free box: one side for all of it
-        state_[i] = parts_[i].part->bsp().side(pts_[0]) == Side::Outside ? kOut : kIn;
-      if (state_[i] != kCut) continue;
+      if (state_[i] == kUnknown) {  // surface-free box: one side for all of it
+        state_[i] = side(i, pts_[0]);
+        continue;
+      }
+      // The part's triangles near this leaf, and where its queries inside the leaf start.
+      const SolidPart& part = *parts_[i].part;
+      cell_candidates_.clear();
+      for (const SurfaceIndex::Candidate& c : candidates_[i])
+        if (c.box.meets(box)) cell_candidates_.push_back(c);
+      cell_entry_ = part.bsp().entry(box, region_entry(i));
       inside_[i].assign(per_cell_, 0);
       split(i, {0, 0, 0}, {s_, s_, s_});
     }
@@ -146,18 +166,45 @@ class Sampler {
 
   std::size_t index(int a, int b, int c) const { return (static_cast<std::size_t>(c) * s_ + b) * s_ + a; }
 
+  // A new region: its parts, their candidate triangles; sides and entries on demand.
+  void enter(const Box3& region) {
+    if (has_region_ && region == region_) return;
+    has_region_ = true;
+    region_ = region;
+    model_.parts_meeting(region, region_near_);
+    for (std::uint32_t i : region_near_) {
+      parts_[i].part->surface().candidates(region, candidates_[i]);
+      region_side_[i] = kUnknown;
+      entry_[i] = kNoEntry;
+    }
+  }
+
+  BspTree::NodeId region_entry(std::uint32_t i) {
+    if (entry_[i] == kNoEntry) entry_[i] = parts_[i].part->bsp().entry(region_);
+    return entry_[i];
+  }
+
+  // kIn or kOut for a point of the region in a box part i's surface misses. With no triangle
+  // near the region, the region is surface-free and answers once for all its leaves.
+  std::uint8_t side(std::uint32_t i, Vec3 p) {
+    const BspTree& bsp = parts_[i].part->bsp();
+    if (!candidates_[i].empty()) return bsp.side(p, region_entry(i)) == Side::Outside ? kOut : kIn;
+    if (region_side_[i] == kUnknown) region_side_[i] = bsp.side(p, region_entry(i)) == Side::Outside ? kOut : kIn;
+    return region_side_[i];
+  }
+
   void split(std::size_t i, std::array<int, 3> lo, std::array<int, 3> hi) {
     const SolidPart& part = *parts_[i].part;
     std::vector<std::uint8_t>& in = inside_[i];
     const bool single = hi[0] - lo[0] == 1 && hi[1] - lo[1] == 1 && hi[2] - lo[2] == 1;
     if (single) {
-      in[index(lo[0], lo[1], lo[2])] = part.bsp().side(pts_[index(lo[0], lo[1], lo[2])]) != Side::Outside;
+      in[index(lo[0], lo[1], lo[2])] = part.bsp().side(pts_[index(lo[0], lo[1], lo[2])], cell_entry_) != Side::Outside;
       return;
     }
     const Box3 tight{{coord_[0][lo[0]], coord_[1][lo[1]], coord_[2][lo[2]]},
                      {coord_[0][hi[0] - 1], coord_[1][hi[1] - 1], coord_[2][hi[2] - 1]}};
-    if (!part.surface().meets(tight)) {
-      const std::uint8_t v = part.bsp().side(pts_[index(lo[0], lo[1], lo[2])]) != Side::Outside;
+    if (!part.surface().meets(tight, cell_candidates_)) {
+      const std::uint8_t v = part.bsp().side(pts_[index(lo[0], lo[1], lo[2])], cell_entry_) != Side::Outside;
       for (int c = lo[2]; c < hi[2]; ++c)
         for (int b = lo[1]; b < hi[1]; ++b)
           for (int a = lo[0]; a < hi[0]; ++a) in[index(a, b, c)] = v;
@@ -183,21 +230,31 @@ class Sampler {
   std::size_t per_cell_;
   std::vector<Part> parts_;
   std::vector<std::uint8_t> state_;
+  static constexpr BspTree::NodeId kNoEntry = 0xFFFFFFFDu;  // below the leaf links, never a node
+
   std::vector<std::uint32_t> near_;  // ids of the parts near the current box
   std::vector<std::vector<std::uint8_t>> inside_;
+  bool has_region_ = false;
+  Box3 region_;
+  std::vector<std::uint32_t> region_near_;  // ids of the parts whose boxes meet the region
+  std::vector<std::vector<SurfaceIndex::Candidate>> candidates_;  // per part, for the region
+  std::vector<std::uint8_t> region_side_;  // per part: kIn/kOut of a surface-free region, or kUnknown
+  std::vector<BspTree::NodeId> entry_;     // per part: BspTree::entry(region), or kNoEntry
+  std::vector<SurfaceIndex::Candidate> cell_candidates_;  // the part being split: near the leaf
+  BspTree::NodeId cell_entry_ = 0;
   std::vector<Vec3> pts_;
   std::array<std::array<double, 16>, 3> coord_{};
 };
 
 // One leaf's samples and lookahead: the estimate's per-leaf step, shared with LeafSampler.
-void sample_one(Sampler& sampler, const Box3& box, std::int32_t material, std::vector<std::int32_t>& truth,
-                LeafSamples& out) {
+void sample_one(Sampler& sampler, const Box3& box, const Box3& region, std::int32_t material,
+                std::vector<std::int32_t>& truth, LeafSamples& out) {
   out.cut = false;
   out.disagree = out.after_refine = 0;
   out.other = material;
   out.wrong.clear();
   out.refine_delta.clear();
-  if (!sampler.classify(box, truth)) return;
+  if (!sampler.classify(box, region, truth)) return;
   out.cut = true;
   out.disagree = tally_wrong(truth, material, out.wrong, out.other);
   if (out.disagree) out.after_refine = sampler.lookahead(truth, material, out.refine_delta);
@@ -217,7 +274,7 @@ LeafSampler::LeafSampler(const Model& model, int s) {
 LeafSampler::~LeafSampler() = default;
 
 void LeafSampler::sample(const Box3& box, std::int32_t material, LeafSamples& out) {
-  sample_one(impl_->sampler, box, material, impl_->truth, out);
+  sample_one(impl_->sampler, box, box, material, impl_->truth, out);
 }
 
 AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::int32_t>& mat, const Model& model,
@@ -255,7 +312,7 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
         reused[n] = 1;
         continue;
       }
-      sample_one(sampler, f.cell_box(n), mat[n], truth, leaf);
+      sample_one(sampler, f.cell_box(n), f.parent_box(n), mat[n], truth, leaf);
       if (!leaf.cut) continue;
       est.cut[n] = 1;
       est.disagree[n] = leaf.disagree;

@@ -77,6 +77,15 @@ class BspTree {
 
   // Exact. Thread-safe (no mutable state).
   Side side(Vec3 p) const;
+  // Where queries for points of a closed box may start: the first node, descending from `from`
+  // (the root by default), whose plane does not leave the whole box strictly on one side (all 8
+  // corners, exactly). Every point of the box takes the same path down to it, so
+  // side(p, entry(box)) == side(p) for p in the box. Many queries in one small box (the
+  // misassigned-volume samples of a cell) skip the top of the tree.
+  using NodeId = std::uint32_t;
+  NodeId entry(const Box3& box) const;
+  NodeId entry(const Box3& box, NodeId from) const;
+  Side side(Vec3 p, NodeId entry) const;
   const BspStats& stats() const;
   // Bounding box of the triangles; side() is Outside for every point not in it (closed box).
   const Box3& bounds() const;

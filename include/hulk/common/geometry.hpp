@@ -45,6 +45,10 @@ struct Box3 {
   bool contains(Vec3 p) const {
     return p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y && p.z >= lo.z && p.z <= hi.z;
   }
+  // Closed boxes meet when they share a point (faces touching count); comparisons only, exact.
+  bool meets(const Box3& b) const {
+    return !(hi.x < b.lo.x || lo.x > b.hi.x || hi.y < b.lo.y || lo.y > b.hi.y || hi.z < b.lo.z || lo.z > b.hi.z);
+  }
   Vec3 extent() const { return hi - lo; }
   double max_extent() const {
     Vec3 e = extent();

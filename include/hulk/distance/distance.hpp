@@ -2,7 +2,10 @@
 // surface" predicates (CGAL AABB tree, filtered exact predicates), plus approximate distances for
 // reporting only.
 #pragma once
+#include <cstdint>
 #include <memory>
+#include <span>
+#include <vector>
 
 #include "hulk/common/geometry.hpp"
 #include "hulk/soup/soup.hpp"
@@ -22,6 +25,17 @@ class SurfaceIndex {
   bool within(Vec3 p, double eps_squared) const;
   // Exact: some triangle meets the closed box.
   bool meets(const Box3& box) const;
+  // A triangle's index with its bounding box (exact: min and max of its vertices' doubles).
+  struct Candidate {
+    Box3 box;
+    std::uint32_t triangle;
+  };
+  // The triangles whose bounding boxes meet the closed box `region` (a superset of those meeting
+  // it), in tree order: repeated box tests inside `region` need only look at these.
+  void candidates(const Box3& region, std::vector<Candidate>& out) const;
+  // Exact, the same answer as meets(box) when `near` came from candidates() of a region holding
+  // the box: some triangle of `near` meets the closed box.
+  bool meets(const Box3& box, std::span<const Candidate> near) const;
   // Closest surface point to p (approximate), starting the search from `hint`, a point on this
   // surface (e.g. the previous answer for a nearby query), which skips the k-d tree search and
   // prunes the traversal early.

@@ -92,6 +92,8 @@ class Forest {
     return {coord(0, i), coord(1, j), coord(2, k)};
   }
   Box3 cell_box(std::size_t n) const;
+  // The box of leaf n's parent octant (its own box at level 0): it holds the leaf's siblings.
+  Box3 parent_box(std::size_t n) const;
   // Centre = lattice point of level L+1 (lo + (2i+s) * h_L/2): deterministic, one rounding.
   Vec3 centre(std::size_t n) const;
   double volume(std::size_t n) const;

@@ -49,10 +49,10 @@ class PartIndex {
     stack[top++] = 0;
     while (top) {
       const Node& n = nodes_[stack[--top]];
-      if (!meets(n.box, b)) continue;
+      if (!n.box.meets(b)) continue;
       if (n.count) {
         for (std::uint32_t k = n.first; k < n.first + n.count; ++k)
-          if (meets(boxes_[k], b) && f(ids_[k])) return true;
+          if (boxes_[k].meets(b) && f(ids_[k])) return true;
       } else {
         stack[top++] = n.first;
         stack[top++] = n.first + 1;
@@ -105,10 +105,6 @@ class PartIndex {
       d2 += d * d;
     }
     return d2;
-  }
-  static bool meets(const Box3& a, const Box3& b) {
-    return !(a.hi.x < b.lo.x || a.lo.x > b.hi.x || a.hi.y < b.lo.y || a.lo.y > b.hi.y || a.hi.z < b.lo.z ||
-             a.lo.z > b.hi.z);
   }
 
  private:
