@@ -160,7 +160,7 @@ TEST_CASE("layered block: plateaus, walls and lattice points on interfaces", "[b
   CHECK(tree.side({0, 5, 3}) == Side::OnBoundary);
 }
 
-TEST_CASE("queries from entry(box) give side()'s answers at every point of the box", "[bsp]") {
+TEST_CASE("queries from entry(box), one by one or all together, give side()'s answers at every point of the box", "[bsp]") {
   // Boxes on the layered block's lattice put corners, faces and sample points exactly in plateau
   // planes, walls and free splitting planes; random boxes and point boxes cover the rest.
   TriangleSoup layer = make_layer(40, 10.0, 1.5);
@@ -191,15 +191,42 @@ TEST_CASE("queries from entry(box) give side()'s answers at every point of the b
     }
     REQUIRE(tree.entry(b, tree.entry(big)) == e);
     deeper += e != root;
+    std::vector<Vec3> pts;
     for (int k = 0; k < 27; ++k) {  // corners, face and edge midpoints, centre
       const int c[3] = {k % 3, (k / 3) % 3, k / 9};
       Vec3 p;
       for (int a = 0; a < 3; ++a) p[a] = c[a] == 0 ? b.lo[a] : c[a] == 2 ? b.hi[a] : 0.5 * (b.lo[a] + b.hi[a]);
       if (!b.contains(p)) continue;
       REQUIRE(tree.side(p, e) == tree.side(p));
+      pts.push_back(p);
       ++checked;
     }
+    // All of them in one descent, from the box's entry and from the root; a repeated point too.
+    pts.push_back(pts[n % pts.size()]);
+    std::vector<Side> many(pts.size());
+    tree.sides(pts, e, many);
+    for (std::size_t k = 0; k < pts.size(); ++k) REQUIRE(many[k] == tree.side(pts[k]));
+    tree.sides(pts, root, many);
+    for (std::size_t k = 0; k < pts.size(); ++k) REQUIRE(many[k] == tree.side(pts[k]));
   }
+  // From the root, points anywhere (outside the tree's box too) and on the surface.
+  std::vector<Vec3> anywhere = random_points(bbox(layer), 2000, 3);
+  for (Vec3 p : surface_points(layer, 1000, 4, false)) anywhere.push_back(p);
+  anywhere.push_back({-100, 5, 3});
+  std::vector<Side> many(anywhere.size());
+  tree.sides(anywhere, root, many);
+  std::map<Side, int> seen;
+  Oracle oracle(layer);
+  for (std::size_t k = 0; k < anywhere.size(); ++k) {
+    REQUIRE(many[k] == tree.side(anywhere[k]));
+    REQUIRE(many[k] == oracle(anywhere[k]));
+    ++seen[many[k]];
+  }
+  CHECK(seen[Side::OnBoundary] > 500);
+  CHECK(seen[Side::Inside] > 100);
+  CHECK(seen[Side::Outside] > 100);
+  std::vector<Side> wrong_size(3);
+  CHECK_THROWS(tree.sides(anywhere, root, wrong_size));
   CHECK(checked > 50000);
   CHECK(deeper > 1500);  // most small boxes skip the top of the tree
 }

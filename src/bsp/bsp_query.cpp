@@ -1,5 +1,7 @@
 // BSP queries: exact side of a point, with both-sides descent for points in a node's plane.
 #include <cstring>
+#include <stdexcept>
+#include <vector>
 #include <string>
 
 #include "bsp_internal.hpp"
@@ -138,6 +140,104 @@ Side BspTree::side(Vec3 p) const {
 
 Side BspTree::side(Vec3 p, NodeId entry) const {
   return descend(*impl_, p, entry, [] {});
+}
+
+namespace {
+// The batch descent: ids_[begin, end) reach `link`. Each point's reached leaves are OR-ed into
+// seen_ (1: an in leaf, 2: an out leaf), the union side() takes. Points in a node's plane go
+// down both sides, as in descend().
+class ManyDescent {
+ public:
+  // The buffers are the thread's, kept between calls (no allocation per batch).
+  struct Buffers {
+    std::vector<std::uint32_t> ids;
+    std::vector<std::uint8_t> seen;
+    std::vector<std::int8_t> sign;
+  };
+  ManyDescent(const BspTree::Impl& d, std::span<const Vec3> pts, Buffers& b)
+      : d_(d), pts_(pts), ids_(b.ids), seen_(b.seen), sign_(b.sign) {
+    seen_.assign(pts.size(), 0);
+    ids_.clear();
+    sign_.resize(pts.size());
+  }
+  std::vector<std::uint32_t>& ids() { return ids_; }
+  std::vector<std::uint8_t>& seen() { return seen_; }
+
+  void run(std::uint32_t link, std::size_t begin, std::size_t end) {
+    while (link < kLeafOut) {
+      const BspTree::Impl::QNode& n = d_.qnodes[link];
+      int pos = 0, neg = 0;
+      classify(n, begin, end, pos, neg);
+      const int count = static_cast<int>(end - begin);
+      if (pos == count) {
+        link = n.w[3];
+      } else if (neg == count) {
+        link = n.w[4];
+      } else {
+        // Split: the front set (s >= 0) and the back set (s <= 0) appended, then each descended.
+        const std::size_t f0 = ids_.size();
+        for (std::size_t k = begin; k < end; ++k)
+          if (sign_[k - begin] >= 0) {
+            const std::uint32_t id = ids_[k];
+            ids_.push_back(id);
+          }
+        const std::size_t f1 = ids_.size();
+        for (std::size_t k = begin; k < end; ++k)
+          if (sign_[k - begin] <= 0) {
+            const std::uint32_t id = ids_[k];
+            ids_.push_back(id);
+          }
+        const std::size_t f2 = ids_.size();
+        if (f1 > f0) run(n.w[3], f0, f1);
+        if (f2 > f1) run(n.w[4], f1, f2);
+        ids_.resize(f0);
+        return;
+      }
+    }
+    const std::uint8_t bit = link == kLeafIn ? 1 : 2;
+    for (std::size_t k = begin; k < end; ++k) seen_[ids_[k]] |= bit;
+  }
+
+ private:
+  void classify(const BspTree::Impl::QNode& n, std::size_t begin, std::size_t end, int& pos, int& neg) {
+    auto count = [&](std::size_t k, int s) {
+      sign_[k - begin] = static_cast<std::int8_t>(s);
+      pos += s > 0;
+      neg += s < 0;
+    };
+#ifndef HULK_INEXACT
+    if (!(n.w[0] & BspTree::Impl::kAxisTag) && end - begin > 1) {
+      // The plane's half of the determinant once for all the points here.
+      const PointSideFilter f(d_.qpoints[n.w[0]], d_.qpoints[n.w[1]], d_.qpoints[n.w[2]]);
+      std::size_t fb = 0;
+      for (std::size_t k = begin; k < end; ++k) count(k, f.side(pts_[ids_[k]], fb));
+      return;
+    }
+#endif
+    for (std::size_t k = begin; k < end; ++k) count(k, d_.node_side(n, pts_[ids_[k]]));
+  }
+
+  const BspTree::Impl& d_;
+  std::span<const Vec3> pts_;
+  std::vector<std::uint32_t>& ids_;
+  std::vector<std::uint8_t>& seen_;
+  std::vector<std::int8_t>& sign_;
+};
+}  // namespace
+
+void BspTree::sides(std::span<const Vec3> points, NodeId entry, std::span<Side> out) const {
+  if (out.size() != points.size()) throw std::invalid_argument("BspTree::sides: output size differs");
+  const Impl& d = *impl_;
+  thread_local ManyDescent::Buffers buffers;
+  ManyDescent run(d, points, buffers);
+  std::vector<std::uint32_t>& ids = run.ids();
+  for (std::size_t k = 0; k < points.size(); ++k)
+    if (d.box.contains(points[k])) ids.push_back(static_cast<std::uint32_t>(k));  // the others: outside
+  const std::size_t n = ids.size();
+  if (n) run.run(entry, 0, n);
+  const std::vector<std::uint8_t>& seen = run.seen();
+  for (std::size_t k = 0; k < points.size(); ++k)
+    out[k] = seen[k] == 3 ? Side::OnBoundary : (seen[k] == 1 ? Side::Inside : Side::Outside);
 }
 
 BspTree::NodeId BspTree::entry(const Box3& box) const { return entry(box, impl_->root); }

@@ -35,10 +35,13 @@ std::uint16_t tally_wrong(const std::vector<std::int32_t>& truth, std::int32_t m
 }
 
 // The s^3 sample lattice of one leaf, classified exactly. A part whose surface misses the box
-// answers once for the whole box; for a part whose surface meets it, the lattice is split in
-// octants recursively and a sub-lattice whose (closed, tight) bounding box the surface misses is
-// connected and surface-free, so one query answers all of its samples. Only samples in sub-boxes
-// the surface reaches are located one by one. Same answers as one query per sample and part.
+// answers once for the whole box; for a part whose surface meets it, a lattice of more than 4^3
+// samples is split in octants recursively and a sub-lattice whose (closed, tight) bounding box
+// the surface misses is connected and surface-free, so one query answers all of its samples.
+// The samples of sub-lattices of at most 4^3 the surface reaches go down the part's tree
+// together (BspTree::sides): there, one descent is cheaper than more box tests (4^3: a fifth less
+// estimate time on utm-1M than octant tests down to single samples). Same answers as one query
+// per sample and part.
 //
 // The leaves of one parent share a region (the parent's box): the parts near it, each part's
 // triangles whose boxes meet it, where its BSP queries may start (BspTree::entry), and, for a
@@ -86,13 +89,16 @@ class Sampler {
         state_[i] = side(i, pts_[0]);
         continue;
       }
-      // The part's triangles near this leaf, and where its queries inside the leaf start.
+      // Where the part's queries inside the leaf start, and (for octant tests) its triangles
+      // near the leaf.
       const SolidPart& part = *parts_[i].part;
-      cell_candidates_.clear();
-      for (const SurfaceIndex::Candidate& c : candidates_[i])
-        if (c.box.meets(box)) cell_candidates_.push_back(c);
       cell_entry_ = part.bsp().entry(box, region_entry(i));
       inside_[i].assign(per_cell_, 0);
+      if (s_ > kBatchEdge) {
+        cell_candidates_.clear();
+        for (const SurfaceIndex::Candidate& c : candidates_[i])
+          if (c.box.meets(box)) cell_candidates_.push_back(c);
+      }
       split(i, {0, 0, 0}, {s_, s_, s_});
     }
     truth.resize(per_cell_);
@@ -193,12 +199,21 @@ class Sampler {
     return region_side_[i];
   }
 
+  // Sub-lattice [lo, hi) of part i's samples, in a leaf its surface meets.
   void split(std::size_t i, std::array<int, 3> lo, std::array<int, 3> hi) {
     const SolidPart& part = *parts_[i].part;
     std::vector<std::uint8_t>& in = inside_[i];
-    const bool single = hi[0] - lo[0] == 1 && hi[1] - lo[1] == 1 && hi[2] - lo[2] == 1;
-    if (single) {
-      in[index(lo[0], lo[1], lo[2])] = part.bsp().side(pts_[index(lo[0], lo[1], lo[2])], cell_entry_) != Side::Outside;
+    if (hi[0] - lo[0] <= kBatchEdge && hi[1] - lo[1] <= kBatchEdge && hi[2] - lo[2] <= kBatchEdge) {
+      batch_.clear();
+      for (int c = lo[2]; c < hi[2]; ++c)
+        for (int b = lo[1]; b < hi[1]; ++b)
+          for (int a = lo[0]; a < hi[0]; ++a) batch_.push_back(pts_[index(a, b, c)]);
+      sides_.resize(batch_.size());
+      part.bsp().sides(batch_, cell_entry_, sides_);
+      std::size_t k = 0;
+      for (int c = lo[2]; c < hi[2]; ++c)
+        for (int b = lo[1]; b < hi[1]; ++b)
+          for (int a = lo[0]; a < hi[0]; ++a) in[index(a, b, c)] = sides_[k++] != Side::Outside;
       return;
     }
     const Box3 tight{{coord_[0][lo[0]], coord_[1][lo[1]], coord_[2][lo[2]]},
@@ -231,6 +246,7 @@ class Sampler {
   std::vector<Part> parts_;
   std::vector<std::uint8_t> state_;
   static constexpr BspTree::NodeId kNoEntry = 0xFFFFFFFDu;  // below the leaf links, never a node
+  static constexpr int kBatchEdge = 4;  // sub-lattices up to this edge go down the tree together
 
   std::vector<std::uint32_t> near_;  // ids of the parts near the current box
   std::vector<std::vector<std::uint8_t>> inside_;
@@ -240,9 +256,11 @@ class Sampler {
   std::vector<std::vector<SurfaceIndex::Candidate>> candidates_;  // per part, for the region
   std::vector<std::uint8_t> region_side_;  // per part: kIn/kOut of a surface-free region, or kUnknown
   std::vector<BspTree::NodeId> entry_;     // per part: BspTree::entry(region), or kNoEntry
-  std::vector<SurfaceIndex::Candidate> cell_candidates_;  // the part being split: near the leaf
+  std::vector<SurfaceIndex::Candidate> cell_candidates_;  // the part being split: near the leaf (s > 4)
   BspTree::NodeId cell_entry_ = 0;
   std::vector<Vec3> pts_;
+  std::vector<Vec3> batch_;
+  std::vector<Side> sides_;
   std::array<std::array<double, 16>, 3> coord_{};
 };
 

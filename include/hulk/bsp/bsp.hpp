@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 
 #include "hulk/common/geometry.hpp"
@@ -86,6 +87,10 @@ class BspTree {
   NodeId entry(const Box3& box) const;
   NodeId entry(const Box3& box, NodeId from) const;
   Side side(Vec3 p, NodeId entry) const;
+  // side(points[k], entry) for every k, into out[k] (out.size() == points.size()): one descent
+  // for all of them, which splits the set where a plane separates it, so each node's plane is
+  // set up once for the points that reach it. For many points in one small box.
+  void sides(std::span<const Vec3> points, NodeId entry, std::span<Side> out) const;
   const BspStats& stats() const;
   // Bounding box of the triangles; side() is Outside for every point not in it (closed box).
   const Box3& bounds() const;
