@@ -124,10 +124,10 @@ void check_provenance(const Forest& old, const Forest& nu, const std::vector<Pro
 
 TEST_CASE("morton_less agrees with interleaved keys", "[forest]") {
   std::mt19937 rng(1);
-  std::uniform_int_distribution<std::uint32_t> d(0, (1u << 20) - 1);
+  std::uniform_int_distribution<std::uint32_t> d(0, (1u << 21) - 1);
   auto key = [](std::uint32_t x, std::uint32_t y, std::uint32_t z) {
     std::uint64_t k = 0;
-    for (int b = 0; b < 20; ++b)
+    for (int b = 0; b < 21; ++b)
       k |= std::uint64_t((x >> b) & 1) << (3 * b) | std::uint64_t((y >> b) & 1) << (3 * b + 1) |
            std::uint64_t((z >> b) & 1) << (3 * b + 2);
     return k;
@@ -137,6 +137,7 @@ TEST_CASE("morton_less agrees with interleaved keys", "[forest]") {
     if (t % 3 == 0) b[t % 2] = a[t % 2];
     REQUIRE(morton_less(a[0], a[1], a[2], b[0], b[1], b[2]) ==
             (key(a[0], a[1], a[2]) < key(b[0], b[1], b[2])));
+    REQUIRE(hulk::morton_key21(a[0], a[1], a[2]) == key(a[0], a[1], a[2]));
   }
 }
 
@@ -173,24 +174,28 @@ TEST_CASE("root grid and geometry", "[forest]") {
 }
 
 TEST_CASE("find agrees with a linear scan", "[forest]") {
-  Forest f(Box3{{0, 0, 0}, {1, 1, 1}}, 2, 3, 2, 6);
-  std::mt19937 rng(7);
-  for (int cycle = 0; cycle < 4; ++cycle) f = f.adapt(random_flags(f, rng, 0.3, 0.0));
-  std::uniform_int_distribution<std::uint32_t> dx(0, f.lattice_extent(0) - 1),
-      dy(0, f.lattice_extent(1) - 1), dz(0, f.lattice_extent(2) - 1);
-  std::uniform_int_distribution<std::size_t> dh(0, f.size() - 1);
-  for (int t = 0; t < 3000; ++t) {
-    std::uint32_t p[3] = {dx(rng), dy(rng), dz(rng)};
-    std::size_t want = Forest::npos;
-    for (std::size_t i = 0; i < f.size(); ++i) {
-      IBox b = ibox(f, i);
-      if (p[0] >= b.lo[0] && p[0] < b.hi[0] && p[1] >= b.lo[1] && p[1] < b.hi[1] &&
-          p[2] >= b.lo[2] && p[2] < b.hi[2])
-        want = i;
+  // Lattice level 6 finds through Morton keys; 21 with 3 roots along x (3 x 2^21 lattice points,
+  // past the keys' 21 bits) through the coordinate comparison.
+  for (int lattice : {6, 21}) {
+    Forest f(Box3{{0, 0, 0}, {1, 1, 1}}, lattice == 6 ? 2 : 3, 3, 2, lattice);
+    std::mt19937 rng(7);
+    for (int cycle = 0; cycle < 4; ++cycle) f = f.adapt(random_flags(f, rng, 0.3, 0.0), {Balance::Vertex, 6});
+    std::uniform_int_distribution<std::uint32_t> dx(0, f.lattice_extent(0) - 1),
+        dy(0, f.lattice_extent(1) - 1), dz(0, f.lattice_extent(2) - 1);
+    std::uniform_int_distribution<std::size_t> dh(0, f.size() - 1);
+    for (int t = 0; t < 3000; ++t) {
+      std::uint32_t p[3] = {dx(rng), dy(rng), dz(rng)};
+      std::size_t want = Forest::npos;
+      for (std::size_t i = 0; i < f.size(); ++i) {
+        IBox b = ibox(f, i);
+        if (p[0] >= b.lo[0] && p[0] < b.hi[0] && p[1] >= b.lo[1] && p[1] < b.hi[1] &&
+            p[2] >= b.lo[2] && p[2] < b.hi[2])
+          want = i;
+      }
+      REQUIRE(f.find(p[0], p[1], p[2], dh(rng)) == want);
     }
-    REQUIRE(f.find(p[0], p[1], p[2], dh(rng)) == want);
+    REQUIRE(f.find(f.lattice_extent(0), 0, 0) == Forest::npos);
   }
-  REQUIRE(f.find(f.lattice_extent(0), 0, 0) == Forest::npos);
 }
 
 TEST_CASE("random adapt sequences keep the invariants", "[forest]") {

@@ -36,6 +36,18 @@ Forest::Forest(const Box3& box, int nx, int ny, int nz, int lattice_level) : box
         leaves_.push_back({std::uint32_t(i) << L_, std::uint32_t(j) << L_, std::uint32_t(k) << L_, 0});
   std::sort(leaves_.begin(), leaves_.end(),
             [](const Octant& a, const Octant& b) { return morton_less(a, b); });
+  index_keys();
+}
+
+void Forest::index_keys() {
+  keys_.clear();
+  constexpr std::uint32_t kLimit = std::uint32_t(1) << 21;
+  if (N_[0] > kLimit || N_[1] > kLimit || N_[2] > kLimit) return;
+  keys_.resize(leaves_.size());
+  for (std::size_t i = 0; i < leaves_.size(); ++i) {
+    const Octant& o = leaves_[i];
+    keys_[i] = morton_key21(o.x, o.y, o.z);
+  }
 }
 
 std::vector<std::size_t> Forest::count_per_level() const {
@@ -86,15 +98,11 @@ bool Forest::on_boundary(std::size_t n, int face) const {
   return !across(leaves_[n], face, q);
 }
 
-std::size_t Forest::find(std::uint32_t x, std::uint32_t y, std::uint32_t z, std::size_t hint) const {
-  if (x >= N_[0] || y >= N_[1] || z >= N_[2] || leaves_.empty()) return npos;
-  const std::size_t n = leaves_.size();
-  if (hint >= n) hint = 0;
-  // le(i): anchor of leaf i is at or before the point in Morton order.
-  auto le = [&](std::size_t i) {
-    const Octant& o = leaves_[i];
-    return !morton_less(x, y, z, o.x, o.y, o.z);
-  };
+namespace {
+// The last index i in [0, n) with le(i), for a predicate true on a prefix that holds le(0):
+// galloping from `hint`, then bisection, so nearby look-ups are cheap.
+template <class Le>
+std::size_t gallop(std::size_t n, std::size_t hint, Le&& le) {
   // Gallop from the hint to a bracket [lo, hi) with le(lo) and !le(hi) (hi == n allowed).
   std::size_t lo, hi;
   if (le(hint)) {
@@ -139,6 +147,23 @@ std::size_t Forest::find(std::uint32_t x, std::uint32_t y, std::uint32_t z, std:
   }
   return lo;
 }
+}  // namespace
+
+std::size_t Forest::find(std::uint32_t x, std::uint32_t y, std::uint32_t z, std::size_t hint) const {
+  if (x >= N_[0] || y >= N_[1] || z >= N_[2] || leaves_.empty()) return npos;
+  const std::size_t n = leaves_.size();
+  if (hint >= n) hint = 0;
+  if (!keys_.empty()) {
+    const std::uint64_t k = morton_key21(x, y, z);
+    return gallop(n, hint, [&](std::size_t i) { return keys_[i] <= k; });
+  }
+  // le(i): anchor of leaf i is at or before the point in Morton order.
+  return gallop(n, hint, [&](std::size_t i) {
+    const Octant& o = leaves_[i];
+    return !morton_less(x, y, z, o.x, o.y, o.z);
+  });
+}
+
 
 std::vector<std::uint32_t> Forest::face_neighbors(std::size_t n, int face) const {
   std::vector<std::uint32_t> out;

@@ -181,6 +181,7 @@ Forest Forest::adapt(const AdaptPlan& p, std::vector<Provenance>* from) const {
       ++i;
     }
   }
+  out.index_keys();
   return out;
 }
 
@@ -214,6 +215,7 @@ Forest Forest::refined_all(int times, std::vector<Provenance>* from) const {
     from->resize(cur.size());
     for (std::size_t i = 0; i < cur.size(); ++i) (*from)[i] = {origin[i], kind[i]};
   }
+  cur.index_keys();
   return cur;
 }
 

@@ -33,6 +33,20 @@ inline bool morton_less(std::uint32_t x1, std::uint32_t y1, std::uint32_t z1, st
   if (msb_less(ez, ey) || msb_less(ez, ex)) return msb_less(ey, ex) ? x1 < x2 : y1 < y2;
   return z1 < z2;
 }
+// The interleaved Morton key of a lattice point whose coordinates fit in 21 bits (bit b of x, y,
+// z at 3b, 3b+1, 3b+2): keys order points as morton_less does.
+inline std::uint64_t morton_key21(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+  auto spread = [](std::uint64_t v) {  // bit b to bit 3b
+    v &= 0x1fffff;
+    v = (v | v << 32) & 0x1f00000000ffffULL;
+    v = (v | v << 16) & 0x1f0000ff0000ffULL;
+    v = (v | v << 8) & 0x100f00f00f00f00fULL;
+    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+    v = (v | v << 2) & 0x1249249249249249ULL;
+    return v;
+  };
+  return spread(x) | spread(y) << 1 | spread(z) << 2;
+}
 // Leaf order: Morton order of anchors, ancestors (coarser) first on equal anchors.
 inline bool morton_less(const Octant& a, const Octant& b) {
   if (a.x == b.x && a.y == b.y && a.z == b.z) return a.level < b.level;
@@ -152,6 +166,9 @@ class Forest {
  private:
   // Anchor of the same-size octant across face f of leaf o; false at the domain boundary.
   bool across(const Octant& o, int face, Octant& q) const;
+  // keys_ for a lattice of at most 2^21 points per axis (else left empty): find() then compares
+  // one integer per probe in a dense array.
+  void index_keys();
   template <class F>
   bool descend(const Octant& q, int axis, int low_side, std::size_t hint, F& fn) const;
 
@@ -161,6 +178,7 @@ class Forest {
   double h_[3] = {0, 0, 0};
   int L_ = 0;
   std::vector<Octant> leaves_;
+  std::vector<std::uint64_t> keys_;  // morton_key21 of each leaf's anchor, or empty
 };
 
 // ---- template implementations ------------------------------------------------------------
