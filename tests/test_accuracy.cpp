@@ -548,3 +548,38 @@ TEST_CASE("select_by_need with thousands of formations out of tolerance takes wh
   CHECK(kept < static_cast<long>(cand.size()));
   CHECK(take == reference);
 }
+
+TEST_CASE("where solids overlap, each sample is the first solid's that holds it, as one query per sample gives") {
+  // The sampler asks a later solid only about the samples no earlier one holds; with three
+  // overlapping boxes (not on the lattice) and a solid of two parts, that must not change what
+  // each sample gets.
+  using hulk::test::box_soup;
+  std::vector<SolidInput> solids;
+  solids.push_back({"a", 7, {box_soup(Box3{{0.13, 0.11, 0.17}, {0.71, 0.69, 0.73}}, "a")}});
+  solids.push_back({"b", 3,
+                    {box_soup(Box3{{0.4, 0.2, 0.31}, {0.93, 0.8, 0.97}}, "b1"),
+                     box_soup(Box3{{0.05, 0.75, 0.05}, {0.35, 0.95, 0.4}}, "b2")}});
+  solids.push_back({"c", 5, {box_soup(Box3{{0.27, 0.05, 0.05}, {0.61, 0.9, 0.55}}, "c")}});
+  Model model = Model::from_solids(std::move(solids), {}, 0);
+  model.set_box(Box3{{0, 0, 0}, {1, 1, 1}});
+  Forest f = Forest(Box3{{0, 0, 0}, {1, 1, 1}}, 3, 3, 3, 4).refined_all(1);
+  std::vector<std::int8_t> flags(f.size(), kKeep);
+  for (std::size_t n = 0; n < f.size(); n += 3) flags[n] = kRefine;
+  f = f.adapt(flags);
+  std::vector<std::int32_t> mat(f.size());
+  for (std::size_t n = 0; n < f.size(); ++n) mat[n] = model.material_at(f.centre(n));
+  for (int s : {4, 6}) {
+    INFO("s = " << s);
+    AccuracyEstimate e = estimate_misassigned(f, mat, model, s, 2);
+    Sums b = brute_force(f, mat, model, s);
+    REQUIRE(b.total > 0);
+    CHECK(e.misassigned == Approx(b.total).epsilon(1e-12));
+    for (int m : {0, 3, 5, 7}) {
+      CHECK(e.per_material[m].wrongly_in == Approx(b.in[m]).epsilon(1e-12).margin(1e-12));
+      CHECK(e.per_material[m].wrongly_out == Approx(b.out[m]).epsilon(1e-12).margin(1e-12));
+    }
+    // Samples where the later solids lie under an earlier one are the earlier one's: solid c
+    // (inside a and b for most of its volume) gets less than its box.
+    CHECK(b.out[5] + b.in[5] > 0);
+  }
+}

@@ -52,7 +52,6 @@ class Sampler {
   Sampler(const Model& model, int s) : model_(model), s_(s), per_cell_(static_cast<std::size_t>(s) * s * s) {
     for (const Solid& solid : model.solids())
       for (const SolidPart& part : solid.parts) parts_.push_back({&part, solid.material});
-    inside_.resize(parts_.size());
     state_.resize(parts_.size());
     candidates_.resize(parts_.size());
     region_side_.resize(parts_.size());
@@ -84,32 +83,32 @@ class Sampler {
     for (int c = 0; c < s_; ++c)
       for (int b = 0; b < s_; ++b)
         for (int a = 0; a < s_; ++a) pts_[k++] = {coord_[0][a], coord_[1][b], coord_[2][c]};
+    // Each sample takes the first part in solid order that holds it: a part is asked only about
+    // the samples no earlier part holds.
+    truth.assign(per_cell_, model_.background());
+    claimed_.assign(per_cell_, 0);
+    left_ = per_cell_;
     for (std::uint32_t i : near_) {
+      if (left_ == 0) break;
+      const std::int32_t m = parts_[i].material;
       if (state_[i] == kUnknown) {  // surface-free box: one side for all of it
-        state_[i] = side(i, pts_[0]);
+        if (side(i, pts_[0]) == kIn) {
+          for (std::size_t k2 = 0; k2 < per_cell_; ++k2)
+            if (!claimed_[k2]) truth[k2] = m;
+          left_ = 0;
+        }
         continue;
       }
       // Where the part's queries inside the leaf start, and (for octant tests) its triangles
       // near the leaf.
       const SolidPart& part = *parts_[i].part;
       cell_entry_ = part.bsp().entry(box, region_entry(i));
-      inside_[i].assign(per_cell_, 0);
       if (s_ > kBatchEdge) {
         cell_candidates_.clear();
         for (const SurfaceIndex::Candidate& c : candidates_[i])
           if (c.box.meets(box)) cell_candidates_.push_back(c);
       }
-      split(i, {0, 0, 0}, {s_, s_, s_});
-    }
-    truth.resize(per_cell_);
-    for (std::size_t k2 = 0; k2 < per_cell_; ++k2) {
-      std::int32_t m = model_.background();
-      for (std::uint32_t i : near_)
-        if (state_[i] == kIn || (state_[i] == kCut && inside_[i][k2])) {
-          m = parts_[i].material;  // parts are in solid order: the first solid holding it wins
-          break;
-        }
-      truth[k2] = m;
+      split(i, m, {0, 0, 0}, {s_, s_, s_}, truth);
     }
     return true;
   }
@@ -199,30 +198,51 @@ class Sampler {
     return region_side_[i];
   }
 
-  // Sub-lattice [lo, hi) of part i's samples, in a leaf its surface meets.
-  void split(std::size_t i, std::array<int, 3> lo, std::array<int, 3> hi) {
+  // Sub-lattice [lo, hi) of a leaf part i's surface meets: its samples no earlier part claimed
+  // that this part holds get material m.
+  void split(std::size_t i, std::int32_t m, std::array<int, 3> lo, std::array<int, 3> hi,
+             std::vector<std::int32_t>& truth) {
     const SolidPart& part = *parts_[i].part;
-    std::vector<std::uint8_t>& in = inside_[i];
     if (hi[0] - lo[0] <= kBatchEdge && hi[1] - lo[1] <= kBatchEdge && hi[2] - lo[2] <= kBatchEdge) {
       batch_.clear();
+      batch_index_.clear();
       for (int c = lo[2]; c < hi[2]; ++c)
         for (int b = lo[1]; b < hi[1]; ++b)
-          for (int a = lo[0]; a < hi[0]; ++a) batch_.push_back(pts_[index(a, b, c)]);
+          for (int a = lo[0]; a < hi[0]; ++a) {
+            const std::size_t k = index(a, b, c);
+            if (claimed_[k]) continue;
+            batch_.push_back(pts_[k]);
+            batch_index_.push_back(static_cast<std::uint32_t>(k));
+          }
+      if (batch_.empty()) return;
       sides_.resize(batch_.size());
       part.bsp().sides(batch_, cell_entry_, sides_);
-      std::size_t k = 0;
-      for (int c = lo[2]; c < hi[2]; ++c)
-        for (int b = lo[1]; b < hi[1]; ++b)
-          for (int a = lo[0]; a < hi[0]; ++a) in[index(a, b, c)] = sides_[k++] != Side::Outside;
+      for (std::size_t j = 0; j < batch_.size(); ++j)
+        if (sides_[j] != Side::Outside) {
+          truth[batch_index_[j]] = m;
+          claimed_[batch_index_[j]] = 1;
+          --left_;
+        }
       return;
     }
     const Box3 tight{{coord_[0][lo[0]], coord_[1][lo[1]], coord_[2][lo[2]]},
                      {coord_[0][hi[0] - 1], coord_[1][hi[1] - 1], coord_[2][hi[2] - 1]}};
     if (!part.surface().meets(tight, cell_candidates_)) {
-      const std::uint8_t v = part.bsp().side(pts_[index(lo[0], lo[1], lo[2])], cell_entry_) != Side::Outside;
+      bool in = false, asked = false;
       for (int c = lo[2]; c < hi[2]; ++c)
         for (int b = lo[1]; b < hi[1]; ++b)
-          for (int a = lo[0]; a < hi[0]; ++a) in[index(a, b, c)] = v;
+          for (int a = lo[0]; a < hi[0]; ++a) {
+            const std::size_t k = index(a, b, c);
+            if (claimed_[k]) continue;
+            if (!asked) {
+              in = part.bsp().side(pts_[index(lo[0], lo[1], lo[2])], cell_entry_) != Side::Outside;
+              asked = true;
+            }
+            if (!in) return;
+            truth[k] = m;
+            claimed_[k] = 1;
+            --left_;
+          }
       return;
     }
     std::array<int, 3> mid;
@@ -236,7 +256,7 @@ class Sampler {
         h[d] = upper ? hi[d] : mid[d];
         empty = empty || l[d] >= h[d];
       }
-      if (!empty) split(i, l, h);
+      if (!empty) split(i, m, l, h, truth);
     }
   }
 
@@ -248,8 +268,9 @@ class Sampler {
   static constexpr BspTree::NodeId kNoEntry = 0xFFFFFFFDu;  // below the leaf links, never a node
   static constexpr int kBatchEdge = 4;  // sub-lattices up to this edge go down the tree together
 
-  std::vector<std::uint32_t> near_;  // ids of the parts near the current box
-  std::vector<std::vector<std::uint8_t>> inside_;
+  std::vector<std::uint32_t> near_;    // ids of the parts near the current box
+  std::vector<std::uint8_t> claimed_;  // per sample of the current leaf: a part holds it
+  std::size_t left_ = 0;               // samples no part has claimed yet
   bool has_region_ = false;
   Box3 region_;
   std::vector<std::uint32_t> region_near_;  // ids of the parts whose boxes meet the region
@@ -260,6 +281,7 @@ class Sampler {
   BspTree::NodeId cell_entry_ = 0;
   std::vector<Vec3> pts_;
   std::vector<Vec3> batch_;
+  std::vector<std::uint32_t> batch_index_;
   std::vector<Side> sides_;
   std::array<std::array<double, 16>, 3> coord_{};
 };
