@@ -446,6 +446,39 @@ TEST_CASE("the budget keeps a prefix that fits, the longest when growth is linea
   CHECK(!fits);
 }
 
+TEST_CASE("trim_to_budget hands back the plan of the flags it leaves, the one planning them again gives") {
+  Model model = model_of(make_faulted(3, 12));
+  MeshOptions opt;
+  opt.strategy = Strategy::Paper;
+  opt.cells = 1000;
+  opt.cycles = 1;
+  MeshResult r = run_mesher(model, opt);
+  const AccuracyEstimate acc = estimate_misassigned(r.forest, r.material, model, 4, 1);
+  std::vector<std::int8_t> all(r.forest.size(), kKeep);
+  for (std::size_t n = 0; n < all.size(); ++n)
+    if (acc.cut[n]) all[n] = kRefine;
+  const AdaptOptions aopt{Balance::Vertex, 8};
+  const std::size_t full = r.forest.plan_adapt(all, aopt).count;
+  REQUIRE(full > r.forest.size() + 100);
+  CycleReport report;
+  // Everything fits; about half the growth fits; only the forest itself fits.
+  for (std::size_t max_cells : {full, (full + r.forest.size()) / 2, r.forest.size()}) {
+    INFO("max_cells " << max_cells);
+    std::vector<std::int8_t> flags = all;
+    Forest::AdaptPlan plan;
+    bool fits = false;
+    const std::size_t predicted = trim_to_budget(r.forest, flags, aopt, max_cells, acc, report, r.material, fits, &plan);
+    const Forest::AdaptPlan again = r.forest.plan_adapt(flags, aopt);
+    CHECK(plan.count == predicted);
+    CHECK(plan.count == again.count);
+    CHECK(plan.refine == again.refine);
+    CHECK(plan.merge == again.merge);
+    CHECK(fits == (max_cells > r.forest.size()));
+    if (fits) CHECK(predicted <= max_cells);
+    if (max_cells == full) CHECK(flags == all);
+  }
+}
+
 // The deviation pass of select_by_need as first written: every formation scans every candidate
 // (quadratic in formations x candidates). The reference for the per-formation lists that replaced it.
 static std::vector<std::uint8_t> deviation_pass_by_scanning(const std::vector<Candidate>& cand, double unit,

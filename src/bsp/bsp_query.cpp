@@ -205,8 +205,19 @@ class ManyDescent {
       pos += s > 0;
       neg += s < 0;
     };
+    if (n.w[0] & BspTree::Impl::kAxisTag) {  // the node decoded once for all the points
+      const int axis = static_cast<int>(n.w[0] & 3u);
+      const int flip = (n.w[0] & 4u) ? -1 : 1;
+      double c;
+      std::memcpy(&c, &n.w[1], sizeof c);
+      for (std::size_t k = begin; k < end; ++k) {
+        const double v = pts_[ids_[k]][axis];
+        count(k, flip * ((v > c) - (v < c)));
+      }
+      return;
+    }
 #ifndef HULK_INEXACT
-    if (!(n.w[0] & BspTree::Impl::kAxisTag) && end - begin > 1) {
+    if (end - begin > 1) {
       // The plane's half of the determinant once for all the points here.
       const PointSideFilter f(d_.qpoints[n.w[0]], d_.qpoints[n.w[1]], d_.qpoints[n.w[2]]);
       std::size_t fb = 0;

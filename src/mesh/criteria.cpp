@@ -331,25 +331,37 @@ std::size_t budget_keep(std::size_t candidates, std::size_t predicted, std::size
 
 std::size_t trim_to_budget(const Forest& forest, std::vector<std::int8_t>& flags, const AdaptOptions& aopt,
                            std::size_t max_cells, const AccuracyEstimate& acc, const CycleReport& report,
-                           const std::vector<std::int32_t>& material, bool& fits) {
-  std::size_t predicted = forest.plan_adapt(flags, aopt).count;
+                           const std::vector<std::int32_t>& material, bool& fits, Forest::AdaptPlan* plan) {
+  // The last plan made and the prefix it was made for (npos: every candidate, as flagged).
+  constexpr std::size_t kAll = static_cast<std::size_t>(-1);
+  Forest::AdaptPlan last = forest.plan_adapt(flags, aopt);
+  std::size_t last_keep = kAll;
+  std::size_t predicted = last.count;
   fits = true;
-  if (predicted <= max_cells) return predicted;
-  std::vector<std::uint32_t> leaf;
-  const std::vector<Candidate> cand = refine_candidates(forest, flags, acc, material, &leaf);
-  const std::vector<std::uint32_t> order = budget_order(cand, report);
-  auto apply = [&](std::size_t keep) {
-    for (std::size_t i = 0; i < order.size(); ++i) flags[leaf[order[i]]] = i < keep ? kRefine : kKeep;
-  };
-  auto count = [&](std::size_t keep) {
-    apply(keep);
-    return predicted = forest.plan_adapt(flags, aopt).count;
-  };
-  const std::size_t keep = budget_keep(cand.size(), predicted, max_cells, count, fits);
-  if (keep != cand.size()) {
-    apply(keep);
-    if (!fits) predicted = forest.plan_adapt(flags, aopt).count;
+  if (predicted > max_cells) {
+    std::vector<std::uint32_t> leaf;
+    const std::vector<Candidate> cand = refine_candidates(forest, flags, acc, material, &leaf);
+    const std::vector<std::uint32_t> order = budget_order(cand, report);
+    auto apply = [&](std::size_t keep) {
+      for (std::size_t i = 0; i < order.size(); ++i) flags[leaf[order[i]]] = i < keep ? kRefine : kKeep;
+    };
+    auto count = [&](std::size_t keep) {
+      apply(keep);
+      last = forest.plan_adapt(flags, aopt);
+      last_keep = keep;
+      return predicted = last.count;
+    };
+    const std::size_t keep = budget_keep(cand.size(), predicted, max_cells, count, fits);
+    if (keep != cand.size()) {
+      apply(keep);
+      if (last_keep != keep) {
+        last = forest.plan_adapt(flags, aopt);
+        last_keep = keep;
+        predicted = last.count;
+      }
+    }
   }
+  if (plan) *plan = std::move(last);
   return predicted;
 }
 

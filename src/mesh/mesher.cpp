@@ -232,10 +232,11 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
       auto tb = Clock::now();
       if (adaptive && max_cells) {
         bool fits = true;
-        trim_to_budget(forest, flags, aopt, max_cells, acc, rep, mat, fits);
+        trim_to_budget(forest, flags, aopt, max_cells, acc, rep, mat, fits, &plan);
         over_budget = !fits;
+      } else {
+        plan = forest.plan_adapt(flags, aopt);
       }
-      plan = forest.plan_adapt(flags, aopt);
       predicted = plan.count;
       if (!adaptive) over_budget = max_cells && predicted > max_cells;
       rep.times.balance = since(tb);

@@ -114,9 +114,11 @@ std::vector<std::uint32_t> budget_order(const std::vector<Candidate>& candidates
 std::size_t budget_keep(std::size_t candidates, std::size_t predicted, std::size_t max_cells,
                         const std::function<std::size_t(std::size_t keep)>& count, bool& fits);
 // The same on a forest's flags: drops the lowest-priority refine flags until the adapted forest
-// has at most `max_cells` leaves. Returns the predicted leaf count.
+// has at most `max_cells` leaves. Returns the predicted leaf count; `plan`, when given, gets the
+// adapt plan of the flags left (the one the prediction came from, not planned again).
 std::size_t trim_to_budget(const Forest& forest, std::vector<std::int8_t>& flags, const AdaptOptions& aopt,
                            std::size_t max_cells, const AccuracyEstimate& acc, const CycleReport& report,
-                           const std::vector<std::int32_t>& material, bool& fits);
+                           const std::vector<std::int32_t>& material, bool& fits,
+                           Forest::AdaptPlan* plan = nullptr);
 
 }  // namespace hulk
