@@ -232,6 +232,12 @@ TEST_CASE("meets agrees with the brute-force exact box-triangle test, touching b
     for (const auto& c : near) REQUIRE(c.box.meets(region));
     REQUIRE(idx.meets(b, near) == want);
     if (want) REQUIRE(!near.empty());
+    // With a limit: the same list when it fits, nothing (and false) when it does not.
+    std::vector<hulk::SurfaceIndex::Candidate> capped;
+    const std::size_t limit = i % 5;
+    const bool fit = idx.candidates(region, capped, limit);
+    REQUIRE(fit == (near.size() <= limit));
+    REQUIRE(capped.size() == (fit ? near.size() : 0));
     (want ? hits : misses) += 1;
   }
   CHECK(hits > 500);  // both answers exercised

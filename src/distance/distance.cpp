@@ -242,9 +242,10 @@ class MeetsTraversal {
 class CandidateTraversal {
  public:
   using Node = CGAL::AABB_node<Traits>;
-  CandidateTraversal(const TriangleSoup* soup, const Box3& box, std::vector<SurfaceIndex::Candidate>& out)
-      : soup_(soup), box_(box), out_(out) {}
-  bool go_further() const { return true; }
+  CandidateTraversal(const TriangleSoup* soup, const Box3& box, std::vector<SurfaceIndex::Candidate>& out,
+                     std::size_t limit)
+      : soup_(soup), box_(box), out_(out), limit_(limit) {}
+  bool go_further() const { return out_.size() <= limit_; }
   void intersection(const K::Iso_cuboid_3&, const TrianglePrimitive& prim) {
     const Tri& t = soup_->triangles[prim.index];
     const Vec3 &a = soup_->points[t[0]], &b = soup_->points[t[1]], &c = soup_->points[t[2]];
@@ -262,6 +263,7 @@ class CandidateTraversal {
   const TriangleSoup* soup_;
   Box3 box_;
   std::vector<SurfaceIndex::Candidate>& out_;
+  std::size_t limit_;
 };
 
 // Closest point of triangle abc to p (Ericson, Real-Time Collision Detection 5.1.5): the Voronoi
@@ -396,12 +398,15 @@ bool SurfaceIndex::meets(const Box3& b) const {
   return traversal.found();
 }
 
-void SurfaceIndex::candidates(const Box3& region, std::vector<Candidate>& out) const {
+bool SurfaceIndex::candidates(const Box3& region, std::vector<Candidate>& out, std::size_t limit) const {
   out.clear();
-  if (impl_->tree.empty()) return;
-  CandidateTraversal traversal(impl_->soup.get(), region, out);
+  if (impl_->tree.empty()) return true;
+  CandidateTraversal traversal(impl_->soup.get(), region, out, limit);
   impl_->tree.traversal(K::Iso_cuboid_3(region.lo.x, region.lo.y, region.lo.z, region.hi.x, region.hi.y, region.hi.z),
                         traversal);
+  if (out.size() <= limit) return true;
+  out.clear();
+  return false;
 }
 
 bool SurfaceIndex::meets(const Box3& b, std::span<const Candidate> near) const {

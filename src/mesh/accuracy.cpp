@@ -46,7 +46,8 @@ std::uint16_t tally_wrong(const std::vector<std::int32_t>& truth, std::int32_t m
 // The leaves of one parent share a region (the parent's box): the parts near it, each part's
 // triangles whose boxes meet it, where its BSP queries may start (BspTree::entry), and, for a
 // part no triangle of which comes near, the one side of the whole region. A leaf's box tests
-// then look at a handful of triangles instead of the part's AABB tree.
+// then look at a handful of triangles instead of the part's AABB tree (which still answers
+// where more than kMaxCandidates come near: coarse leaves of a finely triangulated surface).
 class Sampler {
  public:
   Sampler(const Model& model, int s) : model_(model), s_(s), per_cell_(static_cast<std::size_t>(s) * s * s) {
@@ -54,6 +55,7 @@ class Sampler {
       for (const SolidPart& part : solid.parts) parts_.push_back({&part, solid.material});
     state_.resize(parts_.size());
     candidates_.resize(parts_.size());
+    many_.resize(parts_.size());
     region_side_.resize(parts_.size());
     entry_.resize(parts_.size());
     pts_.resize(per_cell_);
@@ -71,7 +73,8 @@ class Sampler {
       const SolidPart& part = *parts_[i].part;
       if (!part.bbox().meets(box)) continue;
       near_.push_back(i);
-      const bool meets = !candidates_[i].empty() && part.surface().meets(box, candidates_[i]);
+      const bool meets = many_[i] ? part.surface().meets(box)
+                                  : !candidates_[i].empty() && part.surface().meets(box, candidates_[i]);
       state_[i] = meets ? kCut : kUnknown;
       cut = cut || meets;
     }
@@ -104,9 +107,14 @@ class Sampler {
       const SolidPart& part = *parts_[i].part;
       cell_entry_ = part.bsp().entry(box, region_entry(i));
       if (s_ > kBatchEdge) {
-        cell_candidates_.clear();
-        for (const SurfaceIndex::Candidate& c : candidates_[i])
-          if (c.box.meets(box)) cell_candidates_.push_back(c);
+        if (many_[i]) {
+          cell_many_ = !part.surface().candidates(box, cell_candidates_, kMaxCandidates);
+        } else {
+          cell_many_ = false;
+          cell_candidates_.clear();
+          for (const SurfaceIndex::Candidate& c : candidates_[i])
+            if (c.box.meets(box)) cell_candidates_.push_back(c);
+        }
       }
       split(i, m, {0, 0, 0}, {s_, s_, s_}, truth);
     }
@@ -178,7 +186,7 @@ class Sampler {
     region_ = region;
     model_.parts_meeting(region, region_near_);
     for (std::uint32_t i : region_near_) {
-      parts_[i].part->surface().candidates(region, candidates_[i]);
+      many_[i] = !parts_[i].part->surface().candidates(region, candidates_[i], kMaxCandidates);
       region_side_[i] = kUnknown;
       entry_[i] = kNoEntry;
     }
@@ -193,7 +201,7 @@ class Sampler {
   // near the region, the region is surface-free and answers once for all its leaves.
   std::uint8_t side(std::uint32_t i, Vec3 p) {
     const BspTree& bsp = parts_[i].part->bsp();
-    if (!candidates_[i].empty()) return bsp.side(p, region_entry(i)) == Side::Outside ? kOut : kIn;
+    if (many_[i] || !candidates_[i].empty()) return bsp.side(p, region_entry(i)) == Side::Outside ? kOut : kIn;
     if (region_side_[i] == kUnknown) region_side_[i] = bsp.side(p, region_entry(i)) == Side::Outside ? kOut : kIn;
     return region_side_[i];
   }
@@ -227,7 +235,7 @@ class Sampler {
     }
     const Box3 tight{{coord_[0][lo[0]], coord_[1][lo[1]], coord_[2][lo[2]]},
                      {coord_[0][hi[0] - 1], coord_[1][hi[1] - 1], coord_[2][hi[2] - 1]}};
-    if (!part.surface().meets(tight, cell_candidates_)) {
+    if (!(cell_many_ ? part.surface().meets(tight) : part.surface().meets(tight, cell_candidates_))) {
       bool in = false, asked = false;
       for (int c = lo[2]; c < hi[2]; ++c)
         for (int b = lo[1]; b < hi[1]; ++b)
@@ -274,10 +282,15 @@ class Sampler {
   bool has_region_ = false;
   Box3 region_;
   std::vector<std::uint32_t> region_near_;  // ids of the parts whose boxes meet the region
-  std::vector<std::vector<SurfaceIndex::Candidate>> candidates_;  // per part, for the region
+  // Per part, for the region: its candidate triangles, or (many_) more than kMaxCandidates of
+  // them, when the leaves ask the part's AABB tree instead (coarse leaves of a fine surface).
+  static constexpr std::size_t kMaxCandidates = 128;
+  std::vector<std::vector<SurfaceIndex::Candidate>> candidates_;
+  std::vector<std::uint8_t> many_;
   std::vector<std::uint8_t> region_side_;  // per part: kIn/kOut of a surface-free region, or kUnknown
   std::vector<BspTree::NodeId> entry_;     // per part: BspTree::entry(region), or kNoEntry
   std::vector<SurfaceIndex::Candidate> cell_candidates_;  // the part being split: near the leaf (s > 4)
+  bool cell_many_ = false;  // ...or too many of them: the tree answers
   BspTree::NodeId cell_entry_ = 0;
   std::vector<Vec3> pts_;
   std::vector<Vec3> batch_;

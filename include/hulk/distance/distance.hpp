@@ -31,8 +31,10 @@ class SurfaceIndex {
     std::uint32_t triangle;
   };
   // The triangles whose bounding boxes meet the closed box `region` (a superset of those meeting
-  // it), in tree order: repeated box tests inside `region` need only look at these.
-  void candidates(const Box3& region, std::vector<Candidate>& out) const;
+  // it), in tree order: repeated box tests inside `region` need only look at these. False (and
+  // `out` cleared) when there are more than `limit`: a scan of that many would cost more than
+  // the tree.
+  bool candidates(const Box3& region, std::vector<Candidate>& out, std::size_t limit = SIZE_MAX) const;
   // Exact, the same answer as meets(box) when `near` came from candidates() of a region holding
   // the box: some triangle of `near` meets the closed box.
   bool meets(const Box3& box, std::span<const Candidate> near) const;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "hulk/common/geometry.hpp"
+#include "hulk/common/morton.hpp"
 
 namespace hulk {
 
@@ -36,16 +37,7 @@ inline bool morton_less(std::uint32_t x1, std::uint32_t y1, std::uint32_t z1, st
 // The interleaved Morton key of a lattice point whose coordinates fit in 21 bits (bit b of x, y,
 // z at 3b, 3b+1, 3b+2): keys order points as morton_less does.
 inline std::uint64_t morton_key21(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-  auto spread = [](std::uint64_t v) {  // bit b to bit 3b
-    v &= 0x1fffff;
-    v = (v | v << 32) & 0x1f00000000ffffULL;
-    v = (v | v << 16) & 0x1f0000ff0000ffULL;
-    v = (v | v << 8) & 0x100f00f00f00f00fULL;
-    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-    v = (v | v << 2) & 0x1249249249249249ULL;
-    return v;
-  };
-  return spread(x) | spread(y) << 1 | spread(z) << 2;
+  return spread3(x) | spread3(y) << 1 | spread3(z) << 2;
 }
 // Leaf order: Morton order of anchors, ancestors (coarser) first on equal anchors.
 inline bool morton_less(const Octant& a, const Octant& b) {
