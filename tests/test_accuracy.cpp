@@ -45,6 +45,15 @@ Sums brute_force(const Forest& f, const std::vector<std::int32_t>& mat, const Mo
   return r;
 }
 
+// The paper strategy's mesh of a model: about `cells` background cells, `cycles` cycles.
+MeshResult paper_mesh(const Model& model, std::size_t cells, int cycles) {
+  MeshOptions opt;
+  opt.strategy = Strategy::Paper;
+  opt.cells = cells;
+  opt.cycles = cycles;
+  return run_mesher(model, opt);
+}
+
 // The estimate's error bound: volume of the s^3 sub-cells that a surface meets.
 double crossed_subcell_volume(const Forest& f, const Model& model, int s) {
   double v = 0;
@@ -76,11 +85,7 @@ std::map<int, unsigned __int128> lattice_volumes(const Forest& f, const std::vec
 
 TEST_CASE("misassigned estimate equals brute-force sampling on the same points, and is within its bound of a finer one") {
   Model model = model_of(make_faulted(3, 12));
-  MeshOptions opt;
-  opt.strategy = Strategy::Paper;
-  opt.cells = 512;
-  opt.cycles = 1;
-  MeshResult r = run_mesher(model, opt);
+  MeshResult r = paper_mesh(model, 512, 1);
   const Forest& f = r.forest;
 
   // Same sub-lattice, every leaf queried: skipping uncut leaves and answering uncut parts once
@@ -112,11 +117,7 @@ TEST_CASE("misassigned estimate equals one query per sample for odd and even lat
   // The sampler answers surface-free sub-lattices with one query; per sample and leaf it must
   // give what classifying every sample alone gives, whatever the lattice's split (odd s too).
   Model model = model_of(make_faulted(3, 12));
-  MeshOptions opt;
-  opt.strategy = Strategy::Paper;
-  opt.cells = 1000;
-  opt.cycles = 2;
-  MeshResult r = run_mesher(model, opt);
+  MeshResult r = paper_mesh(model, 1000, 2);
   for (int s : {1, 2, 3, 4, 5}) {
     INFO("s = " << s);
     AccuracyEstimate e = estimate_misassigned(r.forest, r.material, model, s, 2);
@@ -190,11 +191,7 @@ TEST_CASE("solids tiling the box up to their vertices' rounding leave no backgro
     solids.push_back({"upper", 2, {test::box_soup({{box.lo.x, box.lo.y, -500}, {box.hi.x, box.hi.y, -gap}}, "upper")}});
     Model model = Model::from_solids(std::move(solids), {}, 0);
     model.set_box(box);
-    MeshOptions opt;
-    opt.strategy = Strategy::Paper;
-    opt.cells = 512;
-    opt.cycles = 0;
-    return run_mesher(model, opt);
+    return paper_mesh(model, 512, 0);
   };
   // float32 spacing at 5e6 is 0.5: a 1 mm gap is below what rounding makes, 8 m is not.
   MeshResult sliver = run(1e-3);
@@ -208,11 +205,7 @@ TEST_CASE("solids tiling the box up to their vertices' rounding leave no backgro
 
 TEST_CASE("refinement lookahead: samples left in each child's minority, against one query per sample") {
   Model model = model_of(make_faulted(3, 12));
-  MeshOptions opt;
-  opt.strategy = Strategy::Paper;
-  opt.cells = 512;
-  opt.cycles = 1;
-  MeshResult r = run_mesher(model, opt);
+  MeshResult r = paper_mesh(model, 512, 1);
   const Forest& f = r.forest;
   for (int s : {2, 4, 5}) {
     AccuracyEstimate e = estimate_misassigned(f, r.material, model, s, 2);
@@ -268,11 +261,7 @@ TEST_CASE("refinement lookahead: samples left in each child's minority, against 
 
 TEST_CASE("select_by_need keeps only what formations out of target need") {
   Model model = model_of(make_faulted(3, 12));
-  MeshOptions opt;
-  opt.strategy = Strategy::Paper;
-  opt.cells = 4096;
-  opt.cycles = 1;
-  MeshResult r = run_mesher(model, opt);
+  MeshResult r = paper_mesh(model, 4096, 1);
   const Forest& f = r.forest;
   const CycleReport& rep = r.cycles.back();
   AccuracyEstimate acc = estimate_misassigned(f, r.material, model, 4, 2);
@@ -383,11 +372,7 @@ TEST_CASE("the per-leaf sampler gives every leaf what the forest's estimate give
   // The distributed mesher samples leaf by leaf (LeafSampler); its records must be the serial
   // estimate's, lookahead included, for the selection by need to decide the same.
   Model model = model_of(make_faulted(3, 12));
-  MeshOptions opt;
-  opt.strategy = Strategy::Paper;
-  opt.cells = 1000;
-  opt.cycles = 2;
-  MeshResult r = run_mesher(model, opt);
+  MeshResult r = paper_mesh(model, 1000, 2);
   const Forest& f = r.forest;
   for (int s : {2, 3, 4}) {
     INFO("s = " << s);
@@ -448,11 +433,7 @@ TEST_CASE("the budget keeps a prefix that fits, the longest when growth is linea
 
 TEST_CASE("trim_to_budget hands back the plan of the flags it leaves, the one planning them again gives") {
   Model model = model_of(make_faulted(3, 12));
-  MeshOptions opt;
-  opt.strategy = Strategy::Paper;
-  opt.cells = 1000;
-  opt.cycles = 1;
-  MeshResult r = run_mesher(model, opt);
+  MeshResult r = paper_mesh(model, 1000, 1);
   const AccuracyEstimate acc = estimate_misassigned(r.forest, r.material, model, 4, 1);
   std::vector<std::int8_t> all(r.forest.size(), kKeep);
   for (std::size_t n = 0; n < all.size(); ++n)
