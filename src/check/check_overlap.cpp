@@ -11,6 +11,7 @@
 //  - witness: near a touching pair, a sample point strictly inside both (exact side tests).
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 
+#include <algorithm>
 #include <map>
 #include <mutex>
 
@@ -387,13 +388,20 @@ void index_edges(SolidData& s, const std::vector<std::uint32_t>& gid) {
       s.box.add(s.prep.points[s.prep.tris[t][c]]);
     }
   }
-  const std::vector<soup::EdgeUse> uses = soup::edge_uses(s.gtris, off_shell);
+  // The edges from the unit's own point ids (the edge sort's work grows with the largest id, and
+  // global ids grow with the model: 10,000 small solids made this quadratic), then keyed and
+  // oriented by global ids. The unit's points are distinct, so the map is one-to-one.
+  const std::vector<soup::EdgeUse> uses = soup::edge_uses(s.prep.tris, off_shell);
   soup::for_each_edge(uses, [&](std::size_t i, std::size_t j) {
     if (j - i != 2 || uses[i].forward == uses[i + 1].forward) return;
-    const soup::EdgeUse& up = uses[i].forward ? uses[i] : uses[i + 1];
-    const soup::EdgeUse& down = uses[i].forward ? uses[i + 1] : uses[i];
-    s.edges.push_back({(std::uint64_t(up.a) << 32) | up.b, up.t, down.t});
+    const std::uint32_t ga = gid[uses[i].a], gb = gid[uses[i].b];
+    // The use running from the smaller to the larger global id.
+    const bool first_up = uses[i].forward == (ga < gb);
+    const soup::EdgeUse& up = first_up ? uses[i] : uses[i + 1];
+    const soup::EdgeUse& down = first_up ? uses[i + 1] : uses[i];
+    s.edges.push_back({(std::uint64_t(std::min(ga, gb)) << 32) | std::max(ga, gb), up.t, down.t});
   });
+  std::sort(s.edges.begin(), s.edges.end());
 }
 
 }  // namespace
