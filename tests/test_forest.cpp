@@ -311,6 +311,27 @@ TEST_CASE("coarsening never breaks the balance", "[forest]") {
   }
 }
 
+TEST_CASE("the merge tests in parallel give the serial plan", "[forest]") {
+  // Enough leaves (over 4 x 32^3) for plan_adapt to split its merge tests over two threads.
+  std::mt19937 rng(5);
+  Forest f = Forest(Box3{{0, 0, 0}, {4, 1, 1}}, 4, 1, 1, 7).refined_all(5);
+  f = f.adapt(random_flags(f, rng, 0.02, 0.0), {Balance::Vertex, 7});
+  REQUIRE(f.size() > 2 * 65536);
+  for (Balance mode : {Balance::Vertex, Balance::Face}) {
+    const auto flags = random_flags(f, rng, 0.01, 0.5);
+    const Forest::AdaptPlan one = f.plan_adapt(flags, {mode, 7, 1});
+    const Forest::AdaptPlan two = f.plan_adapt(flags, {mode, 7, 2});
+    REQUIRE(one.count == two.count);
+    REQUIRE(one.refine == two.refine);
+    REQUIRE(one.merge == two.merge);
+    const std::size_t merges = std::count(two.merge.begin(), two.merge.end(), 1);
+    CHECK(merges > 1000);
+    Forest g = f.adapt(two);
+    REQUIRE(g.size() == two.count);
+    g.check_invariants(mode);
+  }
+}
+
 TEST_CASE("refine flags at max level are dropped, ripple refines the coarse side", "[forest]") {
   Forest f = Forest(Box3{{0, 0, 0}, {1, 1, 1}}, 1, 1, 1, 8).refined_all(2);
   std::vector<std::int8_t> flags(f.size(), kRefine);

@@ -101,21 +101,21 @@ Forest::AdaptPlan Forest::plan_adapt(std::span<const std::int8_t> flags, const A
   }
 
   // 2. Coarsening of full families flagged kCoarsen, none refined, whose merged cell stays
-  // balanced against the (conservatively estimated) new levels around it.
-  std::size_t merged = 0;
-  for (std::size_t i = 0; i + 8 <= n; ++i) {
+  // balanced against the (conservatively estimated) new levels around it. Each family is tested
+  // where its first leaf is, on its own (p.refine is final), so ranges of leaves run in parallel.
+  auto merges = [&](std::size_t i) {
     const Octant& f = leaves_[i];
-    if (f.level == 0 || flags[i] >= 0) continue;
+    if (f.level == 0 || flags[i] >= 0 || i + 8 > n) return false;
     const int l = f.level;
     const std::uint32_t s = edge(l);
-    if ((f.x / s) % 2 || (f.y / s) % 2 || (f.z / s) % 2) continue;  // not child 0
+    if ((f.x / s) % 2 || (f.y / s) % 2 || (f.z / s) % 2) return false;  // not child 0
     const Octant& last = leaves_[i + 7];
-    if (last.level != l || last.x != f.x + s || last.y != f.y + s || last.z != f.z + s) continue;
-    bool ok = true;
-    for (std::size_t k = i; k < i + 8 && ok; ++k) ok = flags[k] < 0 && !p.refine[k];
-    for (int w = -1; w <= 2 && ok; ++w)
-      for (int v = -1; v <= 2 && ok; ++v)
-        for (int u = -1; u <= 2 && ok; ++u) {
+    if (last.level != l || last.x != f.x + s || last.y != f.y + s || last.z != f.z + s) return false;
+    for (std::size_t k = i; k < i + 8; ++k)
+      if (flags[k] >= 0 || p.refine[k]) return false;
+    for (int w = -1; w <= 2; ++w)
+      for (int v = -1; v <= 2; ++v)
+        for (int u = -1; u <= 2; ++u) {
           const int outside = (u < 0 || u > 1) + (v < 0 || v > 1) + (w < 0 || w > 1);
           if (outside == 0) continue;
           if (opts.balance == Balance::Face && outside != 1) continue;
@@ -124,14 +124,21 @@ Forest::AdaptPlan Forest::plan_adapt(std::span<const std::int8_t> flags, const A
           if (!shifted(f, d, s, N_, q)) continue;
           std::size_t c = find(q[0], q[1], q[2], i);
           const int lc = leaves_[c].level;
-          if (lc > l || (lc == l && p.refine[c])) ok = false;
+          if (lc > l || (lc == l && p.refine[c])) return false;
         }
-    if (!ok) continue;
-    p.merge[i] = 1;
-    ++merged;
-    i += 7;
-  }
-  p.count = n + 7 * refined - 7 * merged;
+    return true;
+  };
+  std::atomic<std::size_t> merged{0};
+  parallel_for(n, std::max(1u, opts.threads), [&](std::size_t b, std::size_t e) {
+    std::size_t m = 0;
+    for (std::size_t i = b; i < e; ++i)
+      if (merges(i)) {
+        p.merge[i] = 1;
+        ++m;
+      }
+    merged += m;
+  }, 65536);
+  p.count = n + 7 * refined - 7 * merged.load();
   return p;
 }
 

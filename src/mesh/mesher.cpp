@@ -172,6 +172,7 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
   AdaptOptions aopt;
   aopt.balance = opt.balance;
   aopt.max_level = max_level;
+  aopt.threads = threads;
 
   auto t0 = Clock::now();
   Forest forest = Forest(box, roots[0], roots[1], roots[2], max_level).refined_all(R);
