@@ -441,6 +441,22 @@ TEST_CASE("trim_to_budget hands back the plan of the flags it leaves, the one pl
   const AdaptOptions aopt{Balance::Vertex, 8};
   const std::size_t full = r.forest.plan_adapt(all, aopt).count;
   REQUIRE(full > r.forest.size() + 100);
+  // The budget's candidates (no samples) carry what budget_order reads, in the same order.
+  std::vector<std::uint32_t> leaf_a, leaf_b;
+  const auto with = refine_candidates(r.forest, all, acc, r.material, &leaf_a);
+  const auto without = refine_candidates(r.forest, all, acc, r.material, &leaf_b, false);
+  REQUIRE(leaf_a == leaf_b);
+  REQUIRE(with.size() == without.size());
+  std::size_t with_wrong = 0;
+  for (std::size_t i = 0; i < with.size(); ++i) {
+    REQUIRE((with[i].material == without[i].material && with[i].other == without[i].other &&
+             with[i].disagree == without[i].disagree && with[i].edge == without[i].edge));
+    REQUIRE((without[i].wrong.empty() && without[i].refine_delta.empty()));
+    with_wrong += !with[i].wrong.empty();
+  }
+  CHECK(with_wrong > 0);
+  CycleReport shares;
+  CHECK(budget_order(with, shares) == budget_order(without, shares));
   CycleReport report;
   // Everything fits; about half the growth fits; only the forest itself fits.
   for (std::size_t max_cells : {full, (full + r.forest.size()) / 2, r.forest.size()}) {

@@ -111,13 +111,20 @@ FlagResult adaptive_flags(const FlagInput& in, const AccuracyEstimate& acc, cons
 
 std::vector<Candidate> refine_candidates(const Forest& forest, const std::vector<std::int8_t>& flags,
                                          const AccuracyEstimate& acc, const std::vector<std::int32_t>& material,
-                                         std::vector<std::uint32_t>* leaf) {
+                                         std::vector<std::uint32_t>* leaf, bool samples) {
   std::vector<Candidate> out;
   if (leaf) leaf->clear();
+  const std::size_t count = static_cast<std::size_t>(std::count(flags.begin(), flags.end(), kRefine));
+  out.reserve(count);
+  if (leaf) leaf->reserve(count);
   for (std::size_t n = 0; n < flags.size(); ++n) {
     if (flags[n] != kRefine) continue;
     out.push_back({material[n], acc.other[n], static_cast<std::uint32_t>(forest.edge(forest.level(n))),
-                   acc.disagree[n], acc.after_refine[n], acc.wrong[n], acc.refine_delta[n]});
+                   acc.disagree[n], acc.after_refine[n], {}, {}});
+    if (samples) {
+      out.back().wrong = acc.wrong[n];
+      out.back().refine_delta = acc.refine_delta[n];
+    }
     if (leaf) leaf->push_back(static_cast<std::uint32_t>(n));
   }
   return out;
@@ -340,7 +347,7 @@ std::size_t trim_to_budget(const Forest& forest, std::vector<std::int8_t>& flags
   fits = true;
   if (predicted > max_cells) {
     std::vector<std::uint32_t> leaf;
-    const std::vector<Candidate> cand = refine_candidates(forest, flags, acc, material, &leaf);
+    const std::vector<Candidate> cand = refine_candidates(forest, flags, acc, material, &leaf, false);
     const std::vector<std::uint32_t> order = budget_order(cand, report);
     auto apply = [&](std::size_t keep) {
       for (std::size_t i = 0; i < order.size(); ++i) flags[leaf[order[i]]] = i < keep ? kRefine : kKeep;

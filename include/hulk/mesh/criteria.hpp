@@ -83,10 +83,11 @@ struct Candidate {
   std::vector<std::pair<std::int32_t, std::int32_t>> refine_delta;
 };
 
-// The leaves flagged kRefine, in leaf order, with their index in `leaf` when given.
+// The leaves flagged kRefine, in leaf order, with their index in `leaf` when given. Without
+// `samples`, `wrong` and `refine_delta` are left empty (budget_order reads neither).
 std::vector<Candidate> refine_candidates(const Forest& forest, const std::vector<std::int8_t>& flags,
                                          const AccuracyEstimate& acc, const std::vector<std::int32_t>& material,
-                                         std::vector<std::uint32_t>* leaf = nullptr);
+                                         std::vector<std::uint32_t>* leaf = nullptr, bool samples = true);
 
 // Keeps, of the refine flags, only what the formations out of target need. Misassigned: leaves
 // by the samples' lookahead (samples no longer wrong after one refinement), then by misassigned
