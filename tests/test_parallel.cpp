@@ -81,9 +81,11 @@ TEST_CASE("parallel_pipeline runs every task and every released job once, jobs a
         ++tasks_started;
         ++task_runs[i];
         // Task i releases i % 4 jobs (0 to 3).
+        // A job starts once every task is handed out; the other t - 1 workers may each hold one
+        // they have not entered yet (a count taken in fn lags the hand-out: a CI run saw it).
         for (std::size_t r = 0; r < i % 4; ++r)
           release([&, i, r] {
-            if (tasks_started < n) job_before_last_task = true;
+            if (tasks_started + (t - 1) < n) job_before_last_task = true;
             ++job_runs[3 * i + r];
           });
       });
