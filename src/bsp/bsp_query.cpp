@@ -63,13 +63,25 @@ void BspTree::Impl::finalize() {
   stats.memory_bytes = qnodes.size() * sizeof(QNode) + qpoints.size() * sizeof(Vec3);
 }
 
+namespace {
+// An axis-aligned query node's plane: x[axis] = value, its positive side where flip * (x[axis] -
+// value) > 0.
+struct AxisPlane {
+  int axis, flip;
+  double value;
+};
+AxisPlane axis_plane(const BspTree::Impl::QNode& n) {
+  AxisPlane a{static_cast<int>(n.w[0] & 3u), (n.w[0] & 4u) ? -1 : 1, 0.0};
+  std::memcpy(&a.value, &n.w[1], sizeof a.value);
+  return a;
+}
+}  // namespace
+
 int BspTree::Impl::node_side(const QNode& n, Vec3 p) const {
   if (n.w[0] & kAxisTag) {
-    double c;
-    std::memcpy(&c, &n.w[1], sizeof c);
-    double v = p[static_cast<int>(n.w[0] & 3u)];
-    int s = v > c ? 1 : (v < c ? -1 : 0);
-    return (n.w[0] & 4u) ? -s : s;
+    const AxisPlane a = axis_plane(n);
+    const double v = p[a.axis];
+    return a.flip * ((v > a.value) - (v < a.value));
   }
   std::size_t fb = 0;
   return orient3d(qpoints[n.w[0]], qpoints[n.w[1]], qpoints[n.w[2]], p, fb);
@@ -206,13 +218,10 @@ class ManyDescent {
       neg += s < 0;
     };
     if (n.w[0] & BspTree::Impl::kAxisTag) {  // the node decoded once for all the points
-      const int axis = static_cast<int>(n.w[0] & 3u);
-      const int flip = (n.w[0] & 4u) ? -1 : 1;
-      double c;
-      std::memcpy(&c, &n.w[1], sizeof c);
+      const AxisPlane a = axis_plane(n);
       for (std::size_t k = begin; k < end; ++k) {
-        const double v = pts_[ids_[k]][axis];
-        count(k, flip * ((v > c) - (v < c)));
+        const double v = pts_[ids_[k]][a.axis];
+        count(k, a.flip * ((v > a.value) - (v < a.value)));
       }
       return;
     }
@@ -261,11 +270,8 @@ BspTree::NodeId BspTree::entry(const Box3& box, NodeId from) const {
     int s;
     if (n.w[0] & Impl::kAxisTag) {
       // Axis plane: the box's extent along the axis decides it (the corners share those values).
-      const int axis = static_cast<int>(n.w[0] & 3u);
-      double c;
-      std::memcpy(&c, &n.w[1], sizeof c);
-      s = box.lo[axis] > c ? 1 : (box.hi[axis] < c ? -1 : 0);
-      if (n.w[0] & 4u) s = -s;
+      const AxisPlane a = axis_plane(n);
+      s = a.flip * (box.lo[a.axis] > a.value ? 1 : (box.hi[a.axis] < a.value ? -1 : 0));
     } else {
       s = d.node_side(n, box.lo);
       for (int k = 1; k < 8 && s != 0; ++k) {

@@ -209,6 +209,19 @@ class WithinTraversal {
   bool found_ = false;
 };
 
+// A triangle's bounding box (min and max of its vertices' doubles: exact).
+Box3 triangle_box(const TriangleSoup& soup, std::uint32_t index) {
+  const Tri& t = soup.triangles[index];
+  const Vec3 &a = soup.points[t[0]], &b = soup.points[t[1]], &c = soup.points[t[2]];
+  return {{std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::min({a.z, b.z, c.z})},
+          {std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z})}};
+}
+
+// An AABB node's box meets the closed box (comparisons only).
+bool node_meets(const CGAL::Bbox_3& n, const Box3& b) {
+  return b.meets(Box3{{n.xmin(), n.ymin(), n.zmin()}, {n.xmax(), n.ymax(), n.zmax()}});
+}
+
 // AABB traversal for meets(): nodes and triangles are first compared with the closed query box
 // by their bounding boxes in doubles (comparisons only, so exact; CGAL's own node test goes
 // through interval arithmetic, which dominated the misassigned-volume estimate), then CGAL's
@@ -219,20 +232,12 @@ class MeetsTraversal {
   MeetsTraversal(const TriangleSoup* soup, const Box3& box) : soup_(soup), box_(box) {}
   bool go_further() const { return !found_; }
   void intersection(const K::Iso_cuboid_3& q, const TrianglePrimitive& prim) {
-    const Tri& t = soup_->triangles[prim.index];
-    const Vec3 &a = soup_->points[t[0]], &b = soup_->points[t[1]], &c = soup_->points[t[2]];
-    const CGAL::Bbox_3 tb(std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::min({a.z, b.z, c.z}),
-                          std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z}));
-    if (overlaps(tb) && CGAL::do_intersect(q, prim.datum(soup_))) found_ = true;
+    if (triangle_box(*soup_, prim.index).meets(box_) && CGAL::do_intersect(q, prim.datum(soup_))) found_ = true;
   }
-  bool do_intersect(const K::Iso_cuboid_3&, const Node& node) const { return overlaps(node.bbox()); }
+  bool do_intersect(const K::Iso_cuboid_3&, const Node& node) const { return node_meets(node.bbox(), box_); }
   bool found() const { return found_; }
 
  private:
-  bool overlaps(const CGAL::Bbox_3& n) const {
-    return !(n.xmax() < box_.lo.x || n.xmin() > box_.hi.x || n.ymax() < box_.lo.y || n.ymin() > box_.hi.y ||
-             n.zmax() < box_.lo.z || n.zmin() > box_.hi.z);
-  }
   const TriangleSoup* soup_;
   Box3 box_;
   bool found_ = false;
@@ -247,17 +252,10 @@ class CandidateTraversal {
       : soup_(soup), box_(box), out_(out), limit_(limit) {}
   bool go_further() const { return out_.size() <= limit_; }
   void intersection(const K::Iso_cuboid_3&, const TrianglePrimitive& prim) {
-    const Tri& t = soup_->triangles[prim.index];
-    const Vec3 &a = soup_->points[t[0]], &b = soup_->points[t[1]], &c = soup_->points[t[2]];
-    const Box3 tb{{std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::min({a.z, b.z, c.z})},
-                  {std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z})}};
+    const Box3 tb = triangle_box(*soup_, prim.index);
     if (tb.meets(box_)) out_.push_back({tb, prim.index});
   }
-  bool do_intersect(const K::Iso_cuboid_3&, const Node& node) const {
-    const CGAL::Bbox_3& n = node.bbox();
-    return !(n.xmax() < box_.lo.x || n.xmin() > box_.hi.x || n.ymax() < box_.lo.y || n.ymin() > box_.hi.y ||
-             n.zmax() < box_.lo.z || n.zmin() > box_.hi.z);
-  }
+  bool do_intersect(const K::Iso_cuboid_3&, const Node& node) const { return node_meets(node.bbox(), box_); }
 
  private:
   const TriangleSoup* soup_;
