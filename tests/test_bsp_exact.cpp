@@ -5,6 +5,7 @@
 
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 
+#include "../src/common/orient_filter.hpp"
 #include "test_bsp_common.hpp"
 
 using namespace bsptest;
@@ -189,5 +190,41 @@ TEST_CASE("near-degenerate solid: rounding would misplace cut vertices, the tree
     CHECK(boundary >= on.size());
     CHECK(tree.stats().split_vertices > 0);
     CHECK(tree.stats().exact_fallbacks > 0);
+  }
+}
+
+TEST_CASE("box vs plane: a side the filter proves for a whole box holds at every corner and inside, exactly", "[bsp][exact]") {
+  // Boxes near, touching and across planes at UTM-like offsets; some corners exactly in the plane.
+  for (double offset : {0.0, 4.5e5, 5.2e6}) {
+    Gen gen{std::mt19937_64(19), 1.0, offset};
+    std::uniform_real_distribution<double> uv(-0.5, 1.5), w(0, 1);
+    int proven = 0, open = 0;
+    for (int i = 0; i < 20000; ++i) {
+      const Vec3 a = gen.point(), b = gen.point(), c = gen.point();
+      const double u = i % 2 ? std::round(2 * uv(gen.g)) : uv(gen.g), v = i % 2 ? std::round(2 * uv(gen.g)) : uv(gen.g);
+      Vec3 lo = rounded(ep(a) + EK::FT(u) * (ep(b) - ep(a)) + EK::FT(v) * (ep(c) - ep(a)));
+      const double size = std::ldexp(1.0, -static_cast<int>(i % 40));  // 1 down to ~1e-12
+      const int axis = i % 3;
+      const int steps = (i / 3) % 7 - 3;  // the corner moved off the plane by a few ulps
+      for (int s = 0; s < std::abs(steps); ++s) lo[axis] = std::nextafter(lo[axis], steps > 0 ? 1e300 : -1e300);
+      if (i % 2) lo[(axis + 1) % 3] += (i % 4 == 1 ? 1.5 : -2.5) * size;  // off the plane, near it
+      const hulk::Box3 box{lo, {lo.x + size * w(gen.g), lo.y + size * w(gen.g), lo.z + size * w(gen.g)}};
+      const int s = hulk::detail::PlaneSideFilter(a, b, c).proven_side(box);
+      if (s == 0) {
+        ++open;
+        continue;
+      }
+      ++proven;
+      for (int k = 0; k < 8; ++k) {
+        const Vec3 corner{(k & 1) ? box.hi.x : box.lo.x, (k & 2) ? box.hi.y : box.lo.y, (k & 4) ? box.hi.z : box.lo.z};
+        REQUIRE(static_cast<int>(CGAL::orientation(ep(a), ep(b), ep(c), ep(corner))) == s);
+      }
+      const Vec3 mid{box.lo.x + (box.hi.x - box.lo.x) * w(gen.g), box.lo.y + (box.hi.y - box.lo.y) * w(gen.g),
+                     box.lo.z + (box.hi.z - box.lo.z) * w(gen.g)};
+      REQUIRE(static_cast<int>(CGAL::orientation(ep(a), ep(b), ep(c), ep(mid))) == s);
+    }
+    INFO("offset " << offset);
+    CHECK(proven > 2000);  // both outcomes exercised
+    CHECK(open > 2000);
   }
 }

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "common/orient_filter.hpp"
 #include "hulk/common/geometry.hpp"
 
 namespace hulk::bspi {
@@ -29,15 +30,7 @@ int side_of_three_point(const PlaneD& f, const PlaneD& p1, const PlaneD& p2, con
 // CGAL Epick orientation (exact): +1 when p is on the side where (b-a)x(c-a) points.
 int orient3d_exact(Vec3 a, Vec3 b, Vec3 c, Vec3 p);
 
-// Shewchuk's static orient3d bound on a determinant expanded from rounded differences of input
-// doubles, with its permanent: the determinant's sign when the bound proves it, else 0.
-inline int orient3d_bound_sign(double det, double perm) {
-  constexpr double eps = 0x1p-53;
-  constexpr double bound = (7.0 + 56.0 * eps) * eps;
-  if (!(perm > 1e-250)) return 0;  // below that, underflow could void the bound
-  const double err = bound * perm;
-  return det > err ? 1 : (-det > err ? -1 : 0);
-}
+using detail::orient3d_bound_sign;
 
 // The same sign, first from Shewchuk's orient3d with its static error bound (inline: it is the
 // inner loop of queries); *fallbacks counts the cases it leaves to the exact evaluation.
@@ -69,32 +62,13 @@ inline int orient3d_double(Vec3 a, Vec3 b, Vec3 c, Vec3 p) {
 }
 
 #ifndef HULK_INEXACT
-// orient3d_filtered's sign for many points against one plane (a, b, c): the plane's half of
-// the work (edge vectors, their 2x2 minors and those minors' magnitudes) is done once. The
-// expansion along p - a has the shape Shewchuk's bound covers (each term a rounded difference
-// times a difference of two rounded products, differences of input doubles first), so the
-// same orient3d_bound_sign holds; what it leaves undecided goes to the exact evaluation.
-struct PointSideFilter {
-  Vec3 a, b, c;
-  double nx, ny, nz;  // rounded (b - a) x (c - a)
-  double mx, my, mz;  // |products| summed per component, for the permanent
+// orient3d_filtered's sign for many points against one plane (a, b, c): the shared filter, and
+// the exact evaluation for what it leaves undecided.
+struct PointSideFilter : detail::PlaneSideFilter {
   PointSideFilter() = default;
-  explicit PointSideFilter(Vec3 pa, Vec3 pb, Vec3 pc) : a(pa), b(pb), c(pc) {
-    const double ux = b.x - a.x, uy = b.y - a.y, uz = b.z - a.z;
-    const double vx = c.x - a.x, vy = c.y - a.y, vz = c.z - a.z;
-    const double yz = uy * vz, zy = uz * vy, zx = uz * vx, xz = ux * vz, xy = ux * vy, yx = uy * vx;
-    nx = yz - zy;
-    ny = zx - xz;
-    nz = xy - yx;
-    mx = std::fabs(yz) + std::fabs(zy);
-    my = std::fabs(zx) + std::fabs(xz);
-    mz = std::fabs(xy) + std::fabs(yx);
-  }
+  PointSideFilter(Vec3 pa, Vec3 pb, Vec3 pc) : PlaneSideFilter(pa, pb, pc) {}
   int side(Vec3 p, std::size_t& fallbacks) const {
-    const double wx = p.x - a.x, wy = p.y - a.y, wz = p.z - a.z;
-    const double det = wx * nx + wy * ny + wz * nz;
-    const double perm = std::fabs(wx) * mx + std::fabs(wy) * my + std::fabs(wz) * mz;
-    if (const int s = orient3d_bound_sign(det, perm)) return s;
+    if (const int s = proven_side(p)) return s;
     ++fallbacks;
     return orient3d_exact(a, b, c, p);
   }

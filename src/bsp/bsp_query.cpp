@@ -175,33 +175,38 @@ class ManyDescent {
   std::vector<std::uint32_t>& ids() { return ids_; }
   std::vector<std::uint8_t>& seen() { return seen_; }
 
-  void run(std::uint32_t link, std::size_t begin, std::size_t end) {
+  // `box` holds the points ids_[begin, end): a plane that leaves it strictly on one side sends
+  // them all that way without a test per point.
+  void run(std::uint32_t link, std::size_t begin, std::size_t end, const Box3& box) {
     while (link < kLeafOut) {
       const BspTree::Impl::QNode& n = d_.qnodes[link];
-      int pos = 0, neg = 0;
-      classify(n, begin, end, pos, neg);
-      const int count = static_cast<int>(end - begin);
-      if (pos == count) {
+      if (n.w[3] < kLeafOut) __builtin_prefetch(&d_.qnodes[n.w[3]]);
+      if (n.w[4] < kLeafOut) __builtin_prefetch(&d_.qnodes[n.w[4]]);
+      const int s = decide(n, begin, end, box);
+      if (s > 0) {
         link = n.w[3];
-      } else if (neg == count) {
+      } else if (s < 0) {
         link = n.w[4];
       } else {
         // Split: the front set (s >= 0) and the back set (s <= 0) appended, then each descended.
         const std::size_t f0 = ids_.size();
+        Box3 front, back;
         for (std::size_t k = begin; k < end; ++k)
           if (sign_[k - begin] >= 0) {
             const std::uint32_t id = ids_[k];
             ids_.push_back(id);
+            front.add(pts_[id]);
           }
         const std::size_t f1 = ids_.size();
         for (std::size_t k = begin; k < end; ++k)
           if (sign_[k - begin] <= 0) {
             const std::uint32_t id = ids_[k];
             ids_.push_back(id);
+            back.add(pts_[id]);
           }
         const std::size_t f2 = ids_.size();
-        if (f1 > f0) run(n.w[3], f0, f1);
-        if (f2 > f1) run(n.w[4], f1, f2);
+        if (f1 > f0) run(n.w[3], f0, f1, front);
+        if (f2 > f1) run(n.w[4], f1, f2, back);
         ids_.resize(f0);
         return;
       }
@@ -211,30 +216,51 @@ class ManyDescent {
   }
 
  private:
-  void classify(const BspTree::Impl::QNode& n, std::size_t begin, std::size_t end, int& pos, int& neg) {
+  // Below this many points a plane is tested at the points themselves, not at the box corners.
+  static constexpr std::size_t kBoxMin = 8;
+
+  // Where node n sends the points ids_[begin, end): 1 all to the front, -1 all to the back, 0
+  // split (then sign_ holds each point's side). The whole (closed) box is tested first: an axis
+  // plane compares its extent; a triangle's plane needs all 8 corners on one side, each proven
+  // by the filter alone (the plane is affine, so the box is then on that side too). The inexact
+  // kernel keeps its per-point rounded signs.
+  int decide(const BspTree::Impl::QNode& n, std::size_t begin, std::size_t end, const Box3& box) {
+    int pos = 0, neg = 0;
     auto count = [&](std::size_t k, int s) {
       sign_[k - begin] = static_cast<std::int8_t>(s);
       pos += s > 0;
       neg += s < 0;
     };
+    auto result = [&] {
+      const int all = static_cast<int>(end - begin);
+      return pos == all ? 1 : (neg == all ? -1 : 0);
+    };
     if (n.w[0] & BspTree::Impl::kAxisTag) {  // the node decoded once for all the points
       const AxisPlane a = axis_plane(n);
+      if (box.lo[a.axis] > a.value) return a.flip;
+      if (box.hi[a.axis] < a.value) return -a.flip;
       for (std::size_t k = begin; k < end; ++k) {
         const double v = pts_[ids_[k]][a.axis];
         count(k, a.flip * ((v > a.value) - (v < a.value)));
       }
-      return;
+      return result();
     }
 #ifndef HULK_INEXACT
     if (end - begin > 1) {
       // The plane's half of the determinant once for all the points here.
       const PointSideFilter f(d_.qpoints[n.w[0]], d_.qpoints[n.w[1]], d_.qpoints[n.w[2]]);
+      if (end - begin >= kBoxMin) {
+        if (const int s = f.proven_side(box)) return s;
+      }
       std::size_t fb = 0;
       for (std::size_t k = begin; k < end; ++k) count(k, f.side(pts_[ids_[k]], fb));
-      return;
+      return result();
     }
+#else
+    (void)box;
 #endif
     for (std::size_t k = begin; k < end; ++k) count(k, d_.node_side(n, pts_[ids_[k]]));
+    return result();
   }
 
   const BspTree::Impl& d_;
@@ -253,8 +279,10 @@ void BspTree::sides(std::span<const Vec3> points, NodeId entry, std::span<Side> 
   std::vector<std::uint32_t>& ids = run.ids();
   for (std::size_t k = 0; k < points.size(); ++k)
     if (d.box.contains(points[k])) ids.push_back(static_cast<std::uint32_t>(k));  // the others: outside
+  Box3 box;
+  for (std::uint32_t id : ids) box.add(points[id]);
   const std::size_t n = ids.size();
-  if (n) run.run(entry, 0, n);
+  if (n) run.run(entry, 0, n, box);
   const std::vector<std::uint8_t>& seen = run.seen();
   for (std::size_t k = 0; k < points.size(); ++k)
     out[k] = seen[k] == 3 ? Side::OnBoundary : (seen[k] == 1 ? Side::Inside : Side::Outside);

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "common/orient_filter.hpp"
 #include "common/running_error.hpp"
 
 namespace hulk {
@@ -217,6 +218,22 @@ Box3 triangle_box(const TriangleSoup& soup, std::uint32_t index) {
           {std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z})}};
 }
 
+// Whether the triangle meets the closed box, decided without CGAL where that is cheap and
+// exact: a corner inside the box (comparisons), or the box strictly on one side of the
+// triangle's plane (the orient3d filter at its 8 corners). Two thirds of the estimate's tests
+// are misses, most of them by the plane. The rest is CGAL's exact box-triangle test.
+bool triangle_meets_box(const TriangleSoup& soup, std::uint32_t index, const Box3& box, const K::Iso_cuboid_3& q) {
+  const Tri& t = soup.triangles[index];
+  const Vec3 &a = soup.points[t[0]], &b = soup.points[t[1]], &c = soup.points[t[2]];
+#ifndef HULK_INEXACT
+  if (box.contains(a) || box.contains(b) || box.contains(c)) return true;
+  if (detail::PlaneSideFilter(a, b, c).proven_side(box) != 0) return false;
+#else
+  (void)box;
+#endif
+  return CGAL::do_intersect(q, K::Triangle_3({a.x, a.y, a.z}, {b.x, b.y, b.z}, {c.x, c.y, c.z}));
+}
+
 // An AABB node's box meets the closed box (comparisons only).
 bool node_meets(const CGAL::Bbox_3& n, const Box3& b) {
   return b.meets(Box3{{n.xmin(), n.ymin(), n.zmin()}, {n.xmax(), n.ymax(), n.zmax()}});
@@ -232,7 +249,7 @@ class MeetsTraversal {
   MeetsTraversal(const TriangleSoup* soup, const Box3& box) : soup_(soup), box_(box) {}
   bool go_further() const { return !found_; }
   void intersection(const K::Iso_cuboid_3& q, const TrianglePrimitive& prim) {
-    if (triangle_box(*soup_, prim.index).meets(box_) && CGAL::do_intersect(q, prim.datum(soup_))) found_ = true;
+    if (triangle_box(*soup_, prim.index).meets(box_) && triangle_meets_box(*soup_, prim.index, box_, q)) found_ = true;
   }
   bool do_intersect(const K::Iso_cuboid_3&, const Node& node) const { return node_meets(node.bbox(), box_); }
   bool found() const { return found_; }
@@ -411,10 +428,7 @@ bool SurfaceIndex::meets(const Box3& b, std::span<const Candidate> near) const {
   const TriangleSoup& soup = *impl_->soup;
   const K::Iso_cuboid_3 q(b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z);
   for (const Candidate& c : near) {
-    if (!c.box.meets(b)) continue;
-    TrianglePrimitive prim;
-    prim.index = c.triangle;
-    if (CGAL::do_intersect(q, prim.datum(&soup))) return true;
+    if (c.box.meets(b) && triangle_meets_box(soup, c.triangle, b, q)) return true;
   }
   return false;
 }
