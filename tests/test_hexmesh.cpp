@@ -169,3 +169,54 @@ TEST_CASE("hexmesh is deterministic", "[hexmesh]") {
   REQUIRE(a.materials().size() == 1);
   REQUIRE(a.materials()[0].name == "material_4");
 }
+
+TEST_CASE("the node numbering is first use in leaf order, for any thread count", "[hexmesh]") {
+  // Big enough for four ranges of leaves, with hanging nodes and dropped leaves.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  Forest f = Forest(Box3{{0, 0, 0}, {4, 4, 2}}, 8, 8, 4, 7).refined_all(3);
+  std::vector<std::int8_t> flags(f.size(), kKeep);
+  for (auto& fl : flags) fl = u(rng) < 0.2 ? kRefine : kKeep;
+  f = f.adapt(flags);
+  REQUIRE(f.size() > 4 * 65536);
+  std::vector<std::int32_t> mat(f.size());
+  std::vector<std::uint8_t> keep(f.size());
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    mat[i] = 1 + static_cast<std::int32_t>(rng() % 3);
+    keep[i] = u(rng) < 0.8;
+  }
+  // The oracle: corners in cell order, a new number at each first sight.
+  std::map<std::array<std::uint32_t, 3>, std::uint32_t> seen;
+  std::vector<std::uint32_t> want_conn;
+  std::vector<std::array<std::uint32_t, 3>> want_nodes;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    if (!keep[i]) continue;
+    const Octant& o = f[i];
+    const std::uint32_t s = f.edge(o.level);
+    for (int k = 0; k < 8; ++k) {
+      const std::array<std::uint32_t, 3> p{o.x + kHexCorner[k][0] * s, o.y + kHexCorner[k][1] * s,
+                                           o.z + kHexCorner[k][2] * s};
+      auto [it, fresh] = seen.emplace(p, static_cast<std::uint32_t>(want_nodes.size()));
+      if (fresh) want_nodes.push_back(p);
+      want_conn.push_back(it->second);
+    }
+  }
+  const HexMesh one(f, mat, keep, {}, 1);
+  REQUIRE(one.connectivity() == want_conn);
+  REQUIRE(one.node_lattice() == want_nodes);
+  for (unsigned threads : {2u, 3u, 4u}) {
+    INFO(threads << " threads");
+    const HexMesh m(f, mat, keep, {}, threads);
+    REQUIRE(m.connectivity() == want_conn);
+    REQUIRE(m.node_lattice() == want_nodes);
+    REQUIRE(m.nodes() == one.nodes());
+    REQUIRE(m.material() == one.material());
+    REQUIRE(m.level() == one.level());
+    REQUIRE(m.cell_leaf() == one.cell_leaf());
+    REQUIRE(m.boundary().size() == one.boundary().size());
+    for (std::size_t b = 0; b < m.boundary().size(); ++b) {
+      REQUIRE(m.boundary()[b].cell == one.boundary()[b].cell);
+      REQUIRE(m.boundary()[b].face == one.boundary()[b].face);
+    }
+  }
+}

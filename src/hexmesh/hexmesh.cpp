@@ -6,25 +6,24 @@
 #include <set>
 #include <stdexcept>
 
-#include "node_table.hpp"
 
 namespace hulk {
 
 
 HexMesh::HexMesh(const Forest& forest, std::span<const std::int32_t> material,
-                 std::span<const std::uint8_t> keep, std::vector<Material> materials)
+                 std::span<const std::uint8_t> keep, std::vector<Material> materials, unsigned threads)
     : forest_(forest) {
-  build(material, keep, std::move(materials));
+  build(material, keep, std::move(materials), threads);
 }
 
 HexMesh::HexMesh(Forest&& forest, std::span<const std::int32_t> material,
-                 std::span<const std::uint8_t> keep, std::vector<Material> materials)
+                 std::span<const std::uint8_t> keep, std::vector<Material> materials, unsigned threads)
     : forest_(std::move(forest)) {
-  build(material, keep, std::move(materials));
+  build(material, keep, std::move(materials), threads);
 }
 
 void HexMesh::build(std::span<const std::int32_t> material, std::span<const std::uint8_t> keep,
-                    std::vector<Material> materials) {
+                    std::vector<Material> materials, unsigned threads) {
   const Forest& f = forest_;
   const std::size_t n = f.size();
   if (material.size() != n) throw std::invalid_argument("HexMesh: one material per leaf needed");
@@ -38,44 +37,14 @@ void HexMesh::build(std::span<const std::int32_t> material, std::span<const std:
   cell_leaf_.resize(cells);
   material_.resize(cells);
   level_.resize(cells);
-  conn_.resize(8 * cells);
-
-  detail::NodeTable table(cells + cells / 4 + 64);
-  nodes_.reserve(cells + cells / 4 + 64);
-  node_lattice_.reserve(cells + cells / 4 + 64);
-  // The table is far bigger than the caches: prefetch the slots of a leaf a few steps ahead.
-  constexpr std::size_t kAhead = 6;
-  auto prefetch_leaf = [&](std::size_t i) {
-    const Octant& o = f[i];
-    const std::uint32_t s = f.edge(o.level);
-    for (int k = 0; k < 8; ++k)
-      table.prefetch(o.x + kHexCorner[k][0] * s, o.y + kHexCorner[k][1] * s,
-                     o.z + kHexCorner[k][2] * s);
-  };
-  for (std::size_t i = 0; i < std::min(n, kAhead); ++i) prefetch_leaf(i);
   for (std::size_t i = 0; i < n; ++i) {
-    if (i + kAhead < n) prefetch_leaf(i + kAhead);
     const std::uint32_t c = leaf_cell_[i];
     if (c == kNoCell) continue;
     cell_leaf_[c] = std::uint32_t(i);
     material_[c] = material[i];
-    const Octant& o = f[i];
-    level_[c] = o.level;
-    const std::uint32_t s = f.edge(o.level);
-    for (int k = 0; k < 8; ++k) {
-      const std::uint32_t x = o.x + kHexCorner[k][0] * s, y = o.y + kHexCorner[k][1] * s,
-                          z = o.z + kHexCorner[k][2] * s;
-      bool fresh;
-      const std::uint32_t id = table.get(x, y, z, std::uint32_t(nodes_.size()), fresh);
-      if (fresh) {
-        nodes_.push_back(f.lattice_point(x, y, z));
-        node_lattice_.push_back({x, y, z});
-      }
-      conn_[8 * std::size_t(c) + k] = id;
-    }
-    for (int face = 0; face < 6; ++face)
-      if (f.on_boundary(i, face)) boundary_.push_back({c, std::uint8_t(face)});
+    level_[c] = f[i].level;
   }
+  number_nodes(threads);
 
   // Material table: sorted by id, every id used by a cell present, names unique and non-empty.
   std::map<std::int32_t, std::string> names;

@@ -8,6 +8,7 @@
 
 #include "hulk/common/error.hpp"
 #include "hulk/common/json_number.hpp"
+#include "hulk/common/parallel.hpp"
 #include "hulk/hexmesh/hexmesh.hpp"
 
 namespace hulk {
@@ -110,7 +111,7 @@ HexMesh make_hexmesh(Forest&& forest, const std::vector<std::int32_t>& material,
   }
   std::vector<Material> names;
   for (const auto& [id, name] : model.material_names()) names.push_back({id, name});
-  return HexMesh(std::move(forest), material, keep, std::move(names));
+  return HexMesh(std::move(forest), material, keep, std::move(names), resolve_threads(options.threads));
 }
 
 }  // namespace hulk

@@ -53,10 +53,11 @@ class HexMesh {
   HexMesh() = default;
   // material: per leaf; keep: per leaf (empty = keep all), 0 drops the leaf (--drop-background).
   // materials: id -> name table carried to the writers (ids without a name are allowed).
+  // threads: for the node numbering, which is the same for any count (first use in leaf order).
   HexMesh(const Forest& forest, std::span<const std::int32_t> material,
-          std::span<const std::uint8_t> keep = {}, std::vector<Material> materials = {});
+          std::span<const std::uint8_t> keep = {}, std::vector<Material> materials = {}, unsigned threads = 1);
   HexMesh(Forest&& forest, std::span<const std::int32_t> material,
-          std::span<const std::uint8_t> keep = {}, std::vector<Material> materials = {});
+          std::span<const std::uint8_t> keep = {}, std::vector<Material> materials = {}, unsigned threads = 1);
 
   std::size_t num_cells() const { return material_.size(); }
   std::size_t num_nodes() const { return nodes_.size(); }
@@ -95,7 +96,8 @@ class HexMesh {
 
  private:
   void build(std::span<const std::int32_t> material, std::span<const std::uint8_t> keep,
-             std::vector<Material> materials);
+             std::vector<Material> materials, unsigned threads);
+  void number_nodes(unsigned threads);
   FaceConnection connection(std::size_t fine_leaf, int face, std::size_t other_leaf) const;
 
   Forest forest_;
