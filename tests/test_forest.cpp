@@ -311,8 +311,9 @@ TEST_CASE("coarsening never breaks the balance", "[forest]") {
   }
 }
 
-TEST_CASE("the merge tests in parallel give the serial plan", "[forest]") {
-  // Enough leaves (over 4 x 32^3) for plan_adapt to split its merge tests over two threads.
+TEST_CASE("the ripple and the merge tests in parallel give the serial plan", "[forest]") {
+  // Enough leaves (over 4 x 32^3) for plan_adapt to split its merge tests over two threads, and
+  // mixed levels so that refinement ripples (in rounds, scanned in parallel).
   std::mt19937 rng(5);
   Forest f = Forest(Box3{{0, 0, 0}, {4, 1, 1}}, 4, 1, 1, 7).refined_all(5);
   f = f.adapt(random_flags(f, rng, 0.02, 0.0), {Balance::Vertex, 7});
@@ -324,6 +325,13 @@ TEST_CASE("the merge tests in parallel give the serial plan", "[forest]") {
     REQUIRE(one.count == two.count);
     REQUIRE(one.refine == two.refine);
     REQUIRE(one.merge == two.merge);
+    const Forest::AdaptPlan three = f.plan_adapt(flags, {mode, 7, 3});
+    REQUIRE(three.refine == one.refine);
+    REQUIRE(three.merge == one.merge);
+    // The ripple forced leaves beyond the flagged ones, and only coarser neighbours of refined ones
+    // (the adapted forest is balanced, checked below).
+    const auto flagged = std::count(flags.begin(), flags.end(), kRefine);
+    CHECK(std::count(two.refine.begin(), two.refine.end(), 1) > flagged);
     const std::size_t merges = std::count(two.merge.begin(), two.merge.end(), 1);
     CHECK(merges > 1000);
     Forest g = f.adapt(two);

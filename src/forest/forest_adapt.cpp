@@ -76,28 +76,43 @@ Forest::AdaptPlan Forest::plan_adapt(std::span<const std::int8_t> flags, const A
   p.merge.assign(n, 0);
 
   // 1. Requested refinement, then the ripple: a refined leaf forces every strictly coarser
-  // neighbour to refine (its children would otherwise be two levels finer). With a balanced
-  // input every leaf refines at most once, so the fixpoint is reached by a work list.
-  std::vector<std::uint32_t> work;
+  // neighbour to refine (its children would otherwise be two levels finer). The refined set is
+  // the closure of the flags under that rule, whatever the order it is found in, so it grows in
+  // rounds: the leaves new in one round are scanned in parallel, each forced leaf claimed once
+  // (an atomic mark) and scanned in the next round. With a balanced input every leaf refines at
+  // most once.
+  std::vector<std::uint32_t> frontier;
   for (std::size_t i = 0; i < n; ++i)
     if (flags[i] > 0 && leaves_[i].level < max_level) {
       p.refine[i] = 1;
-      work.push_back(std::uint32_t(i));
+      frontier.push_back(std::uint32_t(i));
     }
-  std::size_t refined = work.size();
-  while (!work.empty()) {
-    const std::size_t a = work.back();
-    work.pop_back();
-    const Octant& o = leaves_[a];
-    if (o.level == 0) continue;  // nothing is coarser than a root
-    outward_parent_octants(o, L_, opts.balance, N_, [&](std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-      std::size_t c = find(x, y, z, a);
-      if (leaves_[c].level < o.level && !p.refine[c]) {
-        p.refine[c] = 1;
-        ++refined;
-        work.push_back(std::uint32_t(c));
-      }
-    });
+  std::size_t refined = frontier.size();
+  const unsigned threads = std::max(1u, opts.threads);
+  std::vector<std::uint32_t> next;
+  while (!frontier.empty()) {
+    constexpr std::size_t kChunk = 4096;
+    const std::size_t chunks = (frontier.size() + kChunk - 1) / kChunk;
+    std::vector<std::vector<std::uint32_t>> forced(chunks);  // per chunk: its new leaves, in order
+    parallel_for(chunks, threads, [&](std::size_t b, std::size_t e) {
+      for (std::size_t k = b; k < e; ++k)
+        for (std::size_t j = k * kChunk; j < std::min(frontier.size(), (k + 1) * kChunk); ++j) {
+          const std::size_t a = frontier[j];
+          const Octant& o = leaves_[a];
+          if (o.level == 0) continue;  // nothing is coarser than a root
+          outward_parent_octants(o, L_, opts.balance, N_, [&](std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+            std::size_t c = find(x, y, z, a);
+            if (leaves_[c].level >= o.level) return;
+            std::atomic_ref<std::uint8_t> mark(p.refine[c]);
+            if (mark.load(std::memory_order_relaxed) == 0 && mark.exchange(1, std::memory_order_relaxed) == 0)
+              forced[k].push_back(std::uint32_t(c));
+          });
+        }
+    }, 1);
+    next.clear();
+    for (const auto& v : forced) next.insert(next.end(), v.begin(), v.end());
+    refined += next.size();
+    frontier.swap(next);
   }
 
   // 2. Coarsening of full families flagged kCoarsen, none refined, whose merged cell stays
