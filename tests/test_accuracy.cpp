@@ -613,3 +613,49 @@ TEST_CASE("where solids overlap, each sample is the first solid's that holds it,
     CHECK(b.out[5] + b.in[5] > 0);
   }
 }
+
+TEST_CASE("the estimate after an adapt, from the previous one and the provenance, equals one from scratch") {
+  // Unchanged leaves take their samples over; children of an uncut leaf and merges of uncut
+  // families are known uncut without a look. Neither may change a figure.
+  Model model = model_of(make_faulted(3, 12));
+  MeshResult r = paper_mesh(model, 2000, 1);
+  const Forest& f = r.forest;
+  const AccuracyEstimate before = estimate_misassigned(f, r.material, model, 4, 2);
+  std::mt19937 rng(3);
+  std::vector<std::int8_t> flags(f.size(), kKeep);
+  std::size_t uncut_refined = 0;
+  for (std::size_t n = 0; n < f.size(); ++n) {
+    const unsigned u = rng() % 10;
+    flags[n] = u < 3 ? kRefine : (u < 8 ? kCoarsen : kKeep);
+    uncut_refined += flags[n] == kRefine && !before.cut[n];
+  }
+  REQUIRE(uncut_refined > 0);
+  std::vector<Provenance> from;
+  const Forest g = f.adapt(flags, {}, &from);
+  std::vector<std::int32_t> mat(g.size());
+  for (std::size_t n = 0; n < g.size(); ++n) mat[n] = model.material_at(g.centre(n));
+  std::size_t merged = 0, refined = 0;
+  for (const Provenance& p : from) {
+    merged += p.kind == Origin::Coarsened;
+    refined += p.kind == Origin::Refined;
+  }
+  REQUIRE(merged > 0);
+  REQUIRE(refined > 0);
+  for (unsigned threads : {1u, 2u}) {
+    const AccuracyEstimate next = estimate_misassigned(g, mat, model, 4, threads, &before, &from);
+    const AccuracyEstimate fresh = estimate_misassigned(g, mat, model, 4, threads);
+    CHECK(next.reused > 0);
+    REQUIRE(next.cut == fresh.cut);
+    REQUIRE(next.disagree == fresh.disagree);
+    REQUIRE(next.other == fresh.other);
+    REQUIRE(next.after_refine == fresh.after_refine);
+    REQUIRE(next.wrong == fresh.wrong);
+    REQUIRE(next.refine_delta == fresh.refine_delta);
+    REQUIRE(next.cut_cells == fresh.cut_cells);
+    REQUIRE(next.misassigned == fresh.misassigned);
+    for (const auto& [m, v] : fresh.per_material) {
+      REQUIRE(next.per_material.at(m).wrongly_in == v.wrongly_in);
+      REQUIRE(next.per_material.at(m).wrongly_out == v.wrongly_out);
+    }
+  }
+}

@@ -354,6 +354,15 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
     std::vector<std::int32_t> truth(per_cell);
     LeafSamples leaf;
     for (std::size_t n = b; n < e; ++n) {
+      if (reuse && (*from)[n].kind != Origin::Same) {
+        // Inside an old leaf's box that no surface met (closed boxes), or the union of 8 such:
+        // no surface meets this one either, and it adds nothing.
+        const Provenance& p = (*from)[n];
+        const std::size_t olds = p.kind == Origin::Refined ? 1 : 8;
+        bool cut = false;
+        for (std::size_t k = 0; k < olds && !cut; ++k) cut = previous->cut[p.old + k] != 0;
+        if (!cut) continue;
+      }
       if (reuse && (*from)[n].kind == Origin::Same) {
         const std::size_t o = (*from)[n].old;
         est.cut[n] = previous->cut[o];
