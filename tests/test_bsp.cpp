@@ -225,6 +225,23 @@ TEST_CASE("queries from entry(box), one by one or all together, give side()'s an
   CHECK(seen[Side::OnBoundary] > 500);
   CHECK(seen[Side::Inside] > 100);
   CHECK(seen[Side::Outside] > 100);
+  // A subset by index (every third point, one twice): bits for those, the others untouched.
+  std::vector<std::uint32_t> ids;
+  for (std::uint32_t k = 0; k < anywhere.size(); k += 3) ids.push_back(k);
+  ids.push_back(0);
+  std::vector<std::uint8_t> bits(anywhere.size(), 7);
+  tree.sides(anywhere, ids, root, bits);
+  for (std::size_t k = 0; k < anywhere.size(); ++k) {
+    if (k % 3) {
+      REQUIRE(bits[k] == 7);
+      continue;
+    }
+    const Side want = tree.side(anywhere[k]);
+    REQUIRE(bits[k] == (want == Side::OnBoundary ? 3 : want == Side::Inside ? 1 : (bits[k] == 2 ? 2 : 0)));
+    REQUIRE((bits[k] & 1) == (want != Side::Outside));
+  }
+  std::vector<std::uint32_t> bad{static_cast<std::uint32_t>(anywhere.size())};
+  CHECK_THROWS(tree.sides(anywhere, bad, root, bits));
   std::vector<Side> wrong_size(3);
   CHECK_THROWS(tree.sides(anywhere, root, wrong_size));
   CHECK(checked > 50000);

@@ -1,5 +1,6 @@
 // BSP queries: exact side of a point, with both-sides descent for points in a node's plane.
 #include <cstring>
+#include <span>
 #include <stdexcept>
 #include <vector>
 #include <string>
@@ -163,17 +164,14 @@ class ManyDescent {
   // The buffers are the thread's, kept between calls (no allocation per batch).
   struct Buffers {
     std::vector<std::uint32_t> ids;
-    std::vector<std::uint8_t> seen;
     std::vector<std::int8_t> sign;
   };
-  ManyDescent(const BspTree::Impl& d, std::span<const Vec3> pts, Buffers& b)
-      : d_(d), pts_(pts), ids_(b.ids), seen_(b.seen), sign_(b.sign) {
-    seen_.assign(pts.size(), 0);
+  // Reached leaves are OR-ed into seen[id] for the point ids given to run().
+  ManyDescent(const BspTree::Impl& d, std::span<const Vec3> pts, std::span<std::uint8_t> seen, Buffers& b)
+      : d_(d), pts_(pts), ids_(b.ids), seen_(seen), sign_(b.sign) {
     ids_.clear();
-    sign_.resize(pts.size());
   }
   std::vector<std::uint32_t>& ids() { return ids_; }
-  std::vector<std::uint8_t>& seen() { return seen_; }
 
   // `box` holds the points ids_[begin, end): a plane that leaves it strictly on one side sends
   // them all that way without a test per point.
@@ -266,24 +264,39 @@ class ManyDescent {
   const BspTree::Impl& d_;
   std::span<const Vec3> pts_;
   std::vector<std::uint32_t>& ids_;
-  std::vector<std::uint8_t>& seen_;
+  std::span<std::uint8_t> seen_;
   std::vector<std::int8_t>& sign_;
 };
 }  // namespace
 
-void BspTree::sides(std::span<const Vec3> points, NodeId entry, std::span<Side> out) const {
-  if (out.size() != points.size()) throw std::invalid_argument("BspTree::sides: output size differs");
+void BspTree::sides(std::span<const Vec3> points, std::span<const std::uint32_t> ids, NodeId entry,
+                    std::span<std::uint8_t> seen) const {
   const Impl& d = *impl_;
   thread_local ManyDescent::Buffers buffers;
-  ManyDescent run(d, points, buffers);
-  std::vector<std::uint32_t>& ids = run.ids();
-  for (std::size_t k = 0; k < points.size(); ++k)
-    if (d.box.contains(points[k])) ids.push_back(static_cast<std::uint32_t>(k));  // the others: outside
+  ManyDescent run(d, points, seen, buffers);
+  std::vector<std::uint32_t>& in_box = run.ids();
   Box3 box;
-  for (std::uint32_t id : ids) box.add(points[id]);
-  const std::size_t n = ids.size();
+  for (std::uint32_t id : ids) {
+    if (id >= points.size() || id >= seen.size()) throw std::invalid_argument("BspTree::sides: point id out of range");
+    seen[id] = 0;
+    const Vec3& p = points[id];
+    if (!d.box.contains(p)) continue;  // outside the triangles' box: outside
+    in_box.push_back(id);
+    box.add(p);
+  }
+  const std::size_t n = in_box.size();
+  if (buffers.sign.size() < n) buffers.sign.resize(n);
   if (n) run.run(entry, 0, n, box);
-  const std::vector<std::uint8_t>& seen = run.seen();
+}
+
+void BspTree::sides(std::span<const Vec3> points, NodeId entry, std::span<Side> out) const {
+  if (out.size() != points.size()) throw std::invalid_argument("BspTree::sides: output size differs");
+  thread_local std::vector<std::uint32_t> ids;
+  thread_local std::vector<std::uint8_t> seen;
+  ids.resize(points.size());
+  for (std::size_t k = 0; k < points.size(); ++k) ids[k] = static_cast<std::uint32_t>(k);
+  seen.resize(points.size());
+  sides(points, ids, entry, seen);
   for (std::size_t k = 0; k < points.size(); ++k)
     out[k] = seen[k] == 3 ? Side::OnBoundary : (seen[k] == 1 ? Side::Inside : Side::Outside);
 }

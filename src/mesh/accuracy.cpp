@@ -59,6 +59,7 @@ class Sampler {
     region_side_.resize(parts_.size());
     entry_.resize(parts_.size());
     pts_.resize(per_cell_);
+    seen_.resize(per_cell_);
   }
 
   // False (and `truth` untouched) when no surface meets the closed box. `region` is a closed box
@@ -212,23 +213,19 @@ class Sampler {
              std::vector<std::int32_t>& truth) {
     const SolidPart& part = *parts_[i].part;
     if (hi[0] - lo[0] <= kBatchEdge && hi[1] - lo[1] <= kBatchEdge && hi[2] - lo[2] <= kBatchEdge) {
-      batch_.clear();
       batch_index_.clear();
       for (int c = lo[2]; c < hi[2]; ++c)
         for (int b = lo[1]; b < hi[1]; ++b)
           for (int a = lo[0]; a < hi[0]; ++a) {
             const std::size_t k = index(a, b, c);
-            if (claimed_[k]) continue;
-            batch_.push_back(pts_[k]);
-            batch_index_.push_back(static_cast<std::uint32_t>(k));
+            if (!claimed_[k]) batch_index_.push_back(static_cast<std::uint32_t>(k));
           }
-      if (batch_.empty()) return;
-      sides_.resize(batch_.size());
-      part.bsp().sides(batch_, cell_entry_, sides_);
-      for (std::size_t j = 0; j < batch_.size(); ++j)
-        if (sides_[j] != Side::Outside) {
-          truth[batch_index_[j]] = m;
-          claimed_[batch_index_[j]] = 1;
+      if (batch_index_.empty()) return;
+      part.bsp().sides(pts_, batch_index_, cell_entry_, seen_);
+      for (std::uint32_t k : batch_index_)
+        if (seen_[k] & 1) {  // an in leaf reached: inside or on the boundary
+          truth[k] = m;
+          claimed_[k] = 1;
           --left_;
         }
       return;
@@ -293,9 +290,8 @@ class Sampler {
   bool cell_many_ = false;  // ...or too many of them: the tree answers
   BspTree::NodeId cell_entry_ = 0;
   std::vector<Vec3> pts_;
-  std::vector<Vec3> batch_;
-  std::vector<std::uint32_t> batch_index_;
-  std::vector<Side> sides_;
+  std::vector<std::uint32_t> batch_index_;  // the unclaimed samples of a sub-lattice
+  std::vector<std::uint8_t> seen_;          // per sample: BspTree::sides' leaf bits
   std::array<std::array<double, 16>, 3> coord_{};
 };
 

@@ -91,6 +91,11 @@ class BspTree {
   // for all of them, which splits the set where a plane separates it, so each node's plane is
   // set up once for the points that reach it. For many points in one small box.
   void sides(std::span<const Vec3> points, NodeId entry, std::span<Side> out) const;
+  // The same for the points points[ids[k]] only, as bits of seen[ids[k]] (which the call
+  // clears first): 1 an in leaf reached, 2 an out leaf; 3 is OnBoundary, 1 Inside, 0 or 2
+  // Outside. No copies of the points and no Side array: the sampler's inner loop.
+  void sides(std::span<const Vec3> points, std::span<const std::uint32_t> ids, NodeId entry,
+             std::span<std::uint8_t> seen) const;
   const BspStats& stats() const;
   // Bounding box of the triangles; side() is Outside for every point not in it (closed box).
   const Box3& bounds() const;
