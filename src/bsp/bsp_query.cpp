@@ -188,21 +188,23 @@ class ManyDescent {
       } else {
         // Split: the front set (s >= 0) and the back set (s <= 0) appended, then each descended.
         const std::size_t f0 = ids_.size();
+        ids_.resize(f0 + 2 * (end - begin));  // room for both sets (points in the plane go to both)
+        std::uint32_t* ids = ids_.data();
+        const std::int8_t* sign = sign_.data();
         Box3 front, back;
+        std::size_t f1 = f0;
         for (std::size_t k = begin; k < end; ++k)
-          if (sign_[k - begin] >= 0) {
-            const std::uint32_t id = ids_[k];
-            ids_.push_back(id);
-            front.add(pts_[id]);
+          if (sign[k - begin] >= 0) {
+            ids[f1++] = ids[k];
+            front.add(pts_[ids[k]]);
           }
-        const std::size_t f1 = ids_.size();
+        std::size_t f2 = f1;
         for (std::size_t k = begin; k < end; ++k)
-          if (sign_[k - begin] <= 0) {
-            const std::uint32_t id = ids_[k];
-            ids_.push_back(id);
-            back.add(pts_[id]);
+          if (sign[k - begin] <= 0) {
+            ids[f2++] = ids[k];
+            back.add(pts_[ids[k]]);
           }
-        const std::size_t f2 = ids_.size();
+        ids_.resize(f2);
         if (f1 > f0) run(n.w[3], f0, f1, front);
         if (f2 > f1) run(n.w[4], f1, f2, back);
         ids_.resize(f0);
