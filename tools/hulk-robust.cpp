@@ -24,6 +24,7 @@ std::string& command_line() {
 
 int main(int argc, char** argv) {
   hulk::enable_malloc_huge_pages(argv);
+  hulk::keep_freed_memory();
   using namespace hulk::cli;
   hulk::install_interrupt_cleanup("hulk-robust");
   for (int i = 0; i < argc; ++i) command_line() += (i ? " " : "") + std::string(argv[i]);

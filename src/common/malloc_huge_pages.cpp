@@ -6,6 +6,7 @@
 #include <string>
 
 #if defined(__linux__) && defined(__GLIBC__)
+#include <malloc.h>
 #include <unistd.h>
 #define HULK_GLIBC_LINUX 1
 #endif
@@ -74,6 +75,13 @@ void enable_malloc_huge_pages([[maybe_unused]] char** argv) {
   }
 #endif
   g_state = HugePages::unavailable;
+}
+
+void keep_freed_memory() {
+#if defined(HULK_GLIBC_LINUX) && !defined(HULK_SANITIZED_MALLOC)
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
 }
 
 HugePages malloc_huge_pages() { return g_state; }

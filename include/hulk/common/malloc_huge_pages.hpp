@@ -20,6 +20,13 @@ enum class HugePages {
 // (does not return then). Otherwise returns, and records the state for malloc_huge_pages().
 void enable_malloc_huge_pages(char** argv);
 
+// glibc hands a freed block above its (dynamic) mmap threshold back to the kernel, so the next
+// cycle's arrays of the same size fault in fresh, zeroed pages again (6% of a utm-1M run with the
+// defaults). This keeps blocks below 32 MiB in the heap and trims the heap's top only above
+// 1 GiB free. Call early in main (after enable_malloc_huge_pages); a no-op outside glibc and
+// under a sanitizer's allocator.
+void keep_freed_memory();
+
 // The state found by enable_malloc_huge_pages (unavailable if it was not called).
 HugePages malloc_huge_pages();
 const char* to_string(HugePages h);
