@@ -41,25 +41,22 @@ std::vector<std::int32_t> classify_all(const Forest& f, const Model& model, unsi
 }
 
 // Materials of an adapted forest from its provenance.
-std::vector<std::int32_t> classify_adapted(const Forest& old, const std::vector<std::int32_t>& old_mat,
+// old_cut: per old leaf, whether a surface meets its closed box (the estimate's cut, the same
+// exact test as Model::surface_meets): a child of an uncut leaf, or a merge of 8 uncut ones, lies
+// on one side of every surface and keeps the old material.
+std::vector<std::int32_t> classify_adapted(const std::vector<std::int32_t>& old_mat, const std::vector<std::uint8_t>& old_cut,
                                            const Forest& f, const std::vector<Provenance>& from,
                                            const Model& model, unsigned threads, Counters& count) {
   std::vector<std::int32_t> mat(f.size());
   std::vector<std::uint8_t> queried(f.size(), 0);
   parallel_for(f.size(), threads, [&](std::size_t b, std::size_t e) {
-    std::size_t cached_parent = std::numeric_limits<std::size_t>::max();
-    bool parent_meets = false;
     for (std::size_t n = b; n < e; ++n) {
       const Provenance& p = from[n];
       bool inherit = true;
       if (p.kind == Origin::Refined) {
-        if (p.old != cached_parent) {  // the 8 children of one parent are consecutive
-          cached_parent = p.old;
-          parent_meets = model.surface_meets(old.cell_box(p.old));
-        }
-        inherit = !parent_meets;
+        inherit = !old_cut[p.old];
       } else if (p.kind == Origin::Coarsened) {
-        inherit = !model.surface_meets(f.cell_box(n));
+        for (std::size_t k = 0; k < 8 && inherit; ++k) inherit = !old_cut[p.old + k];
       }
       if (inherit) {
         mat[n] = old_mat[p.old];
@@ -274,7 +271,7 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
 
     t0 = Clock::now();
     counters = Counters{};
-    mat = classify_adapted(forest, mat, next, from, model, threads, counters);
+    mat = classify_adapted(mat, acc.cut, next, from, model, threads, counters);
     forest = std::move(next);
     previous = std::move(acc);
     provenance = std::move(from);
