@@ -30,20 +30,6 @@ inline u128 morton(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
   return lo | hi << 63;
 }
 
-// Sort with two threads (halves sorted apart, then merged): std::sort is the bottleneck on
-// shuffled 10-million-cell inputs.
-template <class T, class Less>
-void parallel_sort(std::vector<T>& v, unsigned threads, Less less) {
-  if (std::is_sorted(v.begin(), v.end(), less)) return;
-  if (threads < 2 || v.size() < 100000) {
-    std::sort(v.begin(), v.end(), less);
-    return;
-  }
-  auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  parallel_tasks(2, 2, [&](std::size_t half) { half ? std::sort(mid, v.end(), less) : std::sort(v.begin(), mid, less); });
-  std::inplace_merge(v.begin(), mid, v.end(), less);
-}
-
 // Lexicographic order of (lo corner, size): the canonical cell order of digests.
 inline bool corner_less(const LatticeCell& a, const LatticeCell& b) {
   if (a.x != b.x) return a.x < b.x;

@@ -111,27 +111,29 @@ FlagResult adaptive_flags(const FlagInput& in, const AccuracyEstimate& acc, cons
 
 std::vector<Candidate> refine_candidates(const Forest& forest, const std::vector<std::int8_t>& flags,
                                          const AccuracyEstimate& acc, const std::vector<std::int32_t>& material,
-                                         std::vector<std::uint32_t>* leaf, bool samples) {
-  std::vector<Candidate> out;
-  if (leaf) leaf->clear();
-  const std::size_t count = static_cast<std::size_t>(std::count(flags.begin(), flags.end(), kRefine));
-  out.reserve(count);
-  if (leaf) leaf->reserve(count);
-  for (std::size_t n = 0; n < flags.size(); ++n) {
-    if (flags[n] != kRefine) continue;
-    out.push_back({material[n], acc.other[n], static_cast<std::uint32_t>(forest.edge(forest.level(n))),
-                   acc.disagree[n], acc.after_refine[n], {}, {}});
-    if (samples) {
-      out.back().wrong = acc.wrong[n];
-      out.back().refine_delta = acc.refine_delta[n];
+                                         std::vector<std::uint32_t>* leaf, bool samples, unsigned threads) {
+  std::vector<std::uint32_t> at;  // the flagged leaves, in order
+  for (std::size_t n = 0; n < flags.size(); ++n)
+    if (flags[n] == kRefine) at.push_back(static_cast<std::uint32_t>(n));
+  std::vector<Candidate> out(at.size());
+  // Filled by index: the samples' tallies are copied in parallel.
+  parallel_for(at.size(), threads, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      const std::size_t n = at[i];
+      out[i] = {material[n], acc.other[n], static_cast<std::uint32_t>(forest.edge(forest.level(n))),
+                acc.disagree[n], acc.after_refine[n], {}, {}};
+      if (samples) {
+        out[i].wrong = acc.wrong[n];
+        out[i].refine_delta = acc.refine_delta[n];
+      }
     }
-    if (leaf) leaf->push_back(static_cast<std::uint32_t>(n));
-  }
+  }, 16384);
+  if (leaf) *leaf = std::move(at);
   return out;
 }
 
 std::vector<std::uint8_t> select_by_need(const std::vector<Candidate>& cand, const Vec3& h, int samples_per_axis,
-                                         const CycleReport& report, const AccuracyTargets& targets) {
+                                         const CycleReport& report, const AccuracyTargets& targets, unsigned threads) {
   // Needs in units of (finest lattice cell) / s^3. Misassigned: the excess over the target, with
   // a margin for the lookahead's guess. Deviation: down to half the tolerance, in the direction
   // of the exact volume. A formation with no cells keeps every leaf that samples it.
@@ -182,10 +184,10 @@ std::vector<std::uint8_t> select_by_need(const std::vector<Candidate>& cand, con
   };
   // Misassigned: largest expected gain first (the samples' lookahead), then largest misassigned
   // volume, until every such formation's excess is covered.
-  std::stable_sort(refine.begin(), refine.end(), [&](std::uint32_t a, std::uint32_t b) {
+  parallel_sort(refine, threads, [&](std::uint32_t a, std::uint32_t b) {
     if (gain[a] != gain[b]) return gain[a] > gain[b];
     return wrong[a] > wrong[b];
-  });
+  }, true);
   std::vector<std::uint8_t> take(nc, 0);
   for (std::uint32_t n : refine) {
     const int m = cand[n].material;
@@ -281,11 +283,11 @@ std::vector<std::uint8_t> select_by_need(const std::vector<Candidate>& cand, con
 
 std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags, const AccuracyEstimate& acc,
                            const CycleReport& report, const AccuracyTargets& targets,
-                           const std::vector<std::int32_t>& material) {
+                           const std::vector<std::int32_t>& material, unsigned threads) {
   std::vector<std::uint32_t> leaf;
-  const std::vector<Candidate> cand = refine_candidates(forest, flags, acc, material, &leaf);
+  const std::vector<Candidate> cand = refine_candidates(forest, flags, acc, material, &leaf, true, threads);
   const std::vector<std::uint8_t> take =
-      select_by_need(cand, forest.lattice_spacing(), acc.samples_per_axis, report, targets);
+      select_by_need(cand, forest.lattice_spacing(), acc.samples_per_axis, report, targets, threads);
   std::size_t dropped = 0;
   for (std::size_t i = 0; i < cand.size(); ++i)
     if (!take[i]) {
@@ -295,7 +297,8 @@ std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags
   return dropped;
 }
 
-std::vector<std::uint32_t> budget_order(const std::vector<Candidate>& cand, const CycleReport& report) {
+std::vector<std::uint32_t> budget_order(const std::vector<Candidate>& cand, const CycleReport& report,
+                                        unsigned threads) {
   auto share = [&](int m) {
     auto it = report.materials.find(m);
     return it == report.materials.end() || !has_target(it->second) ? 0.0 : it->second.misassigned_percent;
@@ -306,10 +309,10 @@ std::vector<std::uint32_t> budget_order(const std::vector<Candidate>& cand, cons
     order[i] = static_cast<std::uint32_t>(i);
     priority[i] = std::max(share(cand[i].material), share(cand[i].other));
   }
-  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+  parallel_sort(order, threads, [&](std::uint32_t a, std::uint32_t b) {
     if (priority[a] != priority[b]) return priority[a] > priority[b];
     return cand[a].disagree > cand[b].disagree;
-  });
+  }, true);
   return order;
 }
 
@@ -347,8 +350,8 @@ std::size_t trim_to_budget(const Forest& forest, std::vector<std::int8_t>& flags
   fits = true;
   if (predicted > max_cells) {
     std::vector<std::uint32_t> leaf;
-    const std::vector<Candidate> cand = refine_candidates(forest, flags, acc, material, &leaf, false);
-    const std::vector<std::uint32_t> order = budget_order(cand, report);
+    const std::vector<Candidate> cand = refine_candidates(forest, flags, acc, material, &leaf, false, aopt.threads);
+    const std::vector<std::uint32_t> order = budget_order(cand, report, aopt.threads);
     auto apply = [&](std::size_t keep) {
       for (std::size_t i = 0; i < order.size(); ++i) flags[leaf[order[i]]] = i < keep ? kRefine : kKeep;
     };

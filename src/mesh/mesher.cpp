@@ -222,7 +222,7 @@ MeshResult run_mesher(const Model& model, const MeshOptions& opt, const Progress
       FlagResult fr = adaptive ? adaptive_flags(in, acc, rep, opt.targets)
                                : paper_flags(in, opt.strategy == Strategy::Uniform);
       flags = std::move(fr.flags);
-      if (adaptive) select_by_need(forest, flags, acc, rep, opt.targets, mat);
+      if (adaptive) select_by_need(forest, flags, acc, rep, opt.targets, mat, threads);
       rep.eps_stopped = fr.eps_stopped;
       rep.at_max_level = fr.at_max_level;
       rep.times.flag += since(tf);

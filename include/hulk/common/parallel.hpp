@@ -70,6 +70,22 @@ void parallel_for(std::size_t n, unsigned threads, F&& fn, std::size_t min_chunk
   parallel_tasks((n + chunk - 1) / chunk, t, [&](std::size_t i) { fn(i * chunk, std::min(n, (i + 1) * chunk)); });
 }
 
+// Sorts v with two threads: the halves apart, then merged. std::inplace_merge is stable, so with
+// `stable` (stable_sort halves) the result is std::stable_sort's; without, std::sort's order
+// for a strict total order. Small inputs and one thread: in this thread.
+template <class T, class Less>
+void parallel_sort(std::vector<T>& v, unsigned threads, Less less, bool stable = false) {
+  if (std::is_sorted(v.begin(), v.end(), less)) return;
+  auto sort = [&](auto b, auto e) { stable ? std::stable_sort(b, e, less) : std::sort(b, e, less); };
+  if (threads < 2 || v.size() < 100000) {
+    sort(v.begin(), v.end());
+    return;
+  }
+  auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  parallel_tasks(2, 2, [&](std::size_t half) { half ? sort(mid, v.end()) : sort(v.begin(), mid); });
+  std::inplace_merge(v.begin(), mid, v.end(), less);
+}
+
 // Calls fn(i, release) for every i in [0, n), in index order, on at most `threads` workers;
 // release(job) queues follow-up work that workers take once no fn(i) is left to start (in
 // release order): a two-stage pipeline whose second stage fills the cores the first would leave

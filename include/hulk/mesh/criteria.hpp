@@ -84,10 +84,12 @@ struct Candidate {
 };
 
 // The leaves flagged kRefine, in leaf order, with their index in `leaf` when given. Without
-// `samples`, `wrong` and `refine_delta` are left empty (budget_order reads neither).
+// `samples`, `wrong` and `refine_delta` are left empty (budget_order reads neither). `threads`:
+// for the copies (the list is the same for any count).
 std::vector<Candidate> refine_candidates(const Forest& forest, const std::vector<std::int8_t>& flags,
                                          const AccuracyEstimate& acc, const std::vector<std::int32_t>& material,
-                                         std::vector<std::uint32_t>* leaf = nullptr, bool samples = true);
+                                         std::vector<std::uint32_t>* leaf = nullptr, bool samples = true,
+                                         unsigned threads = 1);
 
 // Keeps, of the refine flags, only what the formations out of target need. Misassigned: leaves
 // by the samples' lookahead (samples no longer wrong after one refinement), then by misassigned
@@ -96,18 +98,20 @@ std::vector<Candidate> refine_candidates(const Forest& forest, const std::vector
 // volume, until half the tolerance is reached (all leaves sampling it when that cannot). A
 // formation with no cells keeps every leaf that samples it. Refining everything would overshoot a
 // target by up to a cycle's 4x cells. Returns per candidate whether it is kept. `lattice_spacing`
-// and `samples_per_axis` give the unit of the sample counts.
+// and `samples_per_axis` give the unit of the sample counts. `threads`: for the sort (the
+// choice is the same for any count).
 std::vector<std::uint8_t> select_by_need(const std::vector<Candidate>& candidates, const Vec3& lattice_spacing,
                                          int samples_per_axis, const CycleReport& report,
-                                         const AccuracyTargets& targets);
+                                         const AccuracyTargets& targets, unsigned threads = 1);
 // The same on a forest's flags (drops the flags not kept). Returns the number of flags dropped.
 std::size_t select_by_need(const Forest& forest, std::vector<std::int8_t>& flags, const AccuracyEstimate& acc,
                            const CycleReport& report, const AccuracyTargets& targets,
-                           const std::vector<std::int32_t>& material);
+                           const std::vector<std::int32_t>& material, unsigned threads = 1);
 
 // The budget's priority order of the candidates: formations with the largest misassigned share
 // first, then leaves with more disagreeing samples, then leaf order.
-std::vector<std::uint32_t> budget_order(const std::vector<Candidate>& candidates, const CycleReport& report);
+std::vector<std::uint32_t> budget_order(const std::vector<Candidate>& candidates, const CycleReport& report,
+                                        unsigned threads = 1);
 // How many of the first candidates of that order keep their refine flag (all others dropped) so
 // that the adapted forest has at most `max_cells` leaves. `count(keep)` predicts the leaves for a
 // prefix of `keep`, `predicted` is the count with every candidate. Returns `candidates` when all
