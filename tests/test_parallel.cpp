@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <mutex>
+#include <random>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -142,5 +144,23 @@ TEST_CASE("parallel_pipeline rethrows the lowest failing task, then the first fa
     } catch (const std::runtime_error& e) {
       CHECK(std::string(e.what()) == "job 3.0");
     }
+  }
+}
+
+TEST_CASE("parallel_sort: stable mode is std::stable_sort's order, ties included; plain mode sorts") {
+  std::mt19937 rng(8);
+  std::vector<std::pair<int, int>> v(250001);
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = {static_cast<int>(rng() % 1000), static_cast<int>(i)};
+  auto by_key = [](const std::pair<int, int>& a, const std::pair<int, int>& b) { return a.first < b.first; };
+  auto want = v;
+  std::stable_sort(want.begin(), want.end(), by_key);
+  for (unsigned threads : {1u, 2u, 3u}) {
+    auto got = v;
+    hulk::parallel_sort(got, threads, by_key, true);
+    REQUIRE(got == want);  // equal keys keep their input order
+    auto plain = v;
+    hulk::parallel_sort(plain, threads, std::less<>());
+    REQUIRE(std::is_sorted(plain.begin(), plain.end()));
+    REQUIRE(std::is_permutation(plain.begin(), plain.end(), v.begin()));
   }
 }
