@@ -376,22 +376,28 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
       est.disagree[n] = leaf.disagree;
       est.other[n] = leaf.other;
       est.after_refine[n] = leaf.after_refine;
-      est.refine_delta[n] = leaf.refine_delta;
-      wrong[n] = leaf.wrong;
+      est.refine_delta[n] = std::move(leaf.refine_delta);  // sample_one starts each leaf afresh
+      wrong[n] = std::move(leaf.wrong);
     }
   }, 64);
 
   // Exact integer sums: a sample of a level-l leaf weighs edge(l)^3 units of (h_L / s)^3.
   std::map<int, unsigned __int128> in_units, out_units;
   unsigned __int128 total_units = 0;
+  unsigned __int128* in_last = nullptr;  // consecutive leaves mostly share a material
+  std::int32_t last_material = 0;
   for (std::size_t n = 0; n < n_leaves; ++n) {
     est.cut_cells += est.cut[n];
     est.reused += reused[n];
     if (wrong[n].empty()) continue;
     unsigned __int128 e = f.edge(f.level(n));
     unsigned __int128 w = e * e * e;
+    if (!in_last || mat[n] != last_material) {
+      in_last = &in_units[mat[n]];
+      last_material = mat[n];
+    }
     for (const auto& [t, c] : wrong[n]) {
-      in_units[mat[n]] += w * c;
+      *in_last += w * c;
       out_units[t] += w * c;
       total_units += w * c;
     }

@@ -78,9 +78,15 @@ void fill_report(CycleReport& r, const Forest& f, const std::vector<std::int32_t
   while (r.cells_per_level.size() > 1 && r.cells_per_level.back() == 0) r.cells_per_level.pop_back();
   // Volumes summed exactly in lattice units (leaf volume = edge^3 of the finest lattice).
   std::map<int, MaterialTally> tally;
+  MaterialTally* last = nullptr;  // consecutive leaves mostly share a material: one look-up per run
+  std::int32_t last_material = 0;
   for (std::size_t n = 0; n < f.size(); ++n) {
     unsigned __int128 e = f.edge(f.level(n));
-    MaterialTally& t = tally[mat[n]];
+    if (!last || mat[n] != last_material) {
+      last = &tally[mat[n]];
+      last_material = mat[n];
+    }
+    MaterialTally& t = *last;
     t.units += e * e * e;
     ++t.cells;
     t.finest_level = std::max(t.finest_level, f.level(n));
