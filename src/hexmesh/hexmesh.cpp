@@ -6,9 +6,7 @@
 #include <set>
 #include <stdexcept>
 
-
 namespace hulk {
-
 
 HexMesh::HexMesh(const Forest& forest, std::span<const std::int32_t> material,
                  std::span<const std::uint8_t> keep, std::vector<Material> materials, unsigned threads)

@@ -350,25 +350,20 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
     std::vector<std::int32_t> truth(per_cell);
     LeafSamples leaf;
     for (std::size_t n = b; n < e; ++n) {
-      if (reuse && (*from)[n].kind != Origin::Same) {
-        // Inside an old leaf's box that no surface met (closed boxes), or the union of 8 such:
-        // no surface meets this one either, and it adds nothing.
+      if (reuse) {
         const Provenance& p = (*from)[n];
-        const std::size_t olds = p.kind == Origin::Refined ? 1 : 8;
-        bool cut = false;
-        for (std::size_t k = 0; k < olds && !cut; ++k) cut = previous->cut[p.old + k] != 0;
-        if (!cut) continue;
-      }
-      if (reuse && (*from)[n].kind == Origin::Same) {
-        const std::size_t o = (*from)[n].old;
-        est.cut[n] = previous->cut[o];
-        est.disagree[n] = previous->disagree[o];
-        est.after_refine[n] = previous->after_refine[o];
-        est.refine_delta[n] = previous->refine_delta[o];
-        est.other[n] = previous->other[o];
-        wrong[n] = previous->wrong[o];
-        reused[n] = 1;
-        continue;
+        if (p.kind == Origin::Same) {
+          const std::size_t o = p.old;
+          est.cut[n] = previous->cut[o];
+          est.disagree[n] = previous->disagree[o];
+          est.after_refine[n] = previous->after_refine[o];
+          est.refine_delta[n] = previous->refine_delta[o];
+          est.other[n] = previous->other[o];
+          wrong[n] = previous->wrong[o];
+          reused[n] = 1;
+          continue;
+        }
+        if (known_uncut(p, previous->cut)) continue;
       }
       sample_one(sampler, f.cell_box(n), f.parent_box(n), mat[n], truth, leaf);
       if (!leaf.cut) continue;

@@ -42,8 +42,7 @@ std::vector<std::int32_t> classify_all(const Forest& f, const Model& model, unsi
 
 // Materials of an adapted forest from its provenance.
 // old_cut: per old leaf, whether a surface meets its closed box (the estimate's cut, the same
-// exact test as Model::surface_meets): a child of an uncut leaf, or a merge of 8 uncut ones, lies
-// on one side of every surface and keeps the old material.
+// exact test as Model::surface_meets); a known-uncut leaf keeps the old material.
 std::vector<std::int32_t> classify_adapted(const std::vector<std::int32_t>& old_mat, const std::vector<std::uint8_t>& old_cut,
                                            const Forest& f, const std::vector<Provenance>& from,
                                            const Model& model, unsigned threads, Counters& count) {
@@ -52,13 +51,7 @@ std::vector<std::int32_t> classify_adapted(const std::vector<std::int32_t>& old_
   parallel_for(f.size(), threads, [&](std::size_t b, std::size_t e) {
     for (std::size_t n = b; n < e; ++n) {
       const Provenance& p = from[n];
-      bool inherit = true;
-      if (p.kind == Origin::Refined) {
-        inherit = !old_cut[p.old];
-      } else if (p.kind == Origin::Coarsened) {
-        for (std::size_t k = 0; k < 8 && inherit; ++k) inherit = !old_cut[p.old + k];
-      }
-      if (inherit) {
+      if (p.kind == Origin::Same || known_uncut(p, old_cut)) {
         mat[n] = old_mat[p.old];
       } else {
         mat[n] = model.material_at(f.centre(n));

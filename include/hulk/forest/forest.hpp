@@ -62,7 +62,7 @@ struct Provenance {
 struct AdaptOptions {
   Balance balance = Balance::Vertex;
   int max_level = -1;  // refine flags at this level are dropped; -1 = the lattice level
-  unsigned threads = 1;  // for plan_adapt's merge tests (the plan does not depend on it)
+  unsigned threads = 1;  // for plan_adapt's ripple and merge tests (the plan does not depend on it)
 };
 
 class Forest {

@@ -71,10 +71,21 @@ class LeafSampler {
   std::unique_ptr<Impl> impl_;
 };
 
+// Whether a leaf of an adapted forest lies inside old leaves no surface met (`old_cut`: an
+// estimate's `cut` of the forest before the adapt): the old leaf itself, its parent (a child),
+// or all 8 of a merged family. Closed boxes inside uncut ones are uncut: such a leaf lies on one
+// side of every solid, so it keeps the old material and adds nothing to the estimate.
+inline bool known_uncut(const Provenance& p, const std::vector<std::uint8_t>& old_cut) {
+  const std::size_t olds = p.kind == Origin::Coarsened ? 8 : 1;
+  for (std::size_t k = 0; k < olds; ++k)
+    if (old_cut[p.old + k]) return false;
+  return true;
+}
+
 // samples_per_axis in 1..16. Deterministic: sums are exact integers (sample weights in units of
 // the finest lattice cell / s^3), whatever the thread count. With the previous cycle's estimate
 // (same s) and the adapt's provenance, leaves that the adapt kept as they were reuse their
-// samples: same box, same material, same answers.
+// samples (same box, same material, same answers), and known-uncut leaves are not sampled.
 AccuracyEstimate estimate_misassigned(const Forest& forest, const std::vector<std::int32_t>& material,
                                       const Model& model, int samples_per_axis, unsigned threads,
                                       const AccuracyEstimate* previous = nullptr,
