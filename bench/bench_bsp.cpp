@@ -114,6 +114,7 @@ Built build_all(const std::vector<TriangleSoup>& solids, const BspOptions& opt, 
 
 int main(int argc, char** argv) {
   hulk::enable_malloc_huge_pages(argv);  // as the CLI does
+  hulk::keep_freed_memory();
   CLI::App app{"BSP build and query benchmark"};
   std::vector<std::string> kinds{"dike", "faulted"};
   std::vector<double> targets{1e4, 3e4, 1e5, 3e5, 1e6, 2e6};

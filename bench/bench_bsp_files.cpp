@@ -39,6 +39,7 @@ std::string rate(const PredicateCount& c) {
 
 int main(int argc, char** argv) {
   hulk::enable_malloc_huge_pages(argv);  // as the CLI does
+  hulk::keep_freed_memory();
   CLI::App app{"BSP build on STL files"};
   std::vector<std::string> files;
   unsigned threads = 1;

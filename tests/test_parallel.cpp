@@ -117,6 +117,66 @@ TEST_CASE("parallel_pipeline keeps the other core busy with released jobs", "[pa
   CHECK(jobs_during_task0 == 4);
 }
 
+TEST_CASE("parallel_pipeline takes a late job only when no other job is queued", "[parallel]") {
+  // One worker runs every task first, then the jobs: all the plain ones before any late one,
+  // each kind in release order.
+  std::vector<std::string> order;
+  hulk::parallel_pipeline(4, 1, [&](std::size_t i, const auto& release) {
+    release([&order, i] { order.push_back("job" + std::to_string(i)); });
+    release([&order, i] { order.push_back("late" + std::to_string(i)); }, true);
+  });
+  CHECK(order == std::vector<std::string>{"job0", "job1", "job2", "job3", "late0", "late1", "late2", "late3"});
+  // With several workers, no late job starts while a plain one waits in the queue. Task 0
+  // releases every job at once, so when a late job starts every plain job has been taken; at
+  // most t - 1 of them by workers that have not yet entered them.
+  for (unsigned t : {2u, 3u, 8u}) {
+    std::atomic<int> plain_started{0}, late_runs{0};
+    std::atomic<bool> late_too_early{false};
+    constexpr int jobs = 40;
+    hulk::parallel_pipeline(6, t, [&](std::size_t i, const auto& release) {
+      if (i != 0) return;
+      for (int r = 0; r < jobs; ++r) {
+        release([&] {
+          ++plain_started;
+          std::this_thread::sleep_for(std::chrono::microseconds(200));
+        });
+        release(
+            [&] {
+              if (plain_started + static_cast<int>(t - 1) < jobs) late_too_early = true;
+              ++late_runs;
+            },
+            true);
+      }
+    });
+    CHECK(plain_started == jobs);
+    CHECK(late_runs == jobs);
+    CHECK_FALSE(late_too_early);
+  }
+}
+
+TEST_CASE("parallel_pipeline tells exactly one job, the last to start, that the others are idle", "[parallel]") {
+  for (unsigned t : {1u, 2u, 3u})
+    for (std::size_t n : {1u, 6u, 30u}) {
+      std::mutex mu;
+      std::vector<bool> told;  // per job, in start order: its flag
+      hulk::parallel_pipeline(n, t, [&](std::size_t i, const auto& release) {
+        for (std::size_t r = 0; r < 1 + i % 3; ++r)
+          release(
+              [&](bool last) {
+                {
+                  std::lock_guard<std::mutex> lock(mu);
+                  told.push_back(last);
+                }
+                std::this_thread::sleep_for(std::chrono::microseconds(100));
+              },
+              r == 1);
+      });
+      REQUIRE_FALSE(told.empty());
+      CHECK(std::count(told.begin(), told.end(), true) == 1);
+      CHECK(told.back());  // no job starts after the one told it is last
+    }
+}
+
 TEST_CASE("parallel_pipeline rethrows the lowest failing task, then the first failing job", "[parallel]") {
   for (unsigned t : {1u, 2u, 4u}) {
     std::atomic<int> ran{0};

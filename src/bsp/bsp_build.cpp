@@ -86,7 +86,7 @@ class Builder {
       }
       process(it, stack);
       live_ -= it.buf.size();
-      std::vector<std::uint32_t>().swap(it.buf);
+      give(it.buf);
     }
   }
   std::size_t live_bytes() const { return live_ * 4; }
@@ -102,6 +102,29 @@ class Builder {
   std::vector<std::uint32_t> offsets_;
   std::vector<Box3> boxes_;
   std::vector<double> vals_;
+  // Small fragment buffers are reused rather than freed: nearly every node is small, and a heap
+  // round trip for each of its two children cost more than partitioning it.
+  static constexpr std::size_t kPoolCapacity = 1024;
+  std::vector<std::vector<std::uint32_t>> pool_;
+
+  std::vector<std::uint32_t> take(std::size_t want) {
+    std::vector<std::uint32_t> v;
+    if (want <= kPoolCapacity && !pool_.empty()) {
+      v = std::move(pool_.back());
+      pool_.pop_back();
+    } else {
+      v.reserve(want <= kPoolCapacity ? kPoolCapacity : want);
+    }
+    return v;
+  }
+  void give(std::vector<std::uint32_t>& v) {
+    if (v.capacity() == kPoolCapacity && pool_.size() < 64) {
+      v.clear();
+      pool_.push_back(std::move(v));
+    } else {
+      std::vector<std::uint32_t>().swap(v);
+    }
+  }
 
   void link(const Item& it, std::uint32_t v) {
     if (it.parent == kNone)
@@ -123,10 +146,20 @@ class Builder {
     auto id = static_cast<std::uint32_t>(out_.nodes.size());
     out_.nodes.push_back({0, kLeafOut, kLeafIn});
     link(it, id);
+    if (it.count == 1) {
+      // One fragment: its own plane absorbs it and both sides are leaves, which is what the
+      // partition would find (a third of the nodes). The same random draw keeps the tree.
+      if (opt.order != BspOrder::Input) rng.below(1);
+      out_.nodes[id].plane = it.buf[0];
+      out_.leaves += 2;
+      out_.depth_sum += 2 * (it.depth + 1);
+      out_.max_depth = std::max<std::size_t>(out_.max_depth, it.depth + 1);
+      return;
+    }
     Item front, back;
     // Each side gets about half the fragments plus the cut pieces.
-    front.buf.reserve(it.buf.size() * 5 / 8 + 16);
-    back.buf.reserve(it.buf.size() * 5 / 8 + 16);
+    front.buf = take(it.buf.size() * 5 / 8 + 16);
+    back.buf = take(it.buf.size() * 5 / 8 + 16);
     front.parent = back.parent = id;
     back.back = true;
     front.depth = back.depth = it.depth + 1;

@@ -203,6 +203,12 @@ int FragmentStore::point_side(Vec3 p) {
 }
 
 int FragmentStore::vside(std::uint32_t v) {
+  // An input point against an axis-aligned plane is one comparison: cheaper than the memo.
+  if (v < nP_ && H_.axis >= 0) {
+    ++point_count.calls;
+    const double x = D.points[v][H_.axis];
+    return x > H_.value ? H_.sgn : (x < H_.value ? -H_.sgn : 0);
+  }
   if (stamp_[v] == cur_) return memo_[v];
   int s;
   if (v < nP_) {

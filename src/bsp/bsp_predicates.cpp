@@ -36,19 +36,19 @@ struct V {
   T x, y, z;
 };
 template <class T>
-V<T> sub(Vec3 p, Vec3 q) {
+[[gnu::always_inline]] inline V<T> sub(Vec3 p, Vec3 q) {
   return {T(p.x) - T(q.x), T(p.y) - T(q.y), T(p.z) - T(q.z)};
 }
 template <class T>
-V<T> cross(const V<T>& u, const V<T>& v) {
+[[gnu::always_inline]] inline V<T> cross(const V<T>& u, const V<T>& v) {
   return {u.y * v.z - u.z * v.y, u.z * v.x - u.x * v.z, u.x * v.y - u.y * v.x};
 }
 template <class T>
-T dot(const V<T>& u, const V<T>& v) {
+[[gnu::always_inline]] inline T dot(const V<T>& u, const V<T>& v) {
   return u.x * v.x + u.y * v.y + u.z * v.z;
 }
 template <class T>
-void plane_of(const PlaneD& p, V<T>& n, Vec3& p0) {
+[[gnu::always_inline]] inline void plane_of(const PlaneD& p, V<T>& n, Vec3& p0) {
   if (p.axis >= 0) {
     n = {T(0.0), T(0.0), T(0.0)};
     T s(static_cast<double>(p.sgn));

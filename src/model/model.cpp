@@ -39,11 +39,14 @@ void SolidPart::build(const BspOptions& options, bool surface) {
     bsp_ = std::make_unique<BspTree>(BspTree::build(soup(), options));
     bsp_seconds_ = std::chrono::duration<double>(Clock::now() - t).count();
   }
-  if (surface && !surface_) {
-    const auto t = Clock::now();
-    surface_ = std::make_unique<SurfaceIndex>(soup_);
-    surface_seconds_ = std::chrono::duration<double>(Clock::now() - t).count();
-  }
+  if (surface) build_surface();
+}
+
+void SolidPart::build_surface() {
+  if (surface_) return;
+  const auto t = std::chrono::steady_clock::now();
+  surface_ = std::make_unique<SurfaceIndex>(soup_);
+  surface_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
 double soup_volume(const TriangleSoup& soup) { return soup::rounded_volume(soup.points, soup.triangles); }

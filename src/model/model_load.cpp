@@ -140,12 +140,22 @@ Model Model::load(const ModelSpec& spec_in, const ModelOptions& options) {
       std::stable_sort(parts.begin(), parts.end(),
                        [](const SolidPart* a, const SolidPart* b) { return a->soup().size() > b->soup().size(); });
       for (SolidPart* p : parts)
-        release([&options, &failed, p] {
+        release([&options, &failed, p, threads](bool last) {
           if (failed) return;  // the model is refused: its trees are not needed
           BspOptions bo = options.bsp;
-          bo.threads = 1;
-          p->build(bo, options.build_surfaces);
+          // The last build would leave the other cores idle: its subtrees take them as they free.
+          bo.threads = last ? threads : 1;
+          p->build(bo, false);
         });
+      // The AABB trees are short jobs: released late, they fill the cores while the last BSP
+      // trees are built.
+      if (options.build_surfaces)
+        for (SolidPart* p : parts)
+          release(
+              [&failed, p] {
+                if (!failed) p->build_surface();
+              },
+              true);
     });
   } catch (...) {
     build_error = std::current_exception();

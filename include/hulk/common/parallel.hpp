@@ -12,6 +12,7 @@
 #include <functional>
 #include <mutex>
 #include <thread>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -91,17 +92,21 @@ void parallel_sort(std::vector<T>& v, unsigned threads, Less less, bool stable =
 // release order): a two-stage pipeline whose second stage fills the cores the first would leave
 // idle at its end (loading solids, then building their parts' trees). Errors: fn(i)'s are
 // rethrown lowest i first, then a job's, the first released by the lowest i; the other tasks
-// and jobs still run (a job can skip its work by looking at its own flags).
+// and jobs still run (a job can skip its work by looking at its own flags). release(job, true)
+// queues a late job, taken only when no other job is queued: short jobs released late fill
+// the cores at the end while the last long ones run. A job may take a bool: true when it
+// starts with no task left to start, none running and no job queued, so the other workers are
+// about to idle and it may use their cores itself.
 template <class F>
 void parallel_pipeline(std::size_t n, unsigned threads, F&& fn) {
-  using Job = std::function<void()>;
+  using Job = std::function<void(bool)>;
   std::mutex mu;
   std::condition_variable wake;
   struct Queued {
     std::size_t task, rank;  // released by fn(task), as its rank-th job
     Job job;
   };
-  std::deque<Queued> jobs;
+  std::deque<Queued> jobs, late_jobs;
   std::vector<std::exception_ptr> errors(n);
   std::size_t failed_task = n, failed_rank = 0;  // the first failed job in release order
   std::exception_ptr job_error;
@@ -113,23 +118,31 @@ void parallel_pipeline(std::size_t n, unsigned threads, F&& fn) {
         const std::size_t i = next++;
         ++running;
         lock.unlock();
-        std::vector<Job> released;
+        std::vector<std::pair<Job, bool>> released;
         try {
-          fn(i, [&](Job job) { released.push_back(std::move(job)); });
+          fn(i, [&](auto job, bool late = false) {
+            if constexpr (std::is_invocable_v<decltype(job)&, bool>)
+              released.emplace_back(Job(std::move(job)), late);
+            else
+              released.emplace_back([j = std::move(job)](bool) mutable { j(); }, late);
+          });
         } catch (...) {
           errors[i] = std::current_exception();
         }
         lock.lock();
         --running;
-        for (std::size_t r = 0; r < released.size(); ++r) jobs.push_back({i, r, std::move(released[r])});
+        for (std::size_t r = 0; r < released.size(); ++r)
+          (released[r].second ? late_jobs : jobs).push_back({i, r, std::move(released[r].first)});
         wake.notify_all();
-      } else if (!jobs.empty()) {
-        Queued q = std::move(jobs.front());
-        jobs.pop_front();
+      } else if (!jobs.empty() || !late_jobs.empty()) {
+        std::deque<Queued>& from = jobs.empty() ? late_jobs : jobs;
+        Queued q = std::move(from.front());
+        from.pop_front();
+        const bool last = jobs.empty() && late_jobs.empty() && running == 0;  // next == n here
         lock.unlock();
         std::exception_ptr error;
         try {
-          q.job();
+          q.job(last);
         } catch (...) {
           error = std::current_exception();
         }

@@ -39,6 +39,7 @@ class SolidPart {
   double surface_seconds() const { return surface_seconds_; }
   // Builds the BSP tree and, when `surface`, the AABB tree (each at most once).
   void build(const BspOptions& options, bool surface);
+  void build_surface();  // the AABB tree alone (at most once)
 
  private:
   std::shared_ptr<const TriangleSoup> soup_;
