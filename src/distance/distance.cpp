@@ -379,6 +379,38 @@ class NearestTraversal {
 
 }  // namespace
 
+namespace {
+
+// CGAL's build, the same tree (each node's box, then nth_element along its longest axis by the
+// primitives' reference points, triangle corner 0), from per-triangle boxes and reference
+// points computed once: CGAL's functors read them through the primitive, triangle and points
+// at every level (a third of the pre-pass's AABB time on 12M triangles).
+void build_tree(Tree& tree, const TriangleSoup& soup) {
+  const std::size_t n = soup.triangles.size();
+  std::vector<CGAL::Bbox_3> boxes(n);
+  std::vector<Vec3> ref(n);
+  for (std::size_t t = 0; t < n; ++t) {
+    const Box3 b = triangle_box(soup, static_cast<std::uint32_t>(t));
+    boxes[t] = CGAL::Bbox_3(b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z);
+    ref[t] = soup.points[soup.triangles[t][0]];
+  }
+  auto compute_bbox = [&](auto first, auto beyond) {
+    CGAL::Bbox_3 b = boxes[first->index];
+    for (++first; first != beyond; ++first) b += boxes[first->index];
+    return b;
+  };
+  auto split = [&](auto first, auto beyond, const CGAL::Bbox_3& box) {
+    auto middle = first + (beyond - first) / 2;
+    const int axis = static_cast<int>(Traits::longest_axis(box));
+    std::nth_element(first, middle, beyond, [&](const TrianglePrimitive& a, const TrianglePrimitive& b) {
+      return ref[a.index][axis] < ref[b.index][axis];
+    });
+  };
+  tree.custom_build(compute_bbox, split);
+}
+
+}  // namespace
+
 struct SurfaceIndex::Impl {
   std::shared_ptr<const TriangleSoup> soup;  // before the tree: it refers to the soup
   Tree tree;
@@ -390,7 +422,7 @@ SurfaceIndex::SurfaceIndex(std::shared_ptr<const TriangleSoup> solid) : impl_(st
   const TriangleSoup* soup = impl_->soup.get();
   auto n = static_cast<std::uint32_t>(soup->triangles.size());
   impl_->tree.insert(IdIterator{0}, IdIterator{n}, soup);
-  impl_->tree.build();
+  build_tree(impl_->tree, *soup);
   // No k-d tree of hints up front: the model's searches are bounded (nearest_within); CGAL builds
   // it on the first unhinted closest_point() (under its lock), which only tests call.
 }
