@@ -60,18 +60,33 @@ template <class T>
   }
 }
 
+inline FD negate(const FD& x) { return {-x.v, x.e}; }
+inline CGAL::Mpzf negate(const CGAL::Mpzf& x) { return -x; }
+
+// The plane's function at an input point x: n . (x - p0), or for an axis-aligned plane the one
+// difference sgn (x[axis] - value) (the free planes of the top levels, and flat layers), which
+// spares the products with zero components and their error terms.
+template <class T>
+[[gnu::always_inline]] inline T plane_value(const PlaneD& p, const V<T>& n, Vec3 p0, Vec3 x) {
+  if (p.axis >= 0) {
+    T d = T(x[p.axis]) - T(p.value);
+    return p.sgn > 0 ? d : negate(d);
+  }
+  return dot(n, sub<T>(x, p0));
+}
+
 template <class T>
 int edge_sign(Vec3 a, Vec3 b, const PlaneD& P, const PlaneD& Q) {
   V<T> np, nq;
   Vec3 p0, q0;
   plane_of(P, np, p0);
   plane_of(Q, nq, q0);
-  T sa = dot(np, sub<T>(a, p0));
+  T sa = plane_value(P, np, p0, a);
   int s = sign_of(sa);
   if (s == 2 || s == 0) return 2;  // s == 0 cannot happen exactly (precondition)
-  T sb = dot(np, sub<T>(b, p0));
-  T oa = dot(nq, sub<T>(a, q0));
-  T ob = dot(nq, sub<T>(b, q0));
+  T sb = plane_value(P, np, p0, b);
+  T oa = plane_value(Q, nq, q0, a);
+  T ob = plane_value(Q, nq, q0, b);
   // X = (sa*b - sb*a) / (sa - sb); sign(sa - sb) = sign(sa) since sa, sb have opposite signs.
   int d = sign_of(sa * ob - sb * oa);
   return d == 2 ? 2 : d * s;
@@ -90,7 +105,13 @@ int three_sign(const PlaneD& f, const PlaneD& p1, const PlaneD& p2, const PlaneD
   int sd = sign_of(dot(n1, n23));
   if (sd == 2 || sd == 0) return 2;
   T d1 = dot(n1, sub<T>(o1, q0)), d2 = dot(n2, sub<T>(o2, q0)), d3 = dot(n3, sub<T>(o3, q0));
-  T num = d1 * dot(nq, n23) + d2 * dot(nq, n31) + d3 * dot(nq, n12);
+  // nq . n for an axis-aligned q is one component of n, signed.
+  auto along_q = [&](const V<T>& n) {
+    if (q.axis < 0) return dot(nq, n);
+    const T& c = q.axis == 0 ? n.x : q.axis == 1 ? n.y : n.z;
+    return q.sgn > 0 ? c : negate(c);
+  };
+  T num = d1 * along_q(n23) + d2 * along_q(n31) + d3 * along_q(n12);
   int s = sign_of(num);
   return s == 2 ? 2 : s * sd;
 }
