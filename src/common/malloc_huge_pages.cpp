@@ -81,6 +81,11 @@ void keep_freed_memory() {
 #if defined(HULK_GLIBC_LINUX) && !defined(HULK_SANITIZED_MALLOC)
   mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  // A worker thread's arena grows in heaps of 64 MiB, and glibc unmaps a heap beyond the first
+  // as soon as all of it is free, whatever the trim threshold; the next allocation then faults
+  // in a fresh one, on small pages (glibc advises huge pages only for what it maps itself).
+  // A top pad of a whole heap keeps them (heap_trim keeps a heap the pad would not fit in).
+  mallopt(M_TOP_PAD, 64 << 20);
 #endif
 }
 
