@@ -146,16 +146,6 @@ class Builder {
     auto id = static_cast<std::uint32_t>(out_.nodes.size());
     out_.nodes.push_back({0, kLeafOut, kLeafIn});
     link(it, id);
-    if (it.count == 1) {
-      // One fragment: its own plane absorbs it and both sides are leaves, which is what the
-      // partition would find, without setting up its plane. The same random draw keeps the tree.
-      if (opt.order != BspOrder::Input) rng.below(1);
-      out_.nodes[id].plane = it.buf[0];
-      out_.leaves += 2;
-      out_.depth_sum += 2 * (it.depth + 1);
-      out_.max_depth = std::max<std::size_t>(out_.max_depth, it.depth + 1);
-      return;
-    }
     Item front, back;
     // Each side gets about half the fragments plus the cut pieces.
     front.buf = take(it.buf.size() * 5 / 8 + 16);

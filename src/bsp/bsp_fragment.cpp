@@ -206,8 +206,7 @@ int FragmentStore::vside(std::uint32_t v) {
   // An input point against an axis-aligned plane is one comparison: cheaper than the memo.
   if (v < nP_ && H_.axis >= 0) {
     ++point_count.calls;
-    const double x = D.points[v][H_.axis];
-    return x > H_.value ? H_.sgn : (x < H_.value ? -H_.sgn : 0);
+    return side_of_axis_point(H_, D.points[v]);
   }
   if (stamp_[v] == cur_) return memo_[v];
   int s;

@@ -19,6 +19,11 @@ struct PlaneD {
   double value = 0;
 };
 
+// Sign of a point against an axis-aligned plane (q.axis >= 0): one exact comparison.
+inline int side_of_axis_point(const PlaneD& q, Vec3 p) {
+  const double v = p[q.axis];
+  return v > q.value ? q.sgn : (v < q.value ? -q.sgn : 0);
+}
 // Sign (+1 front / -1 back / 0 on) of an input point. *fallbacks counts filter failures.
 int side_of_point(const PlaneD& q, Vec3 p, std::size_t& fallbacks);
 // Sign of the point where input line (a,b) meets plane p (a, b strictly on opposite sides).

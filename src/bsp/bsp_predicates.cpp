@@ -195,10 +195,7 @@ PlaneD triangle_plane(Vec3 a, Vec3 b, Vec3 c) {
 }
 
 int side_of_point(const PlaneD& q, Vec3 p, std::size_t& fallbacks) {
-  if (q.axis >= 0) {
-    double v = p[q.axis];
-    return v > q.value ? q.sgn : (v < q.value ? -q.sgn : 0);
-  }
+  if (q.axis >= 0) return side_of_axis_point(q, p);
   return orient3d(q.a, q.b, q.c, p, fallbacks);
 }
 
