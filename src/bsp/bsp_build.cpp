@@ -101,6 +101,7 @@ class Builder {
   std::size_t defer_at_ = 0, live_ = 0, base_bytes_ = 0;
   std::vector<std::uint32_t> offsets_;
   std::vector<Box3> boxes_;
+  std::vector<Vec3> inputs_;  // input points among the sampled fragments' vertices
   std::vector<double> vals_;
   // Small fragment buffers are reused rather than freed and allocated again for each node's two
   // children (nearly every node is small; 1-2% of a build, measured on faulted parts).
@@ -185,25 +186,31 @@ class Builder {
       for (std::size_t i = 0; i < m; i += stride) offsets_[k++] = offsets_[i];
       offsets_.resize(k);
     }
-    const std::size_t ms = offsets_.size();
-    boxes_.resize(ms);
-    for (std::size_t i = 0; i < ms; ++i) boxes_[i] = F.fragment_box(&it.buf[offsets_[i]]);
+    F.sample(it.buf, offsets_, boxes_, inputs_);
     struct Pick {
       double score, x;
       int axis;
     };
-    std::vector<Pick> picks;
+    std::array<Pick, 3> picks;
+    std::size_t n_picks = 0;
     for (int axis = 0; axis < 3; ++axis)
-      if (auto p = best_free_plane(axis)) picks.push_back({p->first, p->second, axis});
-    std::sort(picks.begin(), picks.end(), [](const Pick& a, const Pick& b) {
-      return a.score < b.score || (a.score == b.score && a.axis < b.axis);
-    });
-    for (const Pick& pk : picks) {
-      double lo, hi;
+      if (auto p = best_free_plane(axis)) picks[n_picks++] = {p->first, p->second, axis};
+    auto before = [](const Pick& a, const Pick& b) { return a.score < b.score || (a.score == b.score && a.axis < b.axis); };
+    for (std::size_t i = 1; i < n_picks; ++i)  // at most three: insertion
+      for (std::size_t j = i; j > 0 && before(picks[j], picks[j - 1]); --j) std::swap(picks[j], picks[j - 1]);
+    for (std::size_t k = 0; k < n_picks; ++k) {
+      const Pick& pk = picks[k];
       // Between the sampled fragments' input coordinates: an unsampled vertex may still lie in
       // the plane (harmless: only a fragment wholly in it makes the split fail and the next pick
       // be tried).
-      F.coordinate_bracket(it.buf, offsets_, pk.axis, pk.x, lo, hi);
+      double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+      for (const Vec3& q : inputs_) {
+        const double x = q[pk.axis];
+        if (x <= pk.x)
+          lo = std::max(lo, x);
+        else
+          hi = std::min(hi, x);
+      }
       if (!std::isfinite(lo) || !std::isfinite(hi)) continue;
       // Not at the midpoint on every axis: on grids (generated, or midpoint-upsampled exports)
       // the x and y midpoints of a cell meet on its diagonal, so every cut vertex made there by
@@ -248,22 +255,20 @@ class Builder {
     }
     // Plane j (1..kFreeBins-1) at a + (b - a) j / kFreeBins. For each fragment: kl planes at or
     // below its low end, kh planes below its high end; it is cut by planes kl+1..kh.
+    // Without branches: on these data they are taken at random, and mispredicted half the time.
     const double scale = kFreeBins / (b - a);
     auto planes_below = [&](double x, bool strict) {
-      double t = (x - a) * scale;
-      if (!(t > 0)) return 0;
-      if (t >= kFreeBins) return kFreeBins - 1;
+      const double t = std::min(std::max((x - a) * scale, 0.0), double(kFreeBins));
       int k = static_cast<int>(t);  // planes 1..k are at or below x (k == t: plane k at x)
-      if (strict && k == t) --k;
-      return std::min(k, kFreeBins - 1);
+      k -= static_cast<int>(strict & (k == t));
+      return std::clamp(k, 0, kFreeBins - 1);
     };
     std::array<int, kFreeBins + 1> cut_start{}, cut_end{}, right{};
     for (const Box3& fb : boxes_) {
-      int kl = planes_below(fb.lo[axis], false), kh = planes_below(fb.hi[axis], true);
-      if (kh > kl) {
-        ++cut_start[kl + 1];
-        ++cut_end[kh + 1];
-      }
+      const int kl = planes_below(fb.lo[axis], false), kh = planes_below(fb.hi[axis], true);
+      const int cut = kh > kl;
+      cut_start[kl + 1] += cut;
+      cut_end[kh + 1] += cut;
       ++right[kl];  // wholly at or above planes 1..kl
     }
     std::optional<std::pair<double, double>> best;

@@ -111,26 +111,21 @@ void FragmentStore::offsets(const std::vector<std::uint32_t>& buf, std::vector<s
   for (std::size_t p = 0; p < buf.size(); p += 2 + 2 * buf[p + 1]) out.push_back(static_cast<std::uint32_t>(p));
 }
 
-Box3 FragmentStore::fragment_box(const std::uint32_t* f) const {
-  Box3 b;
-  for (std::uint32_t i = 0; i < f[1]; ++i) b.add(pos(f[2 + 2 * i]));
-  return b;
-}
-
-void FragmentStore::coordinate_bracket(const std::vector<std::uint32_t>& buf, const std::vector<std::uint32_t>& offs,
-                                       int axis, double m, double& lo, double& hi) const {
-  lo = -std::numeric_limits<double>::infinity();
-  hi = std::numeric_limits<double>::infinity();
-  for (std::uint32_t p : offs)
-    for (std::uint32_t i = 0; i < buf[p + 1]; ++i) {
-      std::uint32_t v = buf[p + 2 + 2 * i];
-      if (v >= nP_) continue;  // the plane goes between input vertex coordinates
-      double x = D.points[v][axis];
-      if (x <= m)
-        lo = std::max(lo, x);
-      else
-        hi = std::min(hi, x);
+void FragmentStore::sample(const std::vector<std::uint32_t>& buf, const std::vector<std::uint32_t>& offs,
+                           std::vector<Box3>& boxes, std::vector<Vec3>& input_points) const {
+  boxes.resize(offs.size());
+  input_points.clear();
+  for (std::size_t k = 0; k < offs.size(); ++k) {
+    const std::uint32_t* f = &buf[offs[k]];
+    Box3 b;
+    for (std::uint32_t i = 0; i < f[1]; ++i) {
+      const std::uint32_t v = f[2 + 2 * i];
+      const Vec3 p = pos(v);
+      b.add(p);
+      if (v < nP_) input_points.push_back(p);
     }
+    boxes[k] = b;
+  }
 }
 
 void FragmentStore::gather(const std::vector<std::uint32_t>& buf, const std::vector<std::uint32_t>& offs) {

@@ -53,11 +53,10 @@ class FragmentStore {
   std::size_t own_split_vertices() const { return sv_.size() - base_sv_; }
   void push_triangle(std::vector<std::uint32_t>& buf, std::uint32_t t) const;
   void offsets(const std::vector<std::uint32_t>& buf, std::vector<std::uint32_t>& out) const;
-  Box3 fragment_box(const std::uint32_t* f) const;  // approximate (heuristics only)
-  // Largest input vertex coordinate <= m and smallest > m along axis among the fragments at
-  // offsets `offs` of buf.
-  void coordinate_bracket(const std::vector<std::uint32_t>& buf, const std::vector<std::uint32_t>& offs, int axis,
-                          double m, double& lo, double& hi) const;
+  // For the fragments at offsets `offs` of buf: their approximate boxes (heuristics only), and
+  // the input points among their vertices, in one pass of scattered reads.
+  void sample(const std::vector<std::uint32_t>& buf, const std::vector<std::uint32_t>& offs, std::vector<Box3>& boxes,
+              std::vector<Vec3>& input_points) const;
   // Approximate cost of splitting by triangle t: cuts and imbalance. gather() first copies the
   // node's approximate vertex positions into one contiguous run, so that k candidates cost k
   // cache-friendly passes.
