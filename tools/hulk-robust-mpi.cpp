@@ -90,7 +90,9 @@ nlohmann::json mpi_report(MPI_Comm comm, const hulk::p4est::DistributedResult& d
 
 int main(int argc, char** argv) {
   hulk::enable_malloc_huge_pages(argv);  // before MPI_Init: it may re-execute
-  hulk::keep_freed_memory();
+  // Not the big-block cache: MPI transports watch munmap and madvise for their registration
+  // caches, and the cache was measured on the serial mesher only.
+  hulk::keep_freed_memory(false);
   MPI_Init(&argc, &argv);
   int rank = 0, size = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
