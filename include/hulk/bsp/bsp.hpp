@@ -24,7 +24,10 @@ enum class BspOrder { Hybrid, Random, Input };
 struct BspOptions {
   BspOrder order = BspOrder::Hybrid;
   unsigned seed = 1;
-  std::size_t free_split_threshold = 24;  // hybrid: free splits while a node holds more fragments
+  // Hybrid: free splits while a node holds more fragments. 32 rather than 24: 6% fewer nodes and
+  // 8% fewer split vertices, the 12M pre-pass 20.3 -> 20.2 s (bench_bsp_files: 40 alike, 16, 48
+  // and 64 slower), mean depth 23.5 -> 23.8 on the faulted parts.
+  std::size_t free_split_threshold = 32;
   // Hybrid: random splitter candidates scored per node. 4 rather than 8: 7% less build time for
   // 1% more nodes, the same mean depth (dike-1M, utm-1M and a faulted part, bench_bsp_files).
   int candidates = 4;
