@@ -21,6 +21,7 @@ void append_soup(TriangleSoup& into, const TriangleSoup& part) {
   into.patch_names.insert(into.patch_names.end(), part.patch_names.begin(), part.patch_names.end());
   for (auto f : part.file_of_patch) into.file_of_patch.push_back(file_base + f);
   detail::Welder welder(into.points);
+  welder.reserve(into.points.size() + part.points.size());  // one table, not doubled and rehashed as it fills
   std::vector<std::uint32_t> remap(part.points.size());
   for (std::size_t i = 0; i < part.points.size(); ++i) remap[i] = welder.index_of(part.points[i]);
   into.triangles.reserve(into.triangles.size() + part.triangles.size());
@@ -115,6 +116,7 @@ WeldMap weld_exact(const std::vector<Vec3>& points) {
   w.canon.resize(points.size());
   w.points.reserve(points.size());
   detail::Welder welder(w.points);
+  welder.reserve(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) w.canon[i] = welder.index_of(points[i]);
   return w;
 }
