@@ -90,9 +90,7 @@ nlohmann::json mpi_report(MPI_Comm comm, const hulk::p4est::DistributedResult& d
 
 int main(int argc, char** argv) {
   hulk::enable_malloc_huge_pages(argv);  // before MPI_Init: it may re-execute
-  // Not the big-block cache: MPI transports watch munmap and madvise for their registration
-  // caches, and the cache was measured on the serial mesher only.
-  hulk::keep_freed_memory(false);
+  hulk::keep_freed_memory();
   MPI_Init(&argc, &argv);
   int rank = 0, size = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);

@@ -1,6 +1,5 @@
 // The mesh command's options and the work around the cycles, shared by both mesh CLIs.
 #include "mesh_cli.hpp"
-#include "hulk/common/big_block_cache.hpp"
 #include "hulk/common/malloc_huge_pages.hpp"
 
 #include <algorithm>
@@ -370,10 +369,6 @@ int finish_mesh_run(const MeshArgs& a, const LoadedModel& m, hulk::MeshResult& r
     j["threads"] = a.mesh.threads;
     j["kernel"] = hulk::kernel_name();
     j["malloc_huge_pages"] = hulk::to_string(hulk::malloc_huge_pages());
-    if (hulk::big_block_cache_enabled()) {
-      const hulk::BigBlockStats b = hulk::big_block_stats();
-      j["big_block_cache"] = {{"served", b.served}, {"reused_bytes_at_most", b.reused_bytes}, {"fallbacks", b.fallbacks}};
-    }
     j["timing"] = {{"load_repair_build", m.load_seconds}, {"overlap_check", m.overlap_seconds}, {"mesh", mesh_s}, {"mesh_cpu", mesh_time.cpu},
                    {"write", write_s}};
     j["overlaps"] = nlohmann::json::array();

@@ -1,7 +1,5 @@
 #include "hulk/common/malloc_huge_pages.hpp"
 
-#include "hulk/common/big_block_cache.hpp"
-
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -79,7 +77,7 @@ void enable_malloc_huge_pages([[maybe_unused]] char** argv) {
   g_state = HugePages::unavailable;
 }
 
-void keep_freed_memory(bool cache_big_blocks) {
+void keep_freed_memory() {
 #if defined(HULK_GLIBC_LINUX) && !defined(HULK_SANITIZED_MALLOC)
   mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
@@ -89,10 +87,6 @@ void keep_freed_memory(bool cache_big_blocks) {
   // A top pad of a whole heap keeps them (heap_trim keeps a heap the pad would not fit in).
   mallopt(M_TOP_PAD, 64 << 20);
 #endif
-  // HULK_BIG_BLOCK_CACHE_MB: the cap in MiB (0: no cache), for measurements.
-  const char* cap = std::getenv("HULK_BIG_BLOCK_CACHE_MB");
-  const std::size_t mb = cap ? std::strtoull(cap, nullptr, 10) : kBigBlockCacheDefaultMiB;
-  if (cache_big_blocks && mb) enable_big_block_cache(mb << 20, g_state == HugePages::on);
 }
 
 HugePages malloc_huge_pages() { return g_state; }

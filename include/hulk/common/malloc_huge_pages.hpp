@@ -24,11 +24,9 @@ void enable_malloc_huge_pages(char** argv);
 // cycle's arrays of the same size fault in fresh, zeroed pages again (6% of a utm-1M run with the
 // defaults). This keeps blocks below 32 MiB in the heap, trims the heap's top only above
 // 1 GiB free, and keeps the worker threads' arena heaps once grown (a top pad of 64 MiB: the
-// 12M pre-pass 22.5 -> 21.0 s, utm-1M 8.45 -> 8.0 s, peak memory +3% and +12%). With
-// `cache_big_blocks`, blocks of 32 MiB and more are kept too (big_block_cache.hpp; cap
-// kBigBlockCacheDefaultMiB, or HULK_BIG_BLOCK_CACHE_MB, 0 for none). Call early in main (after
-// enable_malloc_huge_pages, before any thread); a no-op outside glibc and under a sanitizer.
-void keep_freed_memory(bool cache_big_blocks = true);
+// 12M pre-pass 22.5 -> 21.0 s, utm-1M 8.45 -> 8.0 s, peak memory +3% and +12%). Call early in
+// main (after enable_malloc_huge_pages); a no-op outside glibc and under a sanitizer's allocator.
+void keep_freed_memory();
 
 // The state found by enable_malloc_huge_pages (unavailable if it was not called).
 HugePages malloc_huge_pages();
