@@ -196,7 +196,9 @@ class Builder {
     for (int axis = 0; axis < 3; ++axis)
       if (auto p = best_free_plane(axis)) picks[n_picks++] = {p->first, p->second, axis};
     auto before = [](const Pick& a, const Pick& b) { return a.score < b.score || (a.score == b.score && a.axis < b.axis); };
-    for (std::size_t i = 1; i < n_picks; ++i)  // at most three: insertion
+    // At most three, by insertion: std::sort on this array trips GCC 12's -Warray-bounds (a false
+    // positive in its 16-element insertion step).
+    for (std::size_t i = 1; i < n_picks; ++i)
       for (std::size_t j = i; j > 0 && before(picks[j], picks[j - 1]); --j) std::swap(picks[j], picks[j - 1]);
     for (std::size_t k = 0; k < n_picks; ++k) {
       const Pick& pk = picks[k];

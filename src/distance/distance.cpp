@@ -377,10 +377,6 @@ class NearestTraversal {
   bool found_ = false;
 };
 
-}  // namespace
-
-namespace {
-
 // CGAL's build, the same tree (each node's box, then nth_element along its longest axis by the
 // primitives' reference points, triangle corner 0), from per-triangle boxes and reference
 // points computed once: CGAL's functors read them through the primitive, triangle and points

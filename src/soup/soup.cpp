@@ -20,8 +20,7 @@ void append_soup(TriangleSoup& into, const TriangleSoup& part) {
   into.files.insert(into.files.end(), part.files.begin(), part.files.end());
   into.patch_names.insert(into.patch_names.end(), part.patch_names.begin(), part.patch_names.end());
   for (auto f : part.file_of_patch) into.file_of_patch.push_back(file_base + f);
-  detail::Welder welder(into.points);
-  welder.reserve(into.points.size() + part.points.size());  // one table, not doubled and rehashed as it fills
+  detail::Welder welder(into.points, into.points.size() + part.points.size());
   std::vector<std::uint32_t> remap(part.points.size());
   for (std::size_t i = 0; i < part.points.size(); ++i) remap[i] = welder.index_of(part.points[i]);
   into.triangles.reserve(into.triangles.size() + part.triangles.size());
@@ -98,8 +97,7 @@ std::vector<TriangleSoup> split_by_file(const TriangleSoup& soup,
 }
 
 void weld_into(TriangleSoup& soup, const std::vector<Vec3>& corners) {
-  detail::Welder welder(soup.points);
-  welder.reserve(soup.points.size() + corners.size() / 2 + 16);
+  detail::Welder welder(soup.points, soup.points.size() + corners.size() / 2 + 16);
   if (soup.patch_names.empty()) {
     soup.patch_names.push_back(soup.name.empty() ? "solid" : soup.name);
     soup.file_of_patch.push_back(0);
@@ -115,8 +113,7 @@ WeldMap weld_exact(const std::vector<Vec3>& points) {
   WeldMap w;
   w.canon.resize(points.size());
   w.points.reserve(points.size());
-  detail::Welder welder(w.points);
-  welder.reserve(points.size());
+  detail::Welder welder(w.points, points.size());
   for (std::size_t i = 0; i < points.size(); ++i) w.canon[i] = welder.index_of(points[i]);
   return w;
 }

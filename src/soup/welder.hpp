@@ -1,6 +1,7 @@
 // Exact welding by an open-addressing hash on the coordinates' bit patterns: the STL reader's
 // hot loop and every other exact weld of the library.
 #pragma once
+#include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <vector>
@@ -13,7 +14,11 @@ namespace hulk::detail {
 // A slot holds the point index and 32 bits of its hash, so most probes never touch the points.
 class Welder {
  public:
-  explicit Welder(std::vector<Vec3>& points) : points_(points) { reserve(points.size() + 1024); }
+  // `expected`: how many points the welded set will hold, when known, so that the table is
+  // sized once instead of doubled and rehashed as it fills.
+  explicit Welder(std::vector<Vec3>& points, std::size_t expected = 0) : points_(points) {
+    reserve(std::max(points.size(), expected) + 1024);
+  }
   void reserve(std::size_t n) {
     std::size_t cap = 1;
     while (cap < n * 2) cap <<= 1;

@@ -109,8 +109,7 @@ TriangleSoup parse_binary(const std::string& path, std::string_view data, StlRea
   soup.triangles.resize(count);
   soup.patch.assign(count, 0);
   soup.points.reserve(count / 2 + 16);
-  Welder welder(soup.points);
-  welder.reserve(count / 2 + 16);
+  Welder welder(soup.points, count / 2 + 16);
   // Corners are hashed a block ahead and their table slots prefetched: the table probe is a
   // cache miss per new vertex, which dominates the read otherwise.
   constexpr std::uint32_t kBlock = 16;
