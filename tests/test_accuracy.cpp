@@ -387,8 +387,8 @@ TEST_CASE("the per-leaf sampler gives every leaf what the forest's estimate give
       CHECK(leaf.disagree == e.disagree[n]);
       CHECK(leaf.other == e.other[n]);
       CHECK(leaf.after_refine == e.after_refine[n]);
-      CHECK(leaf.wrong == e.wrong[n]);
-      CHECK(leaf.refine_delta == e.refine_delta[n]);
+      CHECK(std::ranges::equal(leaf.wrong, e.wrong[n]));
+      CHECK(std::ranges::equal(leaf.refine_delta, e.refine_delta[n]));
       cut += leaf.cut;
       looked += !leaf.refine_delta.empty();
     }
@@ -549,15 +549,22 @@ TEST_CASE("select_by_need with thousands of formations out of tolerance takes wh
   std::mt19937 rng(20261222);
   std::uniform_int_distribution<int> formation(1, kFormations), small(0, 6), edge_log(0, 3);
   std::vector<Candidate> cand(40000);
-  for (auto& c : cand) {
+  // The tallies the candidates view (one wrong material, two deltas each).
+  std::vector<std::pair<std::int32_t, std::uint16_t>> wrong(cand.size());
+  std::vector<std::pair<std::int32_t, std::int32_t>> delta(2 * cand.size());
+  for (std::size_t i = 0; i < cand.size(); ++i) {
+    Candidate& c = cand[i];
     c.material = formation(rng);
     c.other = formation(rng);
     c.edge = 1u << edge_log(rng);
     c.disagree = static_cast<std::uint16_t>(1 + small(rng));
     c.after_refine = static_cast<std::uint16_t>(std::min<int>(c.disagree, small(rng)));
-    c.wrong = {{c.other, c.disagree}};
+    wrong[i] = {c.other, c.disagree};
+    c.wrong = std::span(wrong).subspan(i, 1);
     const int d = small(rng) - 3;
-    c.refine_delta = {{c.material, d}, {c.other, -d}};
+    delta[2 * i] = {c.material, d};
+    delta[2 * i + 1] = {c.other, -d};
+    c.refine_delta = std::span(delta).subspan(2 * i, 2);
   }
   CycleReport rep;
   const double unit = 1.0 / 64;

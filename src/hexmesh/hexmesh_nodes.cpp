@@ -88,11 +88,27 @@ void HexMesh::number_nodes(unsigned threads) {
   // Each range's nodes: the number from the earliest earlier range holding it, or a new one.
   constexpr std::uint32_t kOwn = 0xffffffffu;
   std::vector<std::vector<std::uint32_t>> from(count);  // earlier range per node, kOwn if none
-  parallel_tasks(count, threads, [&](std::size_t t) {
+  // The look-ups in pieces of a range each: range 0 has none to make, so one task per range
+  // left a core idle (two threads: the last range's look-ups alone, 0.1 s at 2M cells).
+  constexpr std::size_t kPiece = 1 << 15;
+  std::vector<std::array<std::size_t, 3>> pieces;  // range, first node, end
+  for (std::size_t t = 0; t < count; ++t) {
     Range& r = ranges[t];
     from[t].assign(r.lattice.size(), kOwn);
     r.number.resize(r.lattice.size());
-    for (std::size_t j = 0; j < r.lattice.size(); ++j) {
+    if (t == 0) continue;
+    for (std::size_t j = 0; j < r.lattice.size(); j += kPiece)
+      pieces.push_back({t, j, std::min(r.lattice.size(), j + kPiece)});
+  }
+  parallel_tasks(pieces.size(), threads, [&](std::size_t piece) {
+    const auto [t, j0, j1] = pieces[piece];
+    Range& r = ranges[t];
+    constexpr std::size_t kAhead = 8;  // the tables are far bigger than the caches
+    for (std::size_t j = j0; j < j1; ++j) {
+      if (j + kAhead < j1) {
+        const auto& q = r.lattice[j + kAhead];
+        for (std::size_t s = 0; s < t; ++s) ranges[s].table->prefetch(q[0], q[1], q[2]);
+      }
       const auto& p = r.lattice[j];
       for (std::size_t s = 0; s < t; ++s) {
         const std::uint32_t id = ranges[s].table->find(p[0], p[1], p[2]);

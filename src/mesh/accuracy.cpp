@@ -336,19 +336,36 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
   est.cut.assign(n_leaves, 0);
   est.disagree.assign(n_leaves, 0);
   est.after_refine.assign(n_leaves, 0);
-  est.refine_delta.assign(n_leaves, {});
   est.other.assign(mat.begin(), mat.end());
   const std::size_t per_cell = static_cast<std::size_t>(s) * s * s;
 
   const bool reuse = previous && from && previous->samples_per_axis == s && from->size() == n_leaves;
-  // Wrong samples per leaf as (true material, count), written by index; summed serially below.
-  auto& wrong = est.wrong;
-  wrong.assign(n_leaves, {});
+  // The tallies: counts per leaf first (in the lists' begin arrays, shifted by one), items per
+  // block of leaves, then laid out in leaf order. Fixed blocks, so the layout does not depend on
+  // the thread count.
+  using Wrong = std::pair<std::int32_t, std::uint16_t>;
+  using Delta = std::pair<std::int32_t, std::int32_t>;
+  est.wrong.begin.assign(n_leaves + 1, 0);
+  est.refine_delta.begin.assign(n_leaves + 1, 0);
+  const unsigned workers = std::max(1u, threads);
+  const std::size_t block = std::max<std::size_t>(64, n_leaves / (16 * static_cast<std::size_t>(workers)));
+  const std::size_t n_blocks = (n_leaves + block - 1) / block;
+  std::vector<std::vector<Wrong>> block_wrong(n_blocks);
+  std::vector<std::vector<Delta>> block_delta(n_blocks);
   std::vector<std::uint8_t> reused(n_leaves, 0);
-  parallel_for(n_leaves, threads, [&](std::size_t b, std::size_t e) {
+  parallel_tasks(n_blocks, workers, [&](std::size_t k) {
+    const std::size_t b = k * block, e = std::min(n_leaves, b + block);
     Sampler sampler(model, s);
     std::vector<std::int32_t> truth(per_cell);
     LeafSamples leaf;
+    std::vector<Wrong>& wrong = block_wrong[k];
+    std::vector<Delta>& delta = block_delta[k];
+    auto keep = [&](std::size_t n, std::span<const Wrong> w, std::span<const Delta> d) {
+      wrong.insert(wrong.end(), w.begin(), w.end());
+      delta.insert(delta.end(), d.begin(), d.end());
+      est.wrong.begin[n + 1] = static_cast<std::uint32_t>(w.size());
+      est.refine_delta.begin[n + 1] = static_cast<std::uint32_t>(d.size());
+    };
     for (std::size_t n = b; n < e; ++n) {
       if (reuse) {
         const Provenance& p = (*from)[n];
@@ -357,9 +374,8 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
           est.cut[n] = previous->cut[o];
           est.disagree[n] = previous->disagree[o];
           est.after_refine[n] = previous->after_refine[o];
-          est.refine_delta[n] = previous->refine_delta[o];
           est.other[n] = previous->other[o];
-          wrong[n] = previous->wrong[o];
+          keep(n, previous->wrong[o], previous->refine_delta[o]);
           reused[n] = 1;
           continue;
         }
@@ -371,10 +387,23 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
       est.disagree[n] = leaf.disagree;
       est.other[n] = leaf.other;
       est.after_refine[n] = leaf.after_refine;
-      est.refine_delta[n] = std::move(leaf.refine_delta);  // sample_one starts each leaf afresh
-      wrong[n] = std::move(leaf.wrong);
+      keep(n, leaf.wrong, leaf.refine_delta);
     }
-  }, 64);
+  });
+  auto lay_out = [&](auto& lists, auto& blocks) {
+    std::size_t total = 0;
+    for (const auto& items : blocks) total += items.size();
+    if (total > 0xFFFFFFFFu) throw ModelError("misassigned-volume estimate: more than 2^32 sample tallies");
+    for (std::size_t n = 0; n < n_leaves; ++n) lists.begin[n + 1] += lists.begin[n];
+    lists.items.resize(total);
+    parallel_tasks(n_blocks, workers, [&](std::size_t k) {
+      std::copy(blocks[k].begin(), blocks[k].end(), lists.items.begin() + lists.begin[k * block]);
+      blocks[k] = {};
+    });
+  };
+  lay_out(est.wrong, block_wrong);
+  lay_out(est.refine_delta, block_delta);
+  const auto& wrong = est.wrong;
 
   // Exact integer sums: a sample of a level-l leaf weighs edge(l)^3 units of (h_L / s)^3.
   std::map<int, unsigned __int128> in_units, out_units;

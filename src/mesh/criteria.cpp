@@ -189,7 +189,11 @@ std::vector<std::uint8_t> select_by_need(const std::vector<Candidate>& cand, con
     return wrong[a] > wrong[b];
   }, true);
   std::vector<std::uint8_t> take(nc, 0);
+  // Once every excess is covered (and no formation takes all), no later leaf is wanted.
+  std::size_t uncovered = 0;
+  for (const auto& [f, v] : need) uncovered += v > 0;
   for (std::uint32_t n : refine) {
+    if (uncovered == 0 && all.empty()) break;
     const int m = cand[n].material;
     auto wanted = [&](int f) {
       if (all.count(f)) return true;
@@ -203,9 +207,14 @@ std::vector<std::uint8_t> select_by_need(const std::vector<Candidate>& cand, con
     // A leaf whose lookahead promises nothing is still taken (it is next in line), counted as
     // removing a quarter of its misassigned volume.
     const double g = gain[n] > 0 ? gain[n] : 0.25 * wrong[n];
-    if (auto it = need.find(m); it != need.end()) it->second -= g;
+    auto cover = [&](std::map<int, double>::iterator it, double by) {
+      const bool was = it->second > 0;
+      it->second -= by;
+      uncovered -= was && !(it->second > 0);
+    };
+    if (auto it = need.find(m); it != need.end()) cover(it, g);
     for (const auto& [t, c] : cand[n].wrong)
-      if (auto it = need.find(t); it != need.end()) it->second -= g * c / cand[n].disagree;
+      if (auto it = need.find(t); it != need.end()) cover(it, g * c / cand[n].disagree);
   }
   // Mean: what the leaves taken so far remove from the sum of shares, then the leaves that remove
   // the most of it (a leaf of a small formation counts more), until the mean's excess is covered.

@@ -116,6 +116,8 @@ class RefineCandidates {
  public:
   // Gathers the candidates (local leaves flagged kRefine).
   RefineCandidates(MPI_Comm comm, p8est_t* p);  // collective
+  RefineCandidates(const RefineCandidates&) = delete;  // the candidates view its own stores
+  RefineCandidates& operator=(const RefineCandidates&) = delete;
   // Drops the local refine flags select_by_need does not keep.
   void select(p8est_t* p, const CycleReport& report, const AccuracyTargets& targets);
   // The budget on the forest `p` (the gathered-from one or a copy: the same leaves in the same
@@ -130,6 +132,8 @@ class RefineCandidates {
   // Local flags: the first keep_first candidates of `order` refine (all when no order).
   void apply(p8est_t* p, std::size_t keep_first, const std::vector<std::uint32_t>* order) const;
   std::vector<Candidate> all_;        // every rank's remaining candidates, in leaf order
+  std::vector<std::pair<std::int32_t, std::uint16_t>> wrong_;  // what their tallies view
+  std::vector<std::pair<std::int32_t, std::int32_t>> delta_;
   std::vector<std::size_t> index_;    // their position among the gathered ones
   std::vector<std::size_t> local_leaf_;  // this rank's gathered candidates: local leaf index
   std::size_t offset_ = 0;            // this rank's first gathered candidate

@@ -2,6 +2,7 @@
 // are greedy passes over every refine candidate of the forest in leaf order (running sums, stable
 // sorts), so the candidates are gathered to every rank and the serial functions run on the whole
 // list there: the same decisions as the serial mesher, at O(candidates) bytes per cycle.
+#include <array>
 #include <climits>
 #include <cstring>
 #include <stdexcept>
@@ -43,21 +44,24 @@ void pack(std::vector<char>& b, int level, const LeafSamples& s, std::int32_t ma
   for (const auto& [m, d] : s.refine_delta) put<std::int32_t>(b, m), put<std::int32_t>(b, d);
 }
 
-Candidate unpack(const char*& p, const Forest& g) {
+// The record's tallies are appended to `wrong` and `delta`; their counts go to `counts` (the
+// candidate's spans are set once every record is unpacked and the stores no longer move).
+Candidate unpack(const char*& p, const Forest& g, std::vector<std::pair<std::int32_t, std::uint16_t>>& wrong,
+                 std::vector<std::pair<std::int32_t, std::int32_t>>& delta, std::array<std::uint8_t, 2>& counts) {
   Candidate c;
   c.material = get<std::int32_t>(p);
   c.other = get<std::int32_t>(p);
   c.edge = static_cast<std::uint32_t>(g.edge(get<std::uint8_t>(p)));
   c.disagree = get<std::uint16_t>(p);
   c.after_refine = get<std::uint16_t>(p);
-  const int nw = get<std::uint8_t>(p), nd = get<std::uint8_t>(p);
-  for (int i = 0; i < nw; ++i) {
+  counts = {get<std::uint8_t>(p), get<std::uint8_t>(p)};
+  for (int i = 0; i < counts[0]; ++i) {
     const auto m = get<std::int32_t>(p);
-    c.wrong.emplace_back(m, get<std::uint16_t>(p));
+    wrong.emplace_back(m, get<std::uint16_t>(p));
   }
-  for (int i = 0; i < nd; ++i) {
+  for (int i = 0; i < counts[1]; ++i) {
     const auto m = get<std::int32_t>(p);
-    c.refine_delta.emplace_back(m, get<std::int32_t>(p));
+    delta.emplace_back(m, get<std::int32_t>(p));
   }
   return c;
 }
@@ -98,10 +102,18 @@ RefineCandidates::RefineCandidates(MPI_Comm comm, p8est_t* p) {
   MPI_Allgatherv(mine.data(), n, MPI_BYTE, buf.data(), counts.data(), displs.data(), MPI_BYTE, comm);
   fig_.bytes = total;
   const char* at = buf.data();
+  std::vector<std::array<std::uint8_t, 2>> tallies;
   for (int r = 0; r < size; ++r) {
     if (r == rank) offset_ = all_.size();
     const char* end = buf.data() + displs[static_cast<std::size_t>(r)] + counts[static_cast<std::size_t>(r)];
-    while (at < end) all_.push_back(unpack(at, *c.geometry));
+    while (at < end) all_.push_back(unpack(at, *c.geometry, wrong_, delta_, tallies.emplace_back()));
+  }
+  std::size_t w = 0, d = 0;
+  for (std::size_t k = 0; k < all_.size(); ++k) {
+    all_[k].wrong = std::span(wrong_).subspan(w, tallies[k][0]);
+    all_[k].refine_delta = std::span(delta_).subspan(d, tallies[k][1]);
+    w += tallies[k][0];
+    d += tallies[k][1];
   }
   if (all_.size() - offset_ < local_leaf_.size()) throw std::logic_error("p4est: candidate records lost");
   fig_.candidates = fig_.selected = fig_.refine = all_.size();

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "hulk/forest/forest.hpp"
@@ -19,6 +20,20 @@ namespace hulk {
 struct MisassignedVolume {
   double wrongly_in = 0;   // volume meshed as this material whose true material is another
   double wrongly_out = 0;  // volume of this material meshed as another
+};
+
+// A short list per leaf, in one array: leaf n's items are items[begin[n], begin[n + 1]). The
+// estimate's tallies as one vector per leaf were two heap blocks per cut leaf, 48 bytes per leaf
+// besides, and a serial free of each block when the estimate went.
+template <class T>
+struct LeafLists {
+  std::vector<std::uint32_t> begin;  // leaves + 1 (empty: no leaves)
+  std::vector<T> items;
+  std::size_t size() const { return begin.empty() ? 0 : begin.size() - 1; }
+  std::span<const T> operator[](std::size_t n) const {
+    return {items.data() + begin[n], items.data() + begin[n + 1]};
+  }
+  bool operator==(const LeafLists&) const = default;
 };
 
 struct AccuracyEstimate {
@@ -36,9 +51,9 @@ struct AccuracyEstimate {
   // most frequent true material of the samples it holds (a lookahead for where refining pays).
   std::vector<std::uint16_t> after_refine;
   // ...and each material's volume change then, in samples of the leaf (leaves that disagree).
-  std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> refine_delta;
+  LeafLists<std::pair<std::int32_t, std::int32_t>> refine_delta;
   // Per leaf: (true material, samples) for each material its samples found other than its own.
-  std::vector<std::vector<std::pair<std::int32_t, std::uint16_t>>> wrong;
+  LeafLists<std::pair<std::int32_t, std::uint16_t>> wrong;
   std::size_t reused = 0;  // leaves whose samples were taken over from the previous cycle
 };
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <span>
 #include <vector>
 
 #include "hulk/forest/forest.hpp"
@@ -74,18 +75,22 @@ bool material_within(const CycleReport& report, const AccuracyTargets& targets, 
 // A refinement candidate (a leaf flagged kRefine) as the selection by need and the budget read
 // it. The serial mesher builds them from its forest, the distributed one gathers them from the
 // ranks; both in leaf (Morton) order, which is the order the greedy passes break ties in.
+// `wrong` and `refine_delta` view the samples' tallies where they are kept (the estimate, or the
+// gathered records): a cycle has up to a million candidates, and copies of their tallies were a
+// third of the selection's time.
 struct Candidate {
   std::int32_t material = 0;
   std::int32_t other = 0;     // AccuracyEstimate::other
   std::uint32_t edge = 0;     // leaf edge in finest-lattice cells
   std::uint16_t disagree = 0, after_refine = 0;
-  std::vector<std::pair<std::int32_t, std::uint16_t>> wrong;
-  std::vector<std::pair<std::int32_t, std::int32_t>> refine_delta;
+  std::span<const std::pair<std::int32_t, std::uint16_t>> wrong;
+  std::span<const std::pair<std::int32_t, std::int32_t>> refine_delta;
 };
 
 // The leaves flagged kRefine, in leaf order, with their index in `leaf` when given. Without
-// `samples`, `wrong` and `refine_delta` are left empty (budget_order reads neither). `threads`:
-// for the copies (the list is the same for any count).
+// `samples`, `wrong` and `refine_delta` are left empty (budget_order reads neither); with them,
+// they view `acc`'s tallies, so `acc` must outlive the list. `threads`: for filling it (the list
+// is the same for any count).
 std::vector<Candidate> refine_candidates(const Forest& forest, const std::vector<std::int8_t>& flags,
                                          const AccuracyEstimate& acc, const std::vector<std::int32_t>& material,
                                          std::vector<std::uint32_t>* leaf = nullptr, bool samples = true,
