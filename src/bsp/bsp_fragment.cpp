@@ -290,24 +290,33 @@ std::uint32_t FragmentStore::new_vertex(std::uint32_t t, std::uint32_t support) 
 void FragmentStore::cut(const std::uint32_t* f, std::vector<std::uint32_t>& front,
                         std::vector<std::uint32_t>& back) {
   std::uint32_t t = f[0], n = f[1];
-  tmp_f_.clear();
-  tmp_b_.clear();
+  // Each piece is written in place after a two-word header (triangle, corner count), filled in
+  // at the end: at most 2n corners per piece (an edge gives at most its start and a crossing).
+  const std::size_t f0 = front.size(), b0 = back.size();
+  front.resize(f0 + 2 + 4 * std::size_t(n));
+  back.resize(b0 + 2 + 4 * std::size_t(n));
+  std::uint32_t* pf = front.data() + f0 + 2;
+  std::uint32_t* pb = back.data() + b0 + 2;
+  std::uint32_t* const pf0 = pf;
+  std::uint32_t* const pb0 = pb;
   for (std::uint32_t i = 0; i < n; ++i) {
     std::uint32_t j = (i + 1) % n;
     std::uint32_t v = f[2 + 2 * i], e = f[3 + 2 * i];
     int si = sg_[i], sj = sg_[j];
-    if (si >= 0) tmp_f_.insert(tmp_f_.end(), {v, (si == 0 && sj < 0) ? hid_ : e});
-    if (si <= 0) tmp_b_.insert(tmp_b_.end(), {v, (si == 0 && sj > 0) ? hid_ : e});
+    if (si >= 0) *pf++ = v, *pf++ = (si == 0 && sj < 0) ? hid_ : e;
+    if (si <= 0) *pb++ = v, *pb++ = (si == 0 && sj > 0) ? hid_ : e;
     if (si * sj < 0) {
       std::uint32_t x = new_vertex(t, e);
-      tmp_f_.insert(tmp_f_.end(), {x, si > 0 ? hid_ : e});
-      tmp_b_.insert(tmp_b_.end(), {x, si < 0 ? hid_ : e});
+      *pf++ = x, *pf++ = si > 0 ? hid_ : e;
+      *pb++ = x, *pb++ = si < 0 ? hid_ : e;
     }
   }
-  front.insert(front.end(), {t, static_cast<std::uint32_t>(tmp_f_.size() / 2)});
-  front.insert(front.end(), tmp_f_.begin(), tmp_f_.end());
-  back.insert(back.end(), {t, static_cast<std::uint32_t>(tmp_b_.size() / 2)});
-  back.insert(back.end(), tmp_b_.begin(), tmp_b_.end());
+  front[f0] = t;
+  front[f0 + 1] = static_cast<std::uint32_t>((pf - pf0) / 2);
+  front.resize(f0 + 2 + static_cast<std::size_t>(pf - pf0));
+  back[b0] = t;
+  back[b0 + 1] = static_cast<std::uint32_t>((pb - pb0) / 2);
+  back.resize(b0 + 2 + static_cast<std::size_t>(pb - pb0));
 }
 
 Partition FragmentStore::run(const std::vector<std::uint32_t>& buf, bool absorb_class,
@@ -323,6 +332,16 @@ Partition FragmentStore::run(const std::vector<std::uint32_t>& buf, bool absorb_
           memo_[v] = 0;
         }
   }
+  // Consecutive fragments going to the same side are copied as one run: the fragments are in
+  // spatial order, so runs are long, and one insert per fragment was 5% of the build.
+  std::size_t run_begin = 0, run_end = 0;
+  int run_side = 0;
+  auto flush = [&] {
+    if (run_end > run_begin)
+      (run_side > 0 ? front : back).insert((run_side > 0 ? front : back).end(), buf.data() + run_begin,
+                                           buf.data() + run_end);
+    run_begin = run_end = 0;
+  };
   for (std::size_t o = 0; o < buf.size(); o += 2 + 2 * buf[o + 1]) {
     const std::uint32_t* f = &buf[o];
     std::size_t len = 2 + 2 * f[1];
@@ -330,26 +349,26 @@ Partition FragmentStore::run(const std::vector<std::uint32_t>& buf, bool absorb_
       ++p.coplanar;
       continue;
     }
-    switch (classify(f)) {
-      case 1:
-        front.insert(front.end(), f, f + len);
-        ++p.front;
-        break;
-      case -1:
-        back.insert(back.end(), f, f + len);
-        ++p.back;
-        break;
-      case 0:
-        ++p.coplanar;
-        break;
-      default:
-        cut(f, front, back);
-        ++p.front;
-        ++p.back;
-        ++splits;
-        break;
+    const int c = classify(f);
+    if (c == 1 || c == -1) {
+      (c > 0 ? p.front : p.back)++;
+      if (c != run_side || run_end != o) {
+        flush();
+        run_side = c;
+        run_begin = o;
+      }
+      run_end = o + len;
+    } else if (c == 0) {
+      ++p.coplanar;
+    } else {
+      flush();  // the pieces of a cut follow what went to each side before them
+      cut(f, front, back);
+      ++p.front;
+      ++p.back;
+      ++splits;
     }
   }
+  flush();
   return p;
 }
 

@@ -93,7 +93,6 @@ class FragmentStore {
   std::vector<std::uint32_t> stamp_;
   std::vector<std::int8_t> memo_;
   std::vector<std::int8_t> sg_;
-  std::vector<std::uint32_t> tmp_f_, tmp_b_;
   std::vector<Vec3> gpos_;
   std::vector<std::uint32_t> gstart_, gcls_;
   double gsize_ = 0;
