@@ -397,6 +397,36 @@ TEST_CASE("the per-leaf sampler gives every leaf what the forest's estimate give
   }
 }
 
+TEST_CASE("the estimate's tallies and figures do not depend on the thread count") {
+  // The tallies are gathered per block of leaves and the block size follows the thread count:
+  // laid out in leaf order, they must come out the same, as must every figure summed from them.
+  Model model = model_of(make_faulted(3, 12));
+  MeshResult r = paper_mesh(model, 1000, 2);
+  // Enough leaves that the blocks differ between the thread counts (at least 64 leaves each).
+  REQUIRE(r.forest.size() > 16 * 64 * 3);
+  const AccuracyEstimate one = estimate_misassigned(r.forest, r.material, model, 4, 1);
+  REQUIRE(one.wrong.size() == r.forest.size());
+  REQUIRE(one.refine_delta.size() == r.forest.size());
+  CHECK(one.wrong.items.size() > 100);
+  CHECK(one.refine_delta.items.size() > 100);
+  for (unsigned threads : {2u, 3u, 7u}) {
+    INFO("threads " << threads);
+    const AccuracyEstimate e = estimate_misassigned(r.forest, r.material, model, 4, threads);
+    CHECK(e.wrong == one.wrong);
+    CHECK(e.refine_delta == one.refine_delta);
+    CHECK(e.cut == one.cut);
+    CHECK(e.disagree == one.disagree);
+    CHECK(e.after_refine == one.after_refine);
+    CHECK(e.other == one.other);
+    CHECK(e.misassigned == one.misassigned);
+    REQUIRE(e.per_material.size() == one.per_material.size());
+    for (const auto& [m, v] : one.per_material) {
+      CHECK(e.per_material.at(m).wrongly_in == v.wrongly_in);
+      CHECK(e.per_material.at(m).wrongly_out == v.wrongly_out);
+    }
+  }
+}
+
 TEST_CASE("the budget keeps a prefix that fits, the longest when growth is linear, none when nothing fits") {
   // count(keep): the leaves after refining the first `keep` candidates, 7 each plus a ripple
   // that grows with the prefix (balance refinements), against the search's own estimates.

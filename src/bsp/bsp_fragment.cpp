@@ -333,7 +333,8 @@ Partition FragmentStore::run(const std::vector<std::uint32_t>& buf, bool absorb_
         }
   }
   // Consecutive fragments going to the same side are copied as one run: the fragments are in
-  // spatial order, so runs are long, and one insert per fragment was 5% of the build.
+  // spatial order, so runs are long, and one insert per fragment (with its memmove) was 3-5% of
+  // a 1.2M-triangle build.
   std::size_t run_begin = 0, run_end = 0;
   int run_side = 0;
   auto flush = [&] {

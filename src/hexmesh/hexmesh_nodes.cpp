@@ -89,7 +89,8 @@ void HexMesh::number_nodes(unsigned threads) {
   constexpr std::uint32_t kOwn = 0xffffffffu;
   std::vector<std::vector<std::uint32_t>> from(count);  // earlier range per node, kOwn if none
   // The look-ups in pieces of a range each: range 0 has none to make, so one task per range
-  // left a core idle (two threads: the last range's look-ups alone, 0.1 s at 2M cells).
+  // left a core idle while the last range looked its nodes up (two threads, utm-1M's 2M cells:
+  // the write 0.65 -> 0.60 s).
   constexpr std::size_t kPiece = 1 << 15;
   std::vector<std::array<std::size_t, 3>> pieces;  // range, first node, end
   for (std::size_t t = 0; t < count; ++t) {
