@@ -3,7 +3,13 @@
 // exactly in the horizontal top/bottom planes and the vertical box walls.
 #include <catch2/catch.hpp>
 
+#include <filesystem>
+
 #include "hulk/generate/generate.hpp"
+#include "hulk/model/model.hpp"
+#include "hulk/model/solid_spec.hpp"
+#include "hulk/soup/topology.hpp"
+#include "scratch_files.hpp"
 #include "test_bsp_common.hpp"
 
 using namespace bsptest;
@@ -139,4 +145,89 @@ TEST_CASE("parallel build: subtrees as tasks give the same tree for any thread c
   CHECK(diff == 0);
   CHECK(shape == 0);
   CHECK(bad == 0);
+}
+
+TEST_CASE("edge uses handed over: taken only when they are the soup's, the same tree either way", "[bsp][models]") {
+  // The mesher's pre-pass gives the BSP build the check's edge uses (soup numbering) instead of
+  // sorting them again; the build verifies them and renumbers by its spatial order.
+  hulk::GeneratedModel m = hulk::make_dike(60);
+  const TriangleSoup& dike = m.solids.at(0).parts.at(0).soup;
+  const std::vector<hulk::soup::EdgeUse> uses = hulk::soup::edge_uses(dike.triangles);
+  CHECK(hulk::soup::are_manifold_edge_uses_of(uses, dike.triangles));
+  BspOptions given;
+  given.edge_uses = &uses;
+  BspTree plain = BspTree::build(dike), taken = BspTree::build(dike, given);
+  CHECK_FALSE(plain.stats().edge_uses_given);
+  CHECK(taken.stats().edge_uses_given);
+  CHECK(taken.stats().nodes == plain.stats().nodes);
+  CHECK(taken.stats().plane_classes == plain.stats().plane_classes);
+  CHECK(taken.stats().split_vertices == plain.stats().split_vertices);
+  CHECK(taken.stats().point_predicates.calls == plain.stats().point_predicates.calls);
+  Oracle oracle(dike);
+  auto pts = random_points(m.box, 20000, 31);
+  auto on = surface_points(dike, 5000, 32, false);
+  pts.insert(pts.end(), on.begin(), on.end());
+  std::size_t diff = 0, shape = 0, bad = 0;
+  for (const Vec3& p : pts) {
+    const Side a = plain.side(p);
+    diff += a != taken.side(p);
+    shape += plain.query_nodes_visited(p) != taken.query_nodes_visited(p);
+    bad += a != oracle(p);
+  }
+  CHECK(diff == 0);
+  CHECK(shape == 0);
+  CHECK(bad == 0);
+
+  // Lists that are not the soup's are refused (and the tree is still the same).
+  auto refused = [&](std::vector<hulk::soup::EdgeUse> wrong) {
+    CHECK_FALSE(hulk::soup::are_manifold_edge_uses_of(wrong, dike.triangles));
+    BspOptions o;
+    o.edge_uses = &wrong;
+    BspTree t = BspTree::build(dike, o);
+    CHECK_FALSE(t.stats().edge_uses_given);
+    CHECK(t.stats().nodes == plain.stats().nodes);
+  };
+  std::vector<hulk::soup::EdgeUse> v = uses;
+  v.pop_back();
+  refused(v);  // one use short
+  v = uses;
+  std::swap(v[10], v[11 + v.size() / 2]);
+  refused(v);  // out of order
+  v = uses;
+  v[7].c = static_cast<std::uint8_t>((v[7].c + 1) % 3);
+  refused(v);  // a corner that does not run along its edge
+  v = uses;
+  v[5].forward = !v[5].forward;
+  refused(v);
+  TriangleSoup other = dike;
+  std::swap(other.triangles[0], other.triangles[1]);
+  refused(hulk::soup::edge_uses(other.triangles));  // another triangle order
+}
+
+TEST_CASE("a model's parts take the check's edge uses into their BSP builds", "[bsp][models]") {
+  // Two-file solids (each file closed by itself) are checked part by part and split by file
+  // again for meshing: each part's lists must reach its own build.
+  hulk::GeneratedModel g = hulk::make_model("faulted", 3, 12);
+  const std::filesystem::path dir = hulk::test::scratch_dir("test_bsp_models") / "faulted";
+  hulk::write_model(g, dir.string(), hulk::StlFormat::Binary);
+  const hulk::ModelSpec spec = hulk::load_model_source((dir / "model.json").string());
+  for (bool repair : {true, false}) {
+    INFO("repair " << repair);
+    hulk::ModelOptions mo;
+    mo.build_surfaces = false;
+    mo.repair = repair;
+    hulk::Model model = hulk::Model::load(spec, mo);
+    std::size_t parts = 0, multi = 0;
+    for (const hulk::Solid& s : model.solids()) {
+      multi += s.parts.size() > 1;
+      for (const hulk::SolidPart& p : s.parts) {
+        ++parts;
+        INFO(s.name << ": " << p.soup().size() << " triangles");
+        CHECK(p.bsp().stats().edge_uses_given);
+        CHECK(p.bsp().stats().nodes == BspTree::build(p.soup()).stats().nodes);
+      }
+    }
+    CHECK(parts > model.solids().size());
+    CHECK(multi > 0);
+  }
 }

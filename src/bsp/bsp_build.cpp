@@ -317,9 +317,9 @@ class Builder {
 // The top of the tree on this thread, then the deferred subtrees as tasks (biggest first) on
 // opt.threads workers, each with a fork of the fragment store; the results are stitched in task
 // order, so the tree does not depend on the thread count or on scheduling.
-void build_tree(BspTree::Impl& D, const BspOptions& opt) {
+void build_tree(BspTree::Impl& D, const BspOptions& opt, const std::vector<std::uint32_t>& placed) {
   FragmentStore F(D, D.free_planes);
-  F.prepare();
+  F.prepare(opt.edge_uses, placed);
   const std::size_t fixed =
       F.prepare_bytes + D.points.capacity() * sizeof(Vec3) + D.tris.capacity() * (sizeof(Tri) + 1);
   const std::size_t n = D.tris.size();
@@ -443,9 +443,12 @@ void build_tree(BspTree::Impl& D, const BspOptions& opt) {
 // partition passes touch at every level: on upsampled real exports, whose triangle order has
 // no locality, this cut the build by about 30% (the generated grids were already in scan order).
 // Heuristic keys from rounded centroids; the order is a function of the input only.
-void spatial_order(BspTree::Impl& d) {
+// Returns where each triangle went (new index by old).
+std::vector<std::uint32_t> spatial_order(BspTree::Impl& d) {
   const std::size_t n = d.tris.size();
-  if (n < 2) return;
+  std::vector<std::uint32_t> placed(n);
+  for (std::uint32_t i = 0; i < n; ++i) placed[i] = i;
+  if (n < 2) return placed;
   Box3 b;
   for (const Tri& t : d.tris)
     for (auto v : t) b.add(d.points[v]);
@@ -468,6 +471,7 @@ void spatial_order(BspTree::Impl& d) {
   std::vector<Vec3> pts;
   pts.reserve(std::min(d.points.size(), 3 * n));
   for (std::size_t k = 0; k < n; ++k) {
+    placed[key[k].second] = static_cast<std::uint32_t>(k);
     Tri t = d.tris[key[k].second];
     for (auto& v : t) {
       if (remap[v] == kNone) {
@@ -482,6 +486,7 @@ void spatial_order(BspTree::Impl& d) {
   d.tris = std::move(tris);
   d.shape = std::move(shape);
   d.points = std::move(pts);
+  return placed;
 }
 
 // True when a component of (b - a) x (c - a) is nonzero by Shewchuk's static orient2d bound, so
@@ -524,8 +529,13 @@ BspTree BspTree::build(const TriangleSoup& solid, const BspOptions& options) {
   }
   if (d.tris.size() >= kFreeBit) throw ModelError("bsp: too many triangles in solid '" + solid.name + "'");
   d.stats.triangles = d.tris.size();
-  spatial_order(d);
-  build_tree(d, options);
+  // Edge uses sorted elsewhere number the soup's triangles: usable while none was dropped.
+  BspOptions opt = options;
+  if (opt.edge_uses && (d.stats.dropped_degenerate || !soup::are_manifold_edge_uses_of(*opt.edge_uses, solid.triangles)))
+    opt.edge_uses = nullptr;
+  d.stats.edge_uses_given = opt.edge_uses != nullptr;
+  const std::vector<std::uint32_t> placed = spatial_order(d);
+  build_tree(d, opt, placed);
   d.finalize();
   d.stats.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return tree;

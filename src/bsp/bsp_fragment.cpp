@@ -13,21 +13,26 @@
 
 namespace hulk::bspi {
 
-void FragmentStore::prepare() {
+void FragmentStore::prepare(const std::vector<soup::EdgeUse>* uses, const std::vector<std::uint32_t>& placed) {
   nT_ = static_cast<std::uint32_t>(D.tris.size());
   nP_ = static_cast<std::uint32_t>(D.points.size());
   // Plane classes: union edge-adjacent triangles that are exactly coplanar.
   DisjointSets uf(nT_);
   {
-    // Edge uses in (edge, triangle, corner) order (the triangles are non-degenerate).
-    const std::vector<soup::EdgeUse> e = soup::edge_uses(D.tris);
+    // Edge uses in (edge, triangle, corner) order (the triangles are non-degenerate). Uses handed
+    // over number the soup's triangles and points: only their grouping by edge and (t, c) are
+    // read, and a manifold edge's two uses give the same neighbours and classes in any order.
+    std::vector<soup::EdgeUse> own;
+    if (!uses) own = soup::edge_uses(D.tris);
+    const std::vector<soup::EdgeUse>& e = uses ? *uses : own;
+    auto tri = [&](std::uint32_t t) { return uses ? placed[t] : t; };
     prepare_bytes = e.capacity() * sizeof(e[0]) + uf.p.capacity() * 4 + 3 * 4 * static_cast<std::size_t>(nT_) +
                     2 * 4 * static_cast<std::size_t>(nT_);  // edges, union-find, neighbours, class ids
     nbr_own_.assign(3 * static_cast<std::size_t>(nT_), kNoNbr);
     soup::for_each_edge(e, [&](std::size_t i, std::size_t j) {
       for (std::size_t x = i; x < j; ++x)
         for (std::size_t y = x + 1; y < j; ++y) {
-          const std::uint32_t tx = e[x].t, ty = e[y].t;
+          const std::uint32_t tx = tri(e[x].t), ty = tri(e[y].t);
           const std::size_t ux = 3 * std::size_t(tx) + e[x].c, uy = 3 * std::size_t(ty) + e[y].c;
           if (nbr_own_[ux] == kNoNbr) nbr_own_[ux] = ty;
           if (nbr_own_[uy] == kNoNbr) nbr_own_[uy] = tx;

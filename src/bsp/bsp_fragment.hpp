@@ -44,7 +44,9 @@ class FragmentStore {
   // `free_planes`: the splitting planes that are not triangle planes, in plane-id order (this
   // store appends to it).
   FragmentStore(const BspTree::Impl& d, std::vector<FreePlane>& free_planes) : D(d), free_(&free_planes) {}
-  void prepare();  // plane classes, edge neighbours, memo arrays
+  // Plane classes, edge neighbours, memo arrays. `uses`: the soup's edge uses when verified
+  // (BspOptions::edge_uses), their triangle t being D.tris[placed[t]]; else sorted here.
+  void prepare(const std::vector<soup::EdgeUse>* uses = nullptr, const std::vector<std::uint32_t>& placed = {});
   // A store for building subtrees on another thread: it shares the plane classes (read-only),
   // starts from this store's vertices and appends its own to `free_planes` (which starts as a
   // copy of this store's). rewind() drops what a subtree added, so one fork serves many subtrees.

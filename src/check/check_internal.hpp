@@ -24,6 +24,7 @@ struct Prepared {
   std::vector<std::uint8_t> skip;        // degenerate or a later duplicate: not intersected
   std::vector<std::uint32_t> shell;      // shell id, kNone for triangles with a repeated vertex
   std::size_t shells = 0;
+  std::vector<soup::EdgeUse> edges;      // kept only for CheckOptions::edge_uses
 };
 
 // Welds (unless `welded`: the soup's points are distinct already), finds degenerate/duplicate

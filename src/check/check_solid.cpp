@@ -56,6 +56,7 @@ void merge_defect(Defect& into, const Defect& part, const std::vector<std::uint3
 }  // namespace
 
 SolidCheck check_solid(const TriangleSoup& soup, const CheckOptions& opt) {
+  if (opt.edge_uses) opt.edge_uses->clear();  // this check's lists only
   WeldMap weld;
   std::vector<detail::Part> parts = detail::split_parts(soup, opt, &weld);
   if (parts.empty()) return detail::check_part(soup, opt);
@@ -91,6 +92,7 @@ SolidCheck check_solid(const TriangleSoup& soup, const CheckOptions& opt) {
   for (detail::Part& p : parts) {
     SolidCheck c = std::move(p.check);
     detail::check_geometry(p.prep, opt, c);
+    if (opt.edge_uses) opt.edge_uses->push_back(std::move(p.prep.edges));
     p.prep = {};  // done with it: the next part's stages need the memory more
     merge_defect(out.degenerate, c.degenerate, p.tri, k);
     merge_defect(out.duplicate, c.duplicate, p.tri, k);

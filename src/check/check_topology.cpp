@@ -86,7 +86,7 @@ void analyze_topology(const TriangleSoup& soup, const CheckOptions& opt, Prepare
 
   // Edges of triangles without a repeated vertex, each use as corner 3t+c (the edge runs from
   // corner c to corner c+1).
-  const std::vector<soup::EdgeUse> edges = soup::edge_uses(prep.tris, collapsed);
+  std::vector<soup::EdgeUse> edges = soup::edge_uses(prep.tris, collapsed);
   auto corner_of = [](const soup::EdgeUse& e) { return 3 * e.t + e.c; };
   DisjointSets corner_dsu(3 * nt), vert_dsu(prep.points.size());
   std::vector<std::uint8_t> on_boundary(prep.points.size(), 0);
@@ -144,6 +144,7 @@ void analyze_topology(const TriangleSoup& soup, const CheckOptions& opt, Prepare
   prep.shell = std::move(shells.of);
   prep.shells = shells.count;
   out.shells = prep.shells;
+  if (opt.edge_uses) prep.edges = std::move(edges);
 }
 
 }  // namespace detail
@@ -179,6 +180,7 @@ SolidCheck check_part(const TriangleSoup& soup, const CheckOptions& opt) {
   SolidCheck out;
   detail::Prepared prep;
   detail::analyze_topology(soup, opt, prep, out);
+  if (opt.edge_uses) opt.edge_uses->push_back(std::move(prep.edges));
   check_geometry(prep, opt, out);
   return out;
 }

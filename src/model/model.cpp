@@ -13,8 +13,8 @@
 
 namespace hulk {
 
-SolidPart::SolidPart(TriangleSoup soup)
-    : soup_(std::make_shared<const TriangleSoup>(std::move(soup))), bbox_(soup_->bbox()) {}
+SolidPart::SolidPart(TriangleSoup soup, std::vector<soup::EdgeUse> edge_uses)
+    : soup_(std::make_shared<const TriangleSoup>(std::move(soup))), bbox_(soup_->bbox()), edge_uses_(std::move(edge_uses)) {}
 
 const TriangleSoup& SolidPart::soup() const {
   if (!soup_) throw std::logic_error("solid part holds no soup (default-constructed)");
@@ -36,7 +36,10 @@ void SolidPart::build(const BspOptions& options, bool surface) {
   using Clock = std::chrono::steady_clock;
   if (!bsp_) {
     const auto t = Clock::now();
-    bsp_ = std::make_unique<BspTree>(BspTree::build(soup(), options));
+    BspOptions o = options;
+    if (!edge_uses_.empty()) o.edge_uses = &edge_uses_;
+    bsp_ = std::make_unique<BspTree>(BspTree::build(soup(), o));
+    std::vector<soup::EdgeUse>().swap(edge_uses_);
     bsp_seconds_ = std::chrono::duration<double>(Clock::now() - t).count();
   }
   if (surface) build_surface();

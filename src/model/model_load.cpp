@@ -22,11 +22,12 @@ std::string files_of(const TriangleSoup& s) {
 
 // Without repair, refuse what the BSP cannot take; the check decides part by part for solids
 // whose files are each closed, exactly as it does for `hulk-robust check`.
-std::size_t validate(const TriangleSoup& soup, unsigned threads) {
+std::size_t validate(const TriangleSoup& soup, unsigned threads, std::vector<std::vector<soup::EdgeUse>>& edge_uses) {
   CheckOptions opt;
   opt.self_intersections = false;
   opt.part_overlaps = false;
   opt.threads = threads;
+  opt.edge_uses = &edge_uses;
   SolidCheck c = check_solid(soup, opt);
   std::vector<std::string> bad;
   if (c.boundary_edges.any()) bad.push_back(std::to_string(c.boundary_edges.count) + " boundary edges (not closed)");
@@ -54,10 +55,14 @@ Solid load_solid(const SolidSpec& spec, const ModelOptions& options, unsigned th
   solid.name = spec.name;
   solid.material = spec.material;
   std::size_t parts = 1;
+  // The last check's edge uses, per part: the BSP builds take them over when they are the
+  // parts' (each build verifies), instead of sorting every edge again.
+  std::vector<std::vector<soup::EdgeUse>> edge_uses;
   if (options.repair) {
     RepairOptions ro = options.repair_options;
     ro.check.threads = threads;
     ro.check.part_overlaps = false;
+    ro.check.edge_uses = &edge_uses;
     try {
       solid.repair = repair_solid(soup, ro);
     } catch (const RepairError& e) {
@@ -69,7 +74,7 @@ Solid load_solid(const SolidSpec& spec, const ModelOptions& options, unsigned th
     solid.times.check = solid.repair->seconds_check;
   } else {
     t = Clock::now();
-    parts = validate(soup, threads);
+    parts = validate(soup, threads, edge_uses);
     solid.validated = true;
     solid.times.check = std::chrono::duration<double>(Clock::now() - t).count();
   }
@@ -79,9 +84,11 @@ Solid load_solid(const SolidSpec& spec, const ModelOptions& options, unsigned th
   } else {
     pieces.push_back(std::move(soup));
   }
-  for (auto& piece : pieces) {
+  if (edge_uses.size() != pieces.size()) edge_uses.clear();
+  for (std::size_t i = 0; i < pieces.size(); ++i) {
+    TriangleSoup& piece = pieces[i];
     solid.volume += soup::rounded_volume(piece.points, piece.triangles);
-    solid.parts.emplace_back(std::move(piece));
+    solid.parts.emplace_back(std::move(piece), edge_uses.empty() ? std::vector<soup::EdgeUse>{} : std::move(edge_uses[i]));
   }
   if (spec.volume) solid.volume = *spec.volume;
   return solid;

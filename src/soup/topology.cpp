@@ -53,6 +53,27 @@ std::vector<EdgeUse> edge_uses(const std::vector<Tri>& tris, const std::vector<s
   return e;
 }
 
+bool are_manifold_edge_uses_of(const std::vector<EdgeUse>& uses, const std::vector<Tri>& tris) {
+  // 3 uses per triangle, each what its corner says, strictly in (a, b, t, c) order: then they are
+  // every corner's use once (the order makes (t, c) distinct), sorted as edge_uses sorts them.
+  if (uses.size() != 3 * tris.size()) return false;
+  for (std::size_t i = 0; i < uses.size(); ++i) {
+    const EdgeUse& e = uses[i];
+    if (e.t >= tris.size() || e.c > 2) return false;
+    const std::uint32_t u = tris[e.t][e.c], v = tris[e.t][(e.c + 1) % 3];
+    if (e.a != std::min(u, v) || e.b != std::max(u, v) || e.a == e.b || e.forward != (u < v)) return false;
+    if (i > 0) {
+      const EdgeUse& p = uses[i - 1];
+      if (std::tie(p.a, p.b, p.t, p.c) >= std::tie(e.a, e.b, e.t, e.c)) return false;
+    }
+    // Runs of exactly two: the first of a pair differs from its predecessor's edge, the second
+    // shares it, alternately.
+    const bool second = i % 2 == 1;
+    if (second != (i > 0 && uses[i - 1].same_edge(e))) return false;
+  }
+  return true;
+}
+
 std::vector<std::uint8_t> later_duplicates(const std::vector<Tri>& tris, const std::vector<std::uint8_t>& skip) {
   // Sorted corner triples, bucketed by their smallest vertex (stable, in triangle order), each
   // bucket sorted by the other two: equal triples end up adjacent, the earliest first.

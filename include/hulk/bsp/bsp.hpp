@@ -11,6 +11,7 @@
 
 #include "hulk/common/geometry.hpp"
 #include "hulk/soup/soup.hpp"
+#include "hulk/soup/topology.hpp"
 
 namespace hulk {
 
@@ -34,6 +35,10 @@ struct BspOptions {
   // Build threads: the top of the tree is split into subtrees built as independent tasks. The
   // subtrees and their order depend on the input only, so the tree is the same for any count.
   unsigned threads = 1;
+  // The soup's edge uses, sorted by someone else already (the check): taken when they are
+  // exactly soup::edge_uses of the soup's triangles and every edge has two uses (checked, in
+  // one pass), else the build sorts its own. The same tree either way.
+  const std::vector<soup::EdgeUse>* edge_uses = nullptr;
 };
 
 // Calls of one build-time predicate and how many the floating-point filter left to exact
@@ -63,6 +68,7 @@ struct BspStats {
   PredicateCount edge_predicates;         // input edge x plane vs plane
   PredicateCount three_plane_predicates;  // three planes' common point vs plane
   std::size_t subtree_tasks = 0;          // subtrees built as independent tasks
+  bool edge_uses_given = false;           // BspOptions::edge_uses matched and were taken
   double build_seconds = 0;
   std::size_t memory_bytes = 0;     // retained by the tree (20-byte nodes + the points they use)
   std::size_t peak_transient_bytes = 0;  // build high-water mark beyond the input soup

@@ -11,6 +11,7 @@
 
 #include "hulk/common/geometry.hpp"
 #include "hulk/soup/soup.hpp"
+#include "hulk/soup/topology.hpp"
 
 namespace hulk {
 
@@ -33,6 +34,11 @@ struct CheckOptions {
   // later ones unchecked: for callers that only ask valid(), such as the repair's first look,
   // which then costs an inverted or unclosed solid no self-intersection pass.
   bool stop_at_first_defect = false;
+  // When set, receives the edge uses (soup::edge_uses) the topology stage sorted: one list per
+  // part, in file order, or one for a solid checked whole; each on the triangles as the part's
+  // soup numbers them. The mesher's pre-pass hands them to the BSP build of the same triangles,
+  // which sorted them again (BspOptions::edge_uses, taken only when they match).
+  std::vector<std::vector<soup::EdgeUse>>* edge_uses = nullptr;
 };
 
 struct SolidCheck {

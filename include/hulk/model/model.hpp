@@ -28,7 +28,9 @@ namespace hulk {
 class SolidPart {
  public:
   SolidPart() = default;
-  explicit SolidPart(TriangleSoup soup);
+  // `edge_uses`: the soup's, if the check sorted them (CheckOptions::edge_uses); the BSP build
+  // takes them when they match, and drops them.
+  explicit SolidPart(TriangleSoup soup, std::vector<soup::EdgeUse> edge_uses = {});
   const TriangleSoup& soup() const;
   const Box3& bbox() const { return bbox_; }
   const BspTree& bsp() const;
@@ -46,6 +48,7 @@ class SolidPart {
   Box3 bbox_;
   std::unique_ptr<BspTree> bsp_;
   std::unique_ptr<SurfaceIndex> surface_;
+  std::vector<soup::EdgeUse> edge_uses_;  // until the BSP build
   double bsp_seconds_ = 0, surface_seconds_ = 0;
 };
 

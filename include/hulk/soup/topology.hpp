@@ -20,6 +20,9 @@ struct EdgeUse {
 // Every edge use between distinct vertices, sorted by (a, b, t, c): the uses of one edge are
 // adjacent. Triangles with skip[t] != 0 (when `skip` is not empty) are left out.
 std::vector<EdgeUse> edge_uses(const std::vector<Tri>& tris, const std::vector<std::uint8_t>& skip = {});
+// Whether `uses` is exactly edge_uses(tris) of a closed 2-manifold (every edge used twice): so a
+// list handed over from elsewhere (the check's, for the BSP build) can be taken without trust.
+bool are_manifold_edge_uses_of(const std::vector<EdgeUse>& uses, const std::vector<Tri>& tris);
 // Calls fn(first, last) for each edge's run [first, last) of uses.
 template <class F>
 void for_each_edge(const std::vector<EdgeUse>& uses, F&& fn) {
