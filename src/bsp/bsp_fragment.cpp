@@ -343,9 +343,10 @@ Partition FragmentStore::run(const std::vector<std::uint32_t>& buf, bool absorb_
   std::size_t run_begin = 0, run_end = 0;
   int run_side = 0;
   auto flush = [&] {
-    if (run_end > run_begin)
-      (run_side > 0 ? front : back).insert((run_side > 0 ? front : back).end(), buf.data() + run_begin,
-                                           buf.data() + run_end);
+    if (run_end > run_begin) {
+      std::vector<std::uint32_t>& out = run_side > 0 ? front : back;
+      out.insert(out.end(), buf.data() + run_begin, buf.data() + run_end);
+    }
     run_begin = run_end = 0;
   };
   for (std::size_t o = 0; o < buf.size(); o += 2 + 2 * buf[o + 1]) {

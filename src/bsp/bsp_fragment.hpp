@@ -46,7 +46,7 @@ class FragmentStore {
   FragmentStore(const BspTree::Impl& d, std::vector<FreePlane>& free_planes) : D(d), free_(&free_planes) {}
   // Plane classes, edge neighbours, memo arrays. `uses`: the soup's edge uses when verified
   // (BspOptions::edge_uses), their triangle t being D.tris[placed[t]]; else sorted here.
-  void prepare(const std::vector<soup::EdgeUse>* uses = nullptr, const std::vector<std::uint32_t>& placed = {});
+  void prepare(const std::vector<soup::EdgeUse>* uses, const std::vector<std::uint32_t>& placed);
   // A store for building subtrees on another thread: it shares the plane classes (read-only),
   // starts from this store's vertices and appends its own to `free_planes` (which starts as a
   // copy of this store's). rewind() drops what a subtree added, so one fork serves many subtrees.
