@@ -5,6 +5,7 @@
 // edges and vertices), with solids of several parts and materials shared by several solids.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
@@ -18,6 +19,14 @@ using namespace hulk;
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 
 namespace {
+
+// Independent of Box3::distance2: p's distance to its nearest point of the box (p clamped).
+double clamped_distance2(const Box3& b, Vec3 p) {
+  if (b.empty()) return std::numeric_limits<double>::infinity();
+  const Vec3 q{std::clamp(p.x, b.lo.x, b.hi.x), std::clamp(p.y, b.lo.y, b.hi.y), std::clamp(p.z, b.lo.z, b.hi.z)};
+  const Vec3 d = p - q;
+  return d.x * d.x + d.y * d.y + d.z * d.z;
+}
 
 // A closed, outward octahedron of "radius" r around c.
 TriangleSoup octahedron(Vec3 c, double r) {
@@ -111,6 +120,27 @@ Vec3 query_point(std::mt19937& rng, bool on_lattice) {
 
 }  // namespace
 
+TEST_CASE("box distance: the branch-free gap equals the distance to the clamped point") {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-3, 3);
+  for (int q = 0; q < 20000; ++q) {
+    Box3 b;
+    b.add(Vec3{u(rng), u(rng), u(rng)});
+    b.add(Vec3{u(rng), u(rng), u(rng)});
+    Vec3 p{u(rng), u(rng), u(rng)};
+    if (q % 4 == 1) p.x = b.lo.x;  // on a face plane, inside or beyond the box on the other axes
+    if (q % 4 == 2) p = {b.hi.x, b.lo.y, b.hi.z};
+    REQUIRE(b.distance2(p) == clamped_distance2(b, p));
+  }
+  Box3 b;
+  b.add(Vec3{0, 0, 0});
+  b.add(Vec3{1, 2, 3});
+  CHECK(b.distance2({0.5, 1, 1}) == 0);
+  CHECK(b.distance2({-1, 1, 1}) == 1);
+  CHECK(b.distance2({2, 4, 5}) == 1 + 4 + 4);
+  CHECK(Box3{}.distance2({0, 0, 0}) == std::numeric_limits<double>::infinity());  // empty: nothing near
+}
+
 TEST_CASE("part index: containing, meeting and nearest visit exactly the boxes brute force finds") {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0, 100), w(0, 8);
@@ -152,10 +182,10 @@ TEST_CASE("part index: containing, meeting and nearest visit exactly the boxes b
     // Nearest box (distance 0 when p is inside one) with a shrinking bound, against the minimum.
     double bound2 = std::numeric_limits<double>::infinity();
     index.nearest(p, bound2, [&](std::uint32_t id) {
-      bound2 = std::min(bound2, PartIndex::box_distance2(boxes[(id - 1) / 3], p));
+      bound2 = std::min(bound2, clamped_distance2(boxes[(id - 1) / 3], p));
     });
     double want2 = std::numeric_limits<double>::infinity();
-    for (const Box3& b : boxes) want2 = std::min(want2, PartIndex::box_distance2(b, p));
+    for (const Box3& b : boxes) want2 = std::min(want2, clamped_distance2(b, p));
     CHECK(bound2 == want2);
   }
 }

@@ -329,16 +329,8 @@ Vec3 closest_on_triangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
   return a + (vb * denom) * ab + (vc * denom) * ac;
 }
 
-// Squared distance from p to the box, in doubles.
 double box_distance2(const CGAL::Bbox_3& b, Vec3 p) {
-  double d2 = 0;
-  const double lo[3] = {b.xmin(), b.ymin(), b.zmin()}, hi[3] = {b.xmax(), b.ymax(), b.zmax()};
-  for (int i = 0; i < 3; ++i) {
-    const double l = lo[i] - p[i], h = p[i] - hi[i];
-    const double d = l > 0 ? l : h > 0 ? h : 0.0;
-    d2 += d * d;
-  }
-  return d2;
+  return Box3{{b.xmin(), b.ymin(), b.zmin()}, {b.xmax(), b.ymax(), b.zmax()}}.distance2(p);
 }
 
 // AABB traversal for nearest_within(): nearest child first (CGAL's traversal_with_priority),

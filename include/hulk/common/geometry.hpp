@@ -51,6 +51,16 @@ struct Box3 {
   bool meets(const Box3& b) const {
     return !(hi.x < b.lo.x || lo.x > b.hi.x || hi.y < b.lo.y || lo.y > b.hi.y || hi.z < b.lo.z || lo.z > b.hi.z);
   }
+  // Squared distance from p to the closed box (0 inside), rounded. On each axis at most one of
+  // lo - p and p - hi is positive (lo <= hi), so the gap is the larger of them and 0: the value
+  // of choosing one, without the branches (a fifth of the report's nearest-point searches went
+  // to mispredicting them).
+  double distance2(Vec3 p) const {
+    const double dx = std::max(std::max(lo.x - p.x, p.x - hi.x), 0.0);
+    const double dy = std::max(std::max(lo.y - p.y, p.y - hi.y), 0.0);
+    const double dz = std::max(std::max(lo.z - p.z, p.z - hi.z), 0.0);
+    return dx * dx + dy * dy + dz * dz;
+  }
   Vec3 extent() const { return hi - lo; }
   double max_extent() const {
     Vec3 e = extent();

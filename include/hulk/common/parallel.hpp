@@ -41,11 +41,12 @@ void parallel_tasks(std::size_t n, unsigned threads, F&& fn) {
     for (std::size_t i = 0; i < n; ++i) run(i);
   } else {
     std::atomic<std::size_t> next{0};
-    std::vector<std::thread> pool;
-    for (unsigned w = 0; w < t; ++w)
-      pool.emplace_back([&] {
-        for (std::size_t i; (i = next++) < n;) run(i);
-      });
+    auto take = [&] {
+      for (std::size_t i; (i = next++) < n;) run(i);
+    };
+    std::vector<std::thread> pool;  // t - 1 of them: the caller takes tasks too (one start fewer)
+    for (unsigned w = 1; w < t; ++w) pool.emplace_back(take);
+    take();
     for (auto& th : pool) th.join();
   }
   for (auto& e : errors)
@@ -164,7 +165,8 @@ void parallel_pipeline(std::size_t n, unsigned threads, F&& fn) {
     worker();
   } else {
     std::vector<std::thread> pool;
-    for (unsigned w = 0; w < t; ++w) pool.emplace_back(worker);
+    for (unsigned w = 1; w < t; ++w) pool.emplace_back(worker);
+    worker();
     for (auto& th : pool) th.join();
   }
   for (auto& e : errors)

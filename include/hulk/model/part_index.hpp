@@ -62,7 +62,7 @@ class PartIndex {
   }
 
   // Nearest-first search: f(id) for the items whose box lies closer than sqrt(bound2) to p
-  // (box_distance2(box, p) < bound2), nearer boxes first; f may lower bound2 as it finds
+  // (box.distance2(p) < bound2), nearer boxes first; f may lower bound2 as it finds
   // nearer things, which prunes the rest. Boxes at or beyond the bound are skipped, so a caller
   // that must not miss an item at exactly the bound passes a slightly larger one.
   template <class F>
@@ -74,16 +74,16 @@ class PartIndex {
     };
     Entry stack[64];
     int top = 0;
-    stack[top++] = {0, box_distance2(nodes_[0].box, p)};
+    stack[top++] = {0, nodes_[0].box.distance2(p)};
     while (top) {
       const Entry e = stack[--top];
       if (!(e.d2 < bound2)) continue;
       const Node& n = nodes_[e.node];
       if (n.count) {
         for (std::uint32_t k = n.first; k < n.first + n.count; ++k)
-          if (box_distance2(boxes_[k], p) < bound2) f(ids_[k]);
+          if (boxes_[k].distance2(p) < bound2) f(ids_[k]);
       } else {
-        const double a = box_distance2(nodes_[n.first].box, p), c = box_distance2(nodes_[n.first + 1].box, p);
+        const double a = nodes_[n.first].box.distance2(p), c = nodes_[n.first + 1].box.distance2(p);
         // The nearer child is pushed last, so it is searched first.
         if (a <= c) {
           stack[top++] = {n.first + 1, c};
@@ -94,17 +94,6 @@ class PartIndex {
         }
       }
     }
-  }
-
-  // Squared distance from p to the closed box (0 inside), rounded.
-  static double box_distance2(const Box3& b, Vec3 p) {
-    double d2 = 0;
-    for (int i = 0; i < 3; ++i) {
-      const double lo = b.lo[i] - p[i], hi = p[i] - b.hi[i];
-      const double d = lo > 0 ? lo : hi > 0 ? hi : 0.0;
-      d2 += d * d;
-    }
-    return d2;
   }
 
  private:
