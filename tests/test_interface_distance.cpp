@@ -160,7 +160,7 @@ TEST_CASE("interface distances: the sample and its estimate do not depend on the
 TEST_CASE("interface distances: a model within the default sample is exact on every cycle") {
   const Model model = model_of(make_faulted(3, 8));
   MeshOptions opt;  // the default sample size
-  opt.cells = 64;
+  opt.grid = std::array<int, 3>{3, 3, 3};
   opt.cycles = 1;
   opt.strategy = Strategy::Paper;
   const MeshResult r = run_mesher(model, opt);

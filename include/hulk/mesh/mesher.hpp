@@ -52,8 +52,10 @@ struct MeshOptions {
   std::size_t max_memory = 0;                // bytes the run may reach (predicted); 0: no limit
   // Report distances: when more interface cells than this need a search in a cycle (beyond the
   // kept ones), a deterministic sample of this many or 1/64 of them, whichever is more, is
-  // searched and the mean is an estimate with a 95% interval; 0: all (exact).
-  std::size_t distance_sample = 512;
+  // searched and the mean is an estimate with a 95% interval; 0: all (exact). 192 keeps the
+  // searches under 10% of the cycle time on the smallest benchmark model (dike-0.2M, where
+  // 512 cost 17%), at a half-width of ~8% of the mean there (BENCHMARKS.md).
+  std::size_t distance_sample = 192;
 };
 
 // Sizes the mesher refuses before allocating (InputError naming the option and the limit).
