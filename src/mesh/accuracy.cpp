@@ -98,8 +98,7 @@ class Sampler {
       if (state_[i] == kUnknown) {  // surface-free box: one side for all of it
         if (side(i, pts_[0]) == kIn) {
           for (std::size_t k2 = 0; k2 < per_cell_; ++k2)
-            if (!claimed_[k2]) truth[k2] = m;
-          left_ = 0;
+            if (!claimed_[k2]) claim(k2, m, truth);
         }
         continue;
       }
@@ -207,6 +206,13 @@ class Sampler {
     return region_side_[i];
   }
 
+  // Sample k (unclaimed) is in the part being asked, of material m: no later part is asked about it.
+  void claim(std::size_t k, std::int32_t m, std::vector<std::int32_t>& truth) {
+    truth[k] = m;
+    claimed_[k] = 1;
+    --left_;
+  }
+
   // Sub-lattice [lo, hi) of a leaf part i's surface meets: its samples no earlier part claimed
   // that this part holds get material m.
   void split(std::size_t i, std::int32_t m, std::array<int, 3> lo, std::array<int, 3> hi,
@@ -223,11 +229,7 @@ class Sampler {
       if (batch_index_.empty()) return;
       part.bsp().sides(pts_, batch_index_, cell_entry_, seen_);
       for (std::uint32_t k : batch_index_)
-        if (seen_[k] & 1) {  // an in leaf reached: inside or on the boundary
-          truth[k] = m;
-          claimed_[k] = 1;
-          --left_;
-        }
+        if (seen_[k] & 1) claim(k, m, truth);  // an in leaf reached: inside or on the boundary
       return;
     }
     const Box3 tight{{coord_[0][lo[0]], coord_[1][lo[1]], coord_[2][lo[2]]},
@@ -244,9 +246,7 @@ class Sampler {
               asked = true;
             }
             if (!in) return;
-            truth[k] = m;
-            claimed_[k] = 1;
-            --left_;
+            claim(k, m, truth);
           }
       return;
     }
