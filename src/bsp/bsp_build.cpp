@@ -4,7 +4,6 @@
 #include <atomic>
 #include <exception>
 #include <memory>
-#include <thread>
 #include <chrono>
 #include <cmath>
 #include <numeric>
@@ -14,6 +13,7 @@
 #include "bsp_fragment.hpp"
 #include "hulk/common/error.hpp"
 #include "hulk/common/morton.hpp"
+#include "hulk/common/parallel.hpp"
 
 namespace hulk {
 namespace {
@@ -370,13 +370,7 @@ void build_tree(BspTree::Impl& D, const BspOptions& opt, const std::vector<std::
       errors[k] = std::current_exception();
     }
   };
-  if (workers <= 1) {
-    if (!tasks.empty()) work(0);
-  } else {
-    std::vector<std::thread> pool;
-    for (unsigned k = 0; k < workers; ++k) pool.emplace_back(work, k);
-    for (auto& th : pool) th.join();
-  }
+  if (!tasks.empty()) run_workers(workers, work);
   for (auto& e : errors)
     if (e) std::rethrow_exception(e);
 

@@ -24,6 +24,27 @@ inline unsigned resolve_threads(unsigned requested) {
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
+// Runs work(k) for k in [0, workers): k = 0 in the calling thread, the others on threads started
+// for it (one start fewer than workers), all joined before it returns or throws.
+template <class W>
+void run_workers(unsigned workers, W&& work) {
+  if (workers <= 1) {
+    work(0u);
+    return;
+  }
+  std::vector<std::thread> pool;
+  struct JoinAll {  // also when a start or the caller's own work throws: no joinable thread dies
+    std::vector<std::thread>& pool;
+    ~JoinAll() {
+      for (auto& th : pool)
+        if (th.joinable()) th.join();
+    }
+  } join_all{pool};
+  pool.reserve(workers - 1);
+  for (unsigned k = 1; k < workers; ++k) pool.emplace_back([&work, k] { work(k); });
+  work(0u);
+}
+
 // Calls fn(i) for every i in [0, n) on at most `threads` workers, each taking the next index
 // when done: for a few tasks of uneven cost (solids, parts, sort halves).
 template <class F>
@@ -37,18 +58,10 @@ void parallel_tasks(std::size_t n, unsigned threads, F&& fn) {
       errors[i] = std::current_exception();
     }
   };
-  if (t <= 1) {
-    for (std::size_t i = 0; i < n; ++i) run(i);
-  } else {
-    std::atomic<std::size_t> next{0};
-    auto take = [&] {
-      for (std::size_t i; (i = next++) < n;) run(i);
-    };
-    std::vector<std::thread> pool;  // t - 1 of them: the caller takes tasks too (one start fewer)
-    for (unsigned w = 1; w < t; ++w) pool.emplace_back(take);
-    take();
-    for (auto& th : pool) th.join();
-  }
+  std::atomic<std::size_t> next{0};
+  run_workers(t, [&](unsigned) {
+    for (std::size_t i; (i = next++) < n;) run(i);
+  });
   for (auto& e : errors)
     if (e) std::rethrow_exception(e);
 }
@@ -161,14 +174,7 @@ void parallel_pipeline(std::size_t n, unsigned threads, F&& fn) {
     }
   };
   const unsigned t = static_cast<unsigned>(std::min<std::size_t>(std::max(1u, threads), n));
-  if (t <= 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    for (unsigned w = 1; w < t; ++w) pool.emplace_back(worker);
-    worker();
-    for (auto& th : pool) th.join();
-  }
+  run_workers(t, [&](unsigned) { worker(); });
   for (auto& e : errors)
     if (e) std::rethrow_exception(e);
   if (job_error) std::rethrow_exception(job_error);
