@@ -19,6 +19,33 @@
 
 using hulk::parallel_for;
 
+TEST_CASE("run_workers runs every worker once, worker 0 in the caller, and joins before a throw leaves",
+          "[parallel]") {
+  const std::thread::id caller = std::this_thread::get_id();
+  for (unsigned workers : {1u, 2u, 3u, 8u}) {
+    std::vector<std::thread::id> ran_on(workers);
+    std::vector<int> runs(workers, 0);
+    hulk::run_workers(workers, [&](unsigned k) {
+      ran_on[k] = std::this_thread::get_id();
+      ++runs[k];  // one writer per k
+    });
+    INFO(workers << " workers");
+    CHECK(std::all_of(runs.begin(), runs.end(), [](int r) { return r == 1; }));
+    CHECK(ran_on[0] == caller);
+    for (unsigned k = 1; k < workers; ++k) CHECK(ran_on[k] != caller);
+    CHECK(std::set<std::thread::id>(ran_on.begin(), ran_on.end()).size() == workers);
+  }
+  // The caller's own work throws while the others still run: they finish before the error leaves.
+  std::atomic<int> finished{0};
+  CHECK_THROWS_WITH(hulk::run_workers(4, [&](unsigned k) {
+                      if (k == 0) throw std::runtime_error("worker 0 failed");
+                      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+                      ++finished;
+                    }),
+                    "worker 0 failed");
+  CHECK(finished == 3);
+}
+
 TEST_CASE("parallel_for covers every index once, in disjoint ranges", "[parallel]") {
   for (std::size_t n : {0u, 1u, 100u, 4095u, 8192u, 100000u, 1234567u})
     for (unsigned t : {1u, 2u, 3u, 8u}) {
