@@ -341,8 +341,8 @@ AccuracyEstimate estimate_misassigned(const Forest& f, const std::vector<std::in
 
   const bool reuse = previous && from && previous->samples_per_axis == s && from->size() == n_leaves;
   // The tallies: counts per leaf first (in the lists' begin arrays, shifted by one), items per
-  // block of leaves, then laid out in leaf order. Fixed blocks, so the layout does not depend on
-  // the thread count.
+  // block of consecutive leaves, then laid out in leaf order: the lists are the same whatever the
+  // block size (which follows the thread count).
   using Wrong = std::pair<std::int32_t, std::uint16_t>;
   using Delta = std::pair<std::int32_t, std::int32_t>;
   est.wrong.begin.assign(n_leaves + 1, 0);

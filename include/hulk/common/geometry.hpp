@@ -53,8 +53,8 @@ struct Box3 {
   }
   // Squared distance from p to the closed box (0 inside), rounded. On each axis at most one of
   // lo - p and p - hi is positive (lo <= hi), so the gap is the larger of them and 0: the value
-  // of choosing one, without the branches (a fifth of the report's nearest-point searches went
-  // to mispredicting them).
+  // of choosing one, without the branches (without them the report's nearest-point searches
+  // took about a fifth less time on dike-0.2M).
   double distance2(Vec3 p) const {
     const double dx = std::max(std::max(lo.x - p.x, p.x - hi.x), 0.0);
     const double dy = std::max(std::max(lo.y - p.y, p.y - hi.y), 0.0);

@@ -54,7 +54,7 @@ struct MeshOptions {
   // kept ones), a deterministic sample of this many or 1/64 of them, whichever is more, is
   // searched and the mean is an estimate with a 95% interval; 0: all (exact). 192 keeps the
   // searches under 10% of the cycle time on the smallest benchmark model (dike-0.2M, where
-  // 512 cost 17%), at a half-width of ~8% of the mean there (BENCHMARKS.md).
+  // 512 cost 18%), at a half-width of ~8% of the mean there (BENCHMARKS.md).
   std::size_t distance_sample = 192;
 };
 
